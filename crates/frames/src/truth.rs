@@ -1,0 +1,49 @@
+//! The simulator-truth frame: what really happened in the simulated world, for logs and review.
+
+use crate::joint::{JOINTS, LEGS};
+use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
+
+/// Ground truth of one simulated tick. The controller never sees it; review metrics
+/// (wearer effort, seed 000 eq (12)) are computed from it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, FromBytes, IntoBytes, KnownLayout, Immutable)]
+#[repr(C)]
+pub struct TruthFrame {
+    /// The `seq` of the sensor frame published this tick.
+    pub seq: u64,
+    /// Simulator tick (1 ms each).
+    pub tick: u64,
+    /// True joint angle, rad.
+    pub angle: [f32; JOINTS],
+    /// True joint velocity, rad/s.
+    pub velocity: [f32; JOINTS],
+    /// The virtual wearer's muscle torque per joint, N m.
+    pub muscle_torque: [f32; JOINTS],
+    /// Exoskeleton actuator torque actually applied, N m.
+    pub applied_torque: [f32; JOINTS],
+    /// Exoskeleton joint friction and gravity moment acting, N m.
+    pub exo_passive_torque: [f32; JOINTS],
+    /// True heel contact normal force per foot, N.
+    pub contact_heel: [f32; LEGS],
+    /// True toe contact normal force per foot, N.
+    pub contact_toe: [f32; LEGS],
+    /// Stabiliser (harness / walking frame) force on the trunk, N: forward, up.
+    pub stabiliser_force: [f32; 2],
+    /// Pelvis position in the sagittal plane, m: forward, up.
+    pub pelvis_position: [f32; 2],
+    /// Trunk pitch, rad (forward lean positive).
+    pub trunk_pitch: f32,
+    /// Stabiliser torque on the trunk about the lateral axis, N m.
+    pub stabiliser_torque: f32,
+}
+
+const _: () = {
+    use core::mem::{offset_of, size_of};
+    assert!(size_of::<TruthFrame>() == 136);
+    assert!(offset_of!(TruthFrame, angle) == 16);
+    assert!(offset_of!(TruthFrame, muscle_torque) == 48);
+    assert!(offset_of!(TruthFrame, contact_heel) == 96);
+    assert!(offset_of!(TruthFrame, stabiliser_force) == 112);
+    assert!(offset_of!(TruthFrame, pelvis_position) == 120);
+    assert!(offset_of!(TruthFrame, trunk_pitch) == 128);
+    assert!(offset_of!(TruthFrame, stabiliser_torque) == 132);
+};
