@@ -2,6 +2,10 @@
 
 use crate::joint::{JOINTS, LEGS};
 use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
+#[cfg(feature = "iceoryx2")]
+use iceoryx2_bb_derive_macros::ZeroCopySend;
+#[cfg(feature = "iceoryx2")]
+use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 
 /// Per-joint safety-action bits in [`DiagnosticsFrame::safety`].
 pub mod safety_bits {
@@ -21,6 +25,8 @@ pub mod safety_bits {
 /// `requested = assist + tracking + impedance + admittance + inertia` (before the safety
 /// envelope) and `commanded` is what went out in the [`crate::TorqueFrame`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, FromBytes, IntoBytes, KnownLayout, Immutable)]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend))]
+#[cfg_attr(feature = "iceoryx2", type_name("exo::DiagnosticsFrame"))]
 #[repr(C)]
 pub struct DiagnosticsFrame {
     /// The `seq` of the sensor frame of this tick.

@@ -2,11 +2,17 @@
 
 use crate::joint::{JOINTS, LEGS};
 use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
+#[cfg(feature = "iceoryx2")]
+use iceoryx2_bb_derive_macros::ZeroCopySend;
+#[cfg(feature = "iceoryx2")]
+use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 
 /// One tick of sensor readings, published by the sensors (or the simulator) with `seq = k`.
 ///
 /// Per-joint arrays follow [`crate::Joint::ALL`]; per-leg arrays follow [`crate::Leg::ALL`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, FromBytes, IntoBytes, KnownLayout, Immutable)]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend))]
+#[cfg_attr(feature = "iceoryx2", type_name("exo::SensorFrame"))]
 #[repr(C)]
 pub struct SensorFrame {
     /// Sequence number, one per published frame; gaps and repeats are faults.

@@ -2,10 +2,16 @@
 
 use crate::joint::{JOINTS, LEGS};
 use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
+#[cfg(feature = "iceoryx2")]
+use iceoryx2_bb_derive_macros::ZeroCopySend;
+#[cfg(feature = "iceoryx2")]
+use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 
 /// Ground truth of one simulated tick. The controller never sees it; review metrics
 /// (wearer effort, seed 000 eq (12)) are computed from it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, FromBytes, IntoBytes, KnownLayout, Immutable)]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend))]
+#[cfg_attr(feature = "iceoryx2", type_name("exo::TruthFrame"))]
 #[repr(C)]
 pub struct TruthFrame {
     /// The `seq` of the sensor frame published this tick.

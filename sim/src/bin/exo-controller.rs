@@ -1,0 +1,2 @@
+//! The host controller process (work in progress).
+fn main() {}

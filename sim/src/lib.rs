@@ -1,0 +1,1 @@
+//! The exo host simulator (work in progress).

@@ -1,0 +1,1 @@
+//! Helpers shared by the closed-loop integration tests in `tests/tests/`.
