@@ -1,0 +1,246 @@
+//! QEMU board: `qemu-system-arm -machine mps2-an386 -cpu cortex-m4` (Cortex-M4F, FPU on).
+//!
+//! - Sensors replay the sequence of raw [`SensorFrame`] bytes embedded at build time
+//!   (`EXO_REPLAY`), one frame per tick, recorded `seq` anomalies included; the run ends with
+//!   the sequence.
+//! - Actuators write each [`TorqueFrame`] (48 bytes) to `torques.bin` in QEMU's working
+//!   directory through semihosting; the [`DiagnosticsFrame`] of each tick goes to
+//!   `diagnostics.bin` and the cost of `step` (SysTick counts, little-endian `u32`) to
+//!   `cost.bin`. At boot the image writes its configuration, re-encoded with postcard, to
+//!   `config.bin`, so the host can check the image runs the very same `Config`.
+//! - The watchdog is the AN386's CMSDK APB watchdog at `0x4000_8000`: its first expiry raises
+//!   NMI (handled in `main.rs`: zero torque, report, exit with failure), a second one resets.
+//! - The core clock (and so SysTick) is the AN386's 25 MHz. With `-icount shift=0` QEMU's
+//!   virtual clock advances 1 ns per instruction, so one SysTick count is 40 instructions;
+//!   [`calibrate`] measures that ratio at boot with a loop of known length.
+
+use super::{
+    Board, HaltReason, MotorDrivers, SensorSource, Telemetry, TickReport, Watchdog,
+};
+use core::sync::atomic::{AtomicUsize, Ordering};
+use cortex_m::peripheral::SYST;
+use cortex_m_semihosting::{debug, hprintln, nr};
+use exo_control::Config;
+use exo_frames::{DiagnosticsFrame, FromBytes, IntoBytes, JOINTS, JointMode, SensorFrame, TorqueFrame};
+
+/// The replayed sensor sequence (whole frames: `build.rs` checks the length).
+static REPLAY: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/replay.bin"));
+/// Tick indices (little-endian `u32`, ascending) at which to provoke an overrun.
+static INJECT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/inject.bin"));
+
+/// Instructions burnt at an injected tick: 1.5 ms at `-icount shift=0`, so the tick overruns.
+const INJECT_BURN_LOOPS: u32 = 750_000;
+
+/// Semihosting file of the torque frames; kept where the fault handlers can reach it.
+static TORQUE_FD: AtomicUsize = AtomicUsize::new(usize::MAX);
+
+/// CMSDK APB watchdog registers (ARM DDI 0479, §4.5).
+mod wdog {
+    pub const BASE: usize = 0x4000_8000;
+    pub const LOAD: usize = BASE;
+    pub const CONTROL: usize = BASE + 0x008;
+    pub const INTCLR: usize = BASE + 0x00C;
+    pub const LOCK: usize = BASE + 0xC00;
+    pub const UNLOCK_KEY: u32 = 0x1ACC_E551;
+    /// INTEN | RESEN: interrupt on the first expiry, reset on the second.
+    pub const INTEN_RESEN: u32 = 0b11;
+}
+
+/// Watchdog period: 5 ticks of the 25 MHz watchdog clock.
+const WATCHDOG_COUNTS: u32 = 25_000_000 / 1000 * 5;
+
+/// The QEMU mps2-an386 board.
+#[derive(Debug)]
+pub struct QemuBoard {
+    /// Next replay frame.
+    next: usize,
+    /// Next entry of [`INJECT`].
+    inject_next: usize,
+    diagnostics_fd: Option<usize>,
+    cost_fd: Option<usize>,
+}
+
+/// Opens (creating or truncating) a host file for binary writing; `name` ends in a NUL.
+fn open_write(name: &[u8]) -> Option<usize> {
+    // SAFETY: semihosting OPEN reads `name.len() - 1` bytes at `name`, a live NUL-terminated
+    // slice; QEMU's semihosting implements the call.
+    let fd = unsafe {
+        cortex_m_semihosting::syscall!(
+            OPEN,
+            name.as_ptr(),
+            nr::open::W_TRUNC_BINARY,
+            name.len() - 1
+        )
+    };
+    (fd as isize >= 0).then_some(fd)
+}
+
+/// Writes all of `bytes` to a semihosting file.
+fn write_all(fd: usize, bytes: &[u8]) {
+    // SAFETY: semihosting WRITE reads `bytes.len()` bytes at `bytes.as_ptr()`, a live slice.
+    // It returns the count NOT written; QEMU writes host files whole, so one call suffices.
+    unsafe {
+        cortex_m_semihosting::syscall!(WRITE, fd, bytes.as_ptr(), bytes.len());
+    }
+}
+
+/// Writes a 32-bit word to a memory-mapped register.
+fn reg_write(addr: usize, value: u32) {
+    // SAFETY: `addr` is one of the CMSDK watchdog registers of the AN386 memory map, owned by
+    // this board; a volatile store has no effect on Rust-visible memory.
+    unsafe { core::ptr::write_volatile(addr as *mut u32, value) }
+}
+
+/// A loop of exactly `2 * n` instructions (`subs`, `bne`).
+#[inline(always)]
+fn spin(n: u32) {
+    // SAFETY: pure register arithmetic and a local branch; touches no memory and no stack.
+    unsafe {
+        core::arch::asm!("1:", "subs {0}, #1", "bne 1b", inout(reg) n => _, options(nomem, nostack));
+    }
+}
+
+/// SysTick counts for `spin(n)`, with the counter free-running from the 0xFF_FFFF reload.
+fn measure_spin(syst: &mut SYST, n: u32) -> u32 {
+    syst.set_reload(0x00FF_FFFF);
+    syst.clear_current();
+    syst.enable_counter();
+    let before = SYST::get_current();
+    spin(n);
+    let after = SYST::get_current();
+    syst.disable_counter();
+    before.wrapping_sub(after) & 0x00FF_FFFF
+}
+
+/// Measures SysTick counts for two loops whose lengths differ by exactly 20,000 instructions:
+/// the difference of the counts gives instructions per count, independent of call overhead.
+fn calibrate(syst: &mut SYST) -> (u32, u32) {
+    syst.set_clock_source(cortex_m::peripheral::syst::SystClkSource::Core);
+    (measure_spin(syst, 10_000), measure_spin(syst, 20_000))
+}
+
+impl SensorSource for QemuBoard {
+    fn acquire(&mut self, _tick: u64) -> Option<SensorFrame> {
+        let start = self.next.checked_mul(core::mem::size_of::<SensorFrame>())?;
+        let bytes = REPLAY.get(start..start + core::mem::size_of::<SensorFrame>())?;
+        self.next += 1;
+        SensorFrame::read_from_bytes(bytes).ok()
+    }
+}
+
+impl MotorDrivers for QemuBoard {
+    fn command(&mut self, frame: &TorqueFrame) {
+        let fd = TORQUE_FD.load(Ordering::Relaxed);
+        if fd != usize::MAX {
+            write_all(fd, frame.as_bytes());
+        }
+    }
+
+    fn emergency_zero_torque() {
+        // The "motors" are the torque file: the last frame in it is a zero, all-safe frame
+        // with a zero seq, which the host comparison reports as a difference.
+        let frame = TorqueFrame {
+            torque: [0.0; JOINTS],
+            mode: [JointMode::Safe.code(); JOINTS],
+            ..TorqueFrame::default()
+        };
+        let fd = TORQUE_FD.load(Ordering::Relaxed);
+        if fd != usize::MAX {
+            write_all(fd, frame.as_bytes());
+        }
+    }
+}
+
+impl Watchdog for QemuBoard {
+    fn feed_watchdog(&mut self) {
+        // Writing INTCLR clears the interrupt and reloads the counter.
+        reg_write(wdog::INTCLR, 1);
+    }
+}
+
+impl Telemetry for QemuBoard {
+    fn record(&mut self, _torque: &TorqueFrame, diagnostics: &DiagnosticsFrame, step_counts: u32) {
+        if let Some(fd) = self.diagnostics_fd {
+            write_all(fd, diagnostics.as_bytes());
+        }
+        if let Some(fd) = self.cost_fd {
+            write_all(fd, &step_counts.to_le_bytes());
+        }
+    }
+}
+
+impl Board for QemuBoard {
+    const CORE_CLOCK_HZ: u32 = 25_000_000;
+
+    fn init() -> Self {
+        if let Some(fd) = open_write(b"torques.bin\0") {
+            TORQUE_FD.store(fd, Ordering::Relaxed);
+        }
+        reg_write(wdog::LOCK, wdog::UNLOCK_KEY);
+        reg_write(wdog::LOAD, WATCHDOG_COUNTS);
+        reg_write(wdog::CONTROL, wdog::INTEN_RESEN);
+        reg_write(wdog::LOCK, 0);
+        Self {
+            next: 0,
+            inject_next: 0,
+            diagnostics_fd: open_write(b"diagnostics.bin\0"),
+            cost_fd: open_write(b"cost.bin\0"),
+        }
+    }
+
+    fn boot_report(&mut self, config: &Config, syst: &mut SYST) {
+        let mut buf = [0u8; 4096];
+        match postcard::to_slice(config, &mut buf) {
+            Ok(bytes) => {
+                if let Some(fd) = open_write(b"config.bin\0") {
+                    write_all(fd, bytes);
+                }
+            }
+            Err(_) => self.fail(HaltReason::Config),
+        }
+        let (short, long) = calibrate(syst);
+        hprintln!(
+            "exo-fw boot board=mps2-an386 frames={} config_bytes={} calib_10k={} calib_20k={}",
+            REPLAY.len() / core::mem::size_of::<SensorFrame>(),
+            crate::embedded_config::CONFIG_BYTES.len(),
+            short,
+            long
+        );
+    }
+
+    fn idle() {}
+
+    fn injection_point(&mut self, tick: u64) {
+        let at = self.inject_next * 4;
+        let Some(word) = INJECT.get(at..at + 4) else {
+            return;
+        };
+        let mut le = [0u8; 4];
+        le.copy_from_slice(word);
+        if u64::from(u32::from_le_bytes(le)) == tick {
+            self.inject_next += 1;
+            spin(INJECT_BURN_LOOPS);
+        }
+    }
+
+    fn finish(&mut self, report: &TickReport) -> ! {
+        hprintln!(
+            "exo-fw done ticks={} overruns={} stack_bytes={}",
+            report.ticks,
+            report.overruns,
+            crate::stack::high_water_mark()
+        );
+        debug::exit(debug::EXIT_SUCCESS);
+        loop {
+            cortex_m::asm::wfi();
+        }
+    }
+
+    fn halt(reason: HaltReason) -> ! {
+        hprintln!("exo-fw halt reason={}", reason.name());
+        debug::exit(debug::EXIT_FAILURE);
+        loop {
+            cortex_m::asm::wfi();
+        }
+    }
+}

@@ -1,0 +1,79 @@
+//! exo firmware: the exo controller at 1 kHz on a Cortex-M4F.
+//!
+//! One periodic task, the SysTick exception at 1 kHz (`runtime`), acquires a
+//! [`exo_frames::SensorFrame`] from the board, calls the very same `exo_control::Controller::step`
+//! the host runs, and commands the torques. Overruns are detected from the hardware (the SysTick
+//! exception is pending again when a tick ends: the next tick was due), counted, flagged in the
+//! torque frame, and N in a row force zero torque (`overrun`). An independent watchdog resets
+//! (STM32 IWDG) or stops (QEMU CMSDK watchdog) a stuck image. HardFault, NMI and panic command
+//! zero torque before anything else.
+//!
+//! The hardware is reached only through the small traits of [`board`]; the board is chosen by
+//! cargo feature: `board-stm32` (STM32F407 Discovery, the default) or `board-qemu` (QEMU
+//! mps2-an386, replays an embedded sensor sequence and writes the torque frames out).
+//!
+//! The controller configuration is the subject profile compiled in by `build.rs`
+//! ([`embedded_config`]).
+#![no_std]
+#![no_main]
+
+mod board;
+mod embedded_config;
+mod overrun;
+mod runtime;
+mod stack;
+
+use board::{Board, MotorDrivers};
+use cortex_m_rt::{ExceptionFrame, entry, exception};
+
+#[cfg(feature = "board-stm32")]
+use defmt_rtt as _;
+
+#[entry]
+fn main() -> ! {
+    let Some(mut core) = cortex_m::Peripherals::take() else {
+        board::Active::halt(board::HaltReason::Boot)
+    };
+    let mut board = board::Active::init();
+    let config = match embedded_config::load() {
+        Ok(c) => c,
+        Err(_) => board.fail(board::HaltReason::Config),
+    };
+    board.boot_report(&config, &mut core.SYST);
+    let controller = match exo_control::Controller::new(&config) {
+        Ok(c) => c,
+        Err(_) => board.fail(board::HaltReason::Config),
+    };
+    runtime::start(core.SYST, board, controller)
+}
+
+/// The 1 kHz control task.
+#[exception]
+fn SysTick() {
+    static mut APP: Option<runtime::App<board::Active>> = None;
+    runtime::run_tick(APP);
+}
+
+/// A bus, usage or memory fault escalated here: zero torque first, then report and stop.
+#[exception]
+unsafe fn HardFault(_frame: &ExceptionFrame) -> ! {
+    board::Active::emergency_zero_torque();
+    board::Active::halt(board::HaltReason::HardFault)
+}
+
+/// The QEMU watchdog interrupts through NMI before it resets: zero torque, report, stop.
+///
+/// # Safety
+/// cortex-m-rt requires NMI handlers to be `unsafe fn`, as an NMI can preempt critical
+/// sections; this one touches only the motor outputs and the report channel, then stops.
+#[exception]
+unsafe fn NonMaskableInt() {
+    board::Active::emergency_zero_torque();
+    board::Active::halt(board::HaltReason::Watchdog)
+}
+
+#[panic_handler]
+fn panic(_info: &core::panic::PanicInfo) -> ! {
+    board::Active::emergency_zero_torque();
+    board::Active::halt(board::HaltReason::Panic)
+}
