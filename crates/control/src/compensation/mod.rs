@@ -1,36 +1,46 @@
-//! Joint-level compensation: velocity/acceleration estimation, virtual impedance compensation
-//! (seed 000 eq (10)), admittance control with an LQ tracker and Kalman observer, and emulated
-//! inertia compensation (seed 002).
+//! Joint-level compensation: velocity/acceleration estimation (seed 000 §2.2), virtual impedance
+//! compensation (seed 000 eq (10)), admittance control with an LQ tracker and a Kalman observer
+//! (seed 002 §7.1, Fig. 10) and emulated inertia compensation (seed 002 eq (11)).
 //!
-//! Everything here is per joint, in the joint order of [`exo_frames::Joint`]. The controller calls
-//! [`Compensation::step`] once per tick and adds the torque terms of [`CompensationOutput`] to the
-//! phase-sequence assist before the safety envelope.
+//! Everything is per joint, in the joint order of [`exo_frames::Joint`]. The controller calls
+//! [`Compensation::step`] once per tick and adds the torque terms of [`CompensationOutput`]
+//! (`impedance + admittance + inertia`) to the phase-sequence assist before the safety envelope.
+//! The maths is in docs/control/compensation.md and docs/control/admittance.md.
+//!
+//! Per joint and tick:
+//! 1. smoothed-difference velocity and acceleration (always);
+//! 2. Kalman observer `[θ̂, θ̂̇]`, predicted with the torque this module commanded last tick;
+//! 3. inertia compensator `τ_ic = −I_c · H_lo(θ̈)`;
+//! 4. impedance torque, eq (10);
+//! 5. admittance: model driven by `τ_net = τ_interaction + τ_ic`, LQ torque toward its state.
+//!    With admittance on, `τ_ic` acts through the model (Fig. 10) and `inertia` is reported 0
+//!    (`acceleration_filtered` still shows its input); with admittance off `τ_ic` is added to the
+//!    command (Fig. 8).
+//!
+//! Invalid input (`valid[j]` false, or a non-finite value this module needs): the joint's
+//! estimators hold, the admittance model is released, its torque terms are zero. A non-finite
+//! internal state (only reachable through absurd but finite inputs) resets that joint. Nothing
+//! here can panic or put a NaN in the output.
 
-use exo_frames::JOINTS;
+pub mod admittance;
+pub mod biquad;
+mod config;
+pub mod defaults;
+pub mod estimator;
+pub mod impedance;
+pub mod inertia;
+pub mod observer;
 
-/// Compensation parameters (produced off-line by exo-design).
-///
-/// Every feature is **off** by default: the numbers are the seed values, but which terms act
-/// is a decision for the subject profile (an admittance controller fights a phase-sequence assist
-/// that it does not know about, so it must not be on unless the profile asks for it).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct CompensationConfig {}
+pub use config::{
+    AdmittanceConfig, CompensationConfig, CompensationConfigError, EstimateSource, EstimatorConfig,
+    ImpedanceConfig, InertiaConfig, JointCompensationConfig, JointDynamics, ObserverConfig,
+};
 
-/// A compensation parameter that is out of range.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum CompensationConfigError {
-    /// A value is not finite.
-    NotFinite = 0,
-}
-
-impl CompensationConfig {
-    /// Checks every value.
-    pub fn validate(&self) -> Result<(), CompensationConfigError> {
-        Ok(())
-    }
-}
+use admittance::AdmittanceTracker;
+use estimator::DifferenceEstimator;
+use exo_frames::{JOINTS, Joint};
+use inertia::InertiaCompensator;
+use observer::KalmanObserver;
 
 /// What the compensation reads each tick, per joint.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -52,7 +62,8 @@ pub struct CompensationInput {
 /// What the compensation produced this tick, per joint.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CompensationOutput {
-    /// Velocity the rest of the controller uses (measured or estimated), rad/s.
+    /// Velocity the rest of the controller uses (measured where available, else the
+    /// smoothed-difference estimate), rad/s.
     pub velocity: [f32; JOINTS],
     /// Smoothed-difference acceleration estimate, rad/s².
     pub acceleration: [f32; JOINTS],
@@ -62,13 +73,14 @@ pub struct CompensationOutput {
     pub impedance: [f32; JOINTS],
     /// Admittance LQ tracker torque, N m.
     pub admittance: [f32; JOINTS],
-    /// Emulated inertia compensation torque added to the command, N m.
+    /// Emulated inertia compensation torque added to the command directly, N m (0 when it acts
+    /// through the admittance model).
     pub inertia: [f32; JOINTS],
     /// Kalman observer angle, rad.
     pub observer_angle: [f32; JOINTS],
     /// Kalman observer velocity, rad/s.
     pub observer_velocity: [f32; JOINTS],
-    /// Admittance-model reference angle, rad.
+    /// Admittance-model reference angle, rad (the observer angle while admittance is off).
     pub reference_angle: [f32; JOINTS],
     /// Admittance-model reference velocity, rad/s.
     pub reference_velocity: [f32; JOINTS],
@@ -76,54 +88,216 @@ pub struct CompensationOutput {
     pub lq_integral: [f32; JOINTS],
 }
 
-/// The compensation state of all four joints.
+/// The state of one joint.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct JointState {
+    difference: DifferenceEstimator,
+    observer: KalmanObserver,
+    inertia: InertiaCompensator,
+    tracker: AdmittanceTracker,
+    /// Torque this module commanded last tick (the observer's input).
+    last_torque: f32,
+}
+
+impl JointState {
+    fn is_finite(&self) -> bool {
+        self.difference.is_finite()
+            && self.observer.is_finite()
+            && self.inertia.is_finite()
+            && self.tracker.is_finite()
+            && self.last_torque.is_finite()
+    }
+}
+
+/// The compensation state of all four joints: no heap, a few hundred bytes.
 #[derive(Clone, Debug)]
 pub struct Compensation {
-    last_angle: [f32; JOINTS],
-    primed: [bool; JOINTS],
+    joints: [JointState; JOINTS],
 }
 
 impl Compensation {
     /// A fresh state for this configuration.
     pub fn new(config: &CompensationConfig) -> Self {
-        let _ = config;
+        let _ = config; // all state starts at rest; the config is read every step
         Self {
-            last_angle: [0.0; JOINTS],
-            primed: [false; JOINTS],
+            joints: [JointState::default(); JOINTS],
         }
     }
 
     /// Forgets all history (filters, observer, admittance model).
     pub fn reset(&mut self) {
-        self.primed = [false; JOINTS];
+        self.joints = [JointState::default(); JOINTS];
     }
 
-    /// One tick.
+    /// One tick for all joints; `out` is overwritten.
     pub fn step(
         &mut self,
         config: &CompensationConfig,
         input: &CompensationInput,
         out: &mut CompensationOutput,
     ) {
-        let _ = config;
         *out = CompensationOutput::default();
-        for j in 0..JOINTS {
-            let measured = input.velocity_measured & (1 << j) != 0;
-            if !input.valid[j] || !input.angle[j].is_finite() {
-                continue;
+        for joint in Joint::ALL {
+            let j = joint as usize;
+            let hip = joint.leg().hip() as usize;
+            let hip_angle = input.angle[hip];
+            let hip_ok = input.valid[hip] && hip_angle.is_finite();
+            let state = &mut self.joints[j];
+            step_joint(
+                config,
+                config.joint(joint),
+                state,
+                input,
+                j,
+                hip_ok.then_some(hip_angle),
+                out,
+            );
+            if !state.is_finite() {
+                // Unreachable with finite inputs of sane size; never let it spread.
+                *state = JointState::default();
+                clear_joint(out, j);
             }
-            let v = if self.primed[j] {
-                (input.angle[j] - self.last_angle[j]) / crate::DT
-            } else {
-                0.0
-            };
-            self.last_angle[j] = input.angle[j];
-            self.primed[j] = true;
-            out.velocity[j] = if measured && input.velocity[j].is_finite() {
-                input.velocity[j]
-            } else {
-                v
-            };
         }
+    }
+}
+
+fn clear_joint(out: &mut CompensationOutput, j: usize) {
+    for field in [
+        &mut out.velocity,
+        &mut out.acceleration,
+        &mut out.acceleration_filtered,
+        &mut out.impedance,
+        &mut out.admittance,
+        &mut out.inertia,
+        &mut out.observer_angle,
+        &mut out.observer_velocity,
+        &mut out.reference_angle,
+        &mut out.reference_velocity,
+        &mut out.lq_integral,
+    ] {
+        field[j] = 0.0;
+    }
+}
+
+fn finite_or_zero(v: f32) -> f32 {
+    if v.is_finite() { v } else { 0.0 }
+}
+
+fn step_joint(
+    all: &CompensationConfig,
+    c: &JointCompensationConfig,
+    s: &mut JointState,
+    input: &CompensationInput,
+    j: usize,
+    hip_angle: Option<f32>,
+    out: &mut CompensationOutput,
+) {
+    let angle = input.angle[j];
+    let measured = input.velocity_measured & (1 << j) != 0;
+    let measured_velocity = measured.then_some(input.velocity[j]);
+    let torque_in = input.interaction_torque[j];
+    let valid = input.valid[j]
+        && angle.is_finite()
+        && measured_velocity.is_none_or(f32::is_finite)
+        && torque_in.is_finite();
+
+    if !valid {
+        s.difference.skip();
+        s.observer.skip();
+        s.tracker.release(s.observer.state());
+        s.last_torque = 0.0;
+        let x = s.observer.state();
+        out.velocity[j] = s.difference.velocity();
+        out.acceleration[j] = s.difference.acceleration();
+        out.acceleration_filtered[j] = s.inertia.filtered();
+        out.observer_angle[j] = x[0];
+        out.observer_velocity[j] = x[1];
+        out.reference_angle[j] = x[0];
+        out.reference_velocity[j] = x[1];
+        return;
+    }
+
+    // 1. smoothed differences (seed 000 §2.2)
+    let e = &all.estimator;
+    let (velocity, acceleration) = s.difference.step(
+        &e.velocity_sos,
+        &e.acceleration_sos,
+        angle,
+        measured_velocity,
+    );
+    // 2. Kalman observer (seed 002 Fig. 10)
+    let x = s.observer.step(
+        &c.observer,
+        s.last_torque,
+        angle,
+        measured_velocity,
+        velocity,
+    );
+    let observer_acceleration = s.observer.acceleration();
+
+    out.velocity[j] = velocity;
+    out.acceleration[j] = acceleration;
+    out.observer_angle[j] = x[0];
+    out.observer_velocity[j] = x[1];
+
+    let enabled = input.enabled[j];
+    // 3. inertia compensator (seed 002 eq (11)); filtered every tick so enabling is bumpless
+    let (_, a_ic) = pick(
+        c.inertia.source,
+        velocity,
+        acceleration,
+        x[1],
+        observer_acceleration,
+    );
+    let (filtered, tau_ic) = s.inertia.step(&c.inertia, a_ic);
+    out.acceleration_filtered[j] = filtered;
+    let tau_ic = if c.inertia.enabled { tau_ic } else { 0.0 };
+
+    // 4. virtual impedance (seed 000 eq (10)); a knee needs its hip angle for the gravity term
+    let impedance = match (c.impedance.enabled, hip_angle) {
+        (true, Some(hip)) if enabled => {
+            let (v, a) = pick(
+                c.impedance.source,
+                velocity,
+                acceleration,
+                x[1],
+                observer_acceleration,
+            );
+            let hip = if c.impedance.gravity_hip_coupling == 0.0 {
+                0.0
+            } else {
+                hip
+            };
+            finite_or_zero(impedance::impedance_torque(&c.impedance, angle, hip, v, a))
+        }
+        _ => 0.0,
+    };
+
+    // 5. admittance + LQ tracker (seed 002 eq (15)–(17), Fig. 10)
+    let (admittance, inertia) = if c.admittance.enabled && enabled {
+        let t = s.tracker.step(&c.admittance, x, torque_in + tau_ic);
+        out.reference_angle[j] = t.reference_angle;
+        out.reference_velocity[j] = t.reference_velocity;
+        out.lq_integral[j] = t.integral;
+        (finite_or_zero(t.torque), 0.0)
+    } else {
+        s.tracker.release(x);
+        out.reference_angle[j] = x[0];
+        out.reference_velocity[j] = x[1];
+        let direct = if enabled { finite_or_zero(tau_ic) } else { 0.0 };
+        (0.0, direct)
+    };
+
+    out.impedance[j] = impedance;
+    out.admittance[j] = admittance;
+    out.inertia[j] = inertia;
+    s.last_torque = impedance + admittance + inertia;
+}
+
+/// `(velocity, acceleration)` from the selected estimate.
+fn pick(src: EstimateSource, v_diff: f32, a_diff: f32, v_obs: f32, a_obs: f32) -> (f32, f32) {
+    match src {
+        EstimateSource::Difference => (v_diff, a_diff),
+        EstimateSource::Observer => (v_obs, a_obs),
     }
 }

@@ -1,0 +1,30 @@
+//! Virtual impedance compensation, seed 000 eq (10):
+//!
+//! ```text
+//! τ_a = (I_h − I_v) θ̈ + (D_h − D_v) θ̇ + (M_h − M_v) g l_h · s · sin φ + (C_a − C_v) tanh(θ̇ / ε)
+//! ```
+//!
+//! Substituted into the joint model eq (9) it leaves the wearer moving the virtual joint of
+//! eq (11). `φ` is the segment's angle from its hanging position and `s = gravity_sign` its
+//! sign relative to θ (see [`ImpedanceConfig`]); `sign θ̇` is replaced by `tanh(θ̇ / ε)`, which
+//! equals it to within 2 % for |θ̇| > 2.3 ε but is continuous through zero, so velocity noise
+//! around a reversal does not make the Coulomb term chatter between ±(C_a − C_v).
+
+use super::config::ImpedanceConfig;
+
+/// The compensating torque of eq (10), N m. `hip_angle` is the same leg's hip angle (used only
+/// through `gravity_hip_coupling`).
+pub fn impedance_torque(
+    c: &ImpedanceConfig,
+    angle: f32,
+    hip_angle: f32,
+    velocity: f32,
+    acceleration: f32,
+) -> f32 {
+    let (x, v) = (&c.identified, &c.target);
+    let phi = c.gravity_sign * angle + c.gravity_hip_coupling * hip_angle + c.gravity_offset;
+    (x.inertia - v.inertia) * acceleration
+        + (x.viscous - v.viscous) * velocity
+        + (x.gravity - v.gravity) * c.gravity_sign * libm::sinf(phi)
+        + (x.coulomb - v.coulomb) * libm::tanhf(velocity / c.coulomb_smoothing)
+}
