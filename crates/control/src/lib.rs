@@ -11,8 +11,15 @@
 #![deny(unsafe_code)]
 
 pub mod compensation;
-mod config;
+pub mod config;
 mod controller;
+pub mod debounce;
+pub mod gait;
+pub mod input;
+pub mod phase;
+pub mod ramp;
+pub mod safety;
+pub mod support;
 
 pub use config::{Config, ConfigError};
 pub use controller::Controller;

@@ -1,0 +1,192 @@
+//! The safety envelope, applied to every joint after every controller, in every build.
+//!
+//! In this order, per joint:
+//!
+//! 1. **Safe torque**: a joint whose input is invalid or stale (decided by [`crate::input`])
+//!    is commanded the *safe torque*, defined as **zero actuator torque** (the joint is left
+//!    to the wearer, the drive backdriven). A non-finite requested torque is treated as 0.
+//! 2. **Angle fade**: within `fade_band` of an anthropometric limit, the torque *pushing
+//!    toward* that limit is scaled by the remaining distance over the band (1 at the band's
+//!    edge, 0 at and beyond the limit). Torque pushing away from the limit is never faded.
+//! 3. **Torque limit**: `|τ| ≤ torque_limit`.
+//! 4. **Rate limit**: `|τ − τ_prev| ≤ rate_limit · DT` per tick, including the way down to the
+//!    safe torque, so even a fault never steps the actuator (24 N m reach zero in 24 ms at the
+//!    default 1000 N m/s). Because the previous torque is within the limit, so is the result.
+//!
+//! Every clipping sets its [`exo_frames::safety_bits`] bit and [`Fault`] flag.
+
+use crate::DT;
+use crate::config::SafetyConfig;
+use exo_frames::{Fault, FaultFlags, JOINTS, safety_bits};
+
+/// `x` clamped into `[lo, hi]`; NaN maps to `fallback`. Never panics, whatever the bounds.
+pub fn clamp_or(x: f32, lo: f32, hi: f32, fallback: f32) -> f32 {
+    if x.is_nan() {
+        fallback
+    } else if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
+
+/// What the envelope did this tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnvelopeOutput {
+    /// Commanded torque per joint, N m.
+    pub torque: [f32; JOINTS],
+    /// Per-joint [`safety_bits`] of the clipping actions.
+    pub bits: [u8; JOINTS],
+    /// The limiting faults raised.
+    pub faults: FaultFlags,
+}
+
+/// The envelope's memory: the last commanded torque (for the rate limit).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Envelope {
+    last: [f32; JOINTS],
+}
+
+/// The fade factor of a torque `torque` at `angle` between `min` and `max`.
+fn fade(torque: f32, angle: f32, min: f32, max: f32, band: f32) -> f32 {
+    let room = if torque > 0.0 {
+        max - angle
+    } else if torque < 0.0 {
+        angle - min
+    } else {
+        return 1.0;
+    };
+    if band > 0.0 {
+        clamp_or(room / band, 0.0, 1.0, 0.0)
+    } else if room > 0.0 {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+impl Envelope {
+    /// The last commanded torque per joint, N m.
+    pub fn last(&self) -> [f32; JOINTS] {
+        self.last
+    }
+
+    /// Applies the envelope to `requested`; `safe[j]` forces joint `j` to the safe torque.
+    pub fn apply(
+        &mut self,
+        config: &SafetyConfig,
+        requested: &[f32; JOINTS],
+        angle: &[f32; JOINTS],
+        safe: &[bool; JOINTS],
+    ) -> EnvelopeOutput {
+        let mut out = EnvelopeOutput::default();
+        for j in 0..JOINTS {
+            let mut bits = 0;
+            let mut t = if safe[j] || !requested[j].is_finite() {
+                0.0
+            } else {
+                requested[j]
+            };
+            if !safe[j] {
+                let f = fade(
+                    t,
+                    angle[j],
+                    config.angle_min[j],
+                    config.angle_max[j],
+                    config.fade_band,
+                );
+                if f < 1.0 {
+                    t *= f;
+                    bits |= safety_bits::ANGLE_FADE;
+                    out.faults.set(Fault::AngleLimit);
+                }
+            }
+            let limit = config.torque_limit[j];
+            let limited = clamp_or(t, -limit, limit, 0.0);
+            if limited != t {
+                bits |= safety_bits::TORQUE_LIMITED;
+                out.faults.set(Fault::TorqueLimited);
+            }
+            let step = config.rate_limit[j] * DT;
+            let last = self.last[j];
+            let rated = clamp_or(limited, last - step, last + step, last);
+            if rated != limited {
+                bits |= safety_bits::RATE_LIMITED;
+                out.faults.set(Fault::RateLimited);
+            }
+            self.last[j] = rated;
+            out.torque[j] = rated;
+            out.bits[j] = bits;
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config() -> SafetyConfig {
+        SafetyConfig {
+            rate_limit: [1e9; JOINTS],
+            ..SafetyConfig::default()
+        }
+    }
+
+    #[test]
+    fn only_the_component_toward_a_limit_fades() {
+        let mut e = Envelope::default();
+        let c = config();
+        // Left hip 0.05 rad below its 2.0 rad limit with a 0.1 rad band: half the flexion.
+        let out = e.apply(
+            &c,
+            &[10.0, 0.0, 0.0, 0.0],
+            &[1.95, 0.5, 0.0, 0.5],
+            &[false; 4],
+        );
+        assert!((out.torque[0] - 5.0).abs() < 1e-4);
+        assert_ne!(out.bits[0] & safety_bits::ANGLE_FADE, 0);
+        let out = e.apply(
+            &c,
+            &[-10.0, 0.0, 0.0, 0.0],
+            &[1.95, 0.5, 0.0, 0.5],
+            &[false; 4],
+        );
+        assert_eq!(out.torque[0], -10.0);
+        // Beyond the limit: nothing toward it.
+        let out = e.apply(
+            &c,
+            &[10.0, 0.0, 0.0, 0.0],
+            &[2.1, 0.5, 0.0, 0.5],
+            &[false; 4],
+        );
+        assert_eq!(out.torque[0], 0.0);
+    }
+
+    #[test]
+    fn torque_and_rate_limits_hold() {
+        let mut e = Envelope::default();
+        let c = SafetyConfig::default();
+        let out = e.apply(&c, &[100.0, -100.0, f32::NAN, 0.5], &[0.5; 4], &[false; 4]);
+        assert_eq!(out.torque, [1.0, -1.0, 0.0, 0.5]);
+        assert!(out.faults.contains(Fault::RateLimited));
+        for _ in 0..100 {
+            e.apply(&c, &[100.0; 4], &[0.5; 4], &[false; 4]);
+        }
+        let out = e.apply(&c, &[100.0; 4], &[0.5; 4], &[false; 4]);
+        assert_eq!(out.torque, [40.0; 4]);
+        assert!(out.faults.contains(Fault::TorqueLimited));
+        // The safe torque is reached through the rate limit.
+        let out = e.apply(&c, &[100.0; 4], &[0.5; 4], &[true; 4]);
+        assert_eq!(out.torque, [39.0; 4]);
+    }
+
+    #[test]
+    fn clamp_never_panics_and_maps_nan() {
+        assert_eq!(clamp_or(f32::NAN, -1.0, 1.0, 0.5), 0.5);
+        assert_eq!(clamp_or(3.0, f32::NAN, f32::NAN, 0.0), 3.0);
+        assert_eq!(clamp_or(3.0, 2.0, 1.0, 0.0), 1.0);
+    }
+}

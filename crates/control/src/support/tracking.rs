@@ -1,0 +1,136 @@
+//! PD tracking of the reference gait and constant-value control (seed 001 §4.3, eq (11)–(17)).
+//!
+//! Per leg, with the diagonal gains of eq (16)–(17) applied joint by joint:
+//!
+//! `τ = K (C θ_ref − θ) + K̂ (C θ̇_ref − θ̇)`        — eq (11) right leg, eq (12) left leg
+//!
+//! where `θ_ref`, `θ̇_ref` (eq (15)) come from the phase: in **swing**, the swing segment of the
+//! [`crate::gait::GaitTable`] played over `swing_ticks` (0.9 s); in **landing**, the constant
+//! last sample of that segment ("constant-value control until heel-on"); in **support** and
+//! **standing**, the constant support posture ("the reference angles of all joints are almost
+//! zero"). Each phase has its own gains (swing / landing / support), as §4.3 allows.
+//!
+//! The seed's `τ` are command voltages; here they are torques in N m with the seed's gains
+//! (100 N m/rad, 0.10 N m s/rad). `θ̇` is the compensation's velocity estimate (measured where
+//! a sensor exists).
+//!
+//! **Blend**: on entering a phase the reference starts at the previous phase's last reference
+//! (at task entry: the measured angle) and the difference to the new phase's reference decays
+//! linearly to zero over `blend_ticks`, its derivative entering `θ̇_ref`. The PD error is thus
+//! continuous across phase changes, so a change of phase never steps the torque by `K · Δθ`.
+
+use crate::DT;
+use crate::config::{Config, PdGains};
+use crate::support::intention::Intention;
+use exo_frames::{JOINTS, LEGS, Leg, Phase};
+
+/// PD torque and reference of the tick, per joint.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackingOutput {
+    /// Eq (11)–(12) torque per joint, N m.
+    pub torque: [f32; JOINTS],
+    /// `C θ_ref` (blended) per joint, rad.
+    pub reference_angle: [f32; JOINTS],
+    /// `C θ̇_ref` (blended) per joint, rad/s.
+    pub reference_velocity: [f32; JOINTS],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct LegTracking {
+    phase: Phase,
+    offset: [f32; 2],
+    reference: [f32; 2],
+}
+
+/// The reference state of both legs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tracking {
+    legs: [LegTracking; LEGS],
+}
+
+impl Default for Tracking {
+    fn default() -> Self {
+        Self::new(&[0.0; JOINTS])
+    }
+}
+
+impl Tracking {
+    /// A fresh reference starting at the measured `angle` (the next phase blends from it).
+    pub fn new(angle: &[f32; JOINTS]) -> Self {
+        let leg = |l: Leg| LegTracking {
+            phase: Phase::Idle,
+            offset: [0.0; 2],
+            reference: [angle[l.hip() as usize], angle[l.knee() as usize]],
+        };
+        Self {
+            legs: [leg(Leg::Left), leg(Leg::Right)],
+        }
+    }
+
+    /// Restarts from the measured `angle`.
+    pub fn reset(&mut self, angle: &[f32; JOINTS]) {
+        *self = Self::new(angle);
+    }
+
+    /// One tick: eq (11)–(12) for both legs.
+    pub fn step(
+        &mut self,
+        config: &Config,
+        intention: &Intention,
+        angle: &[f32; JOINTS],
+        velocity: &[f32; JOINTS],
+    ) -> TrackingOutput {
+        let p = &config.walk_support;
+        let mut out = TrackingOutput::default();
+        for leg in Leg::ALL {
+            let phase = intention.phase(leg);
+            let t = intention.phase_ticks(leg);
+            let (target, target_velocity, gains): ([f32; 2], [f32; 2], &PdGains) = match phase {
+                Phase::Swing => {
+                    let s = config.gait.swing(t, p.swing_ticks);
+                    (s.angle, s.velocity, &p.swing_gains)
+                }
+                Phase::Landing => {
+                    let s = config.gait.swing(p.swing_ticks, p.swing_ticks);
+                    (s.angle, [0.0; 2], &p.landing_gains)
+                }
+                _ => {
+                    let posture = [
+                        p.support_posture[leg.hip() as usize],
+                        p.support_posture[leg.knee() as usize],
+                    ];
+                    (posture, [0.0; 2], &p.support_gains)
+                }
+            };
+            let joints = [leg.hip() as usize, leg.knee() as usize];
+            let state = &mut self.legs[leg as usize];
+            let c = [p.c[joints[0]], p.c[joints[1]]];
+            let entering = state.phase != phase;
+            if entering {
+                state.phase = phase;
+            }
+            let blend = p.blend_ticks.max(1) as f32;
+            let (w, dw) = if t < p.blend_ticks {
+                (1.0 - t as f32 / blend, -1.0 / (blend * DT))
+            } else {
+                (0.0, 0.0)
+            };
+            for k in 0..2 {
+                let j = joints[k];
+                let c_ref = c[k] * target[k];
+                if entering {
+                    // The new reference starts where the previous one ended.
+                    state.offset[k] = state.reference[k] - c_ref;
+                }
+                let reference = c_ref + state.offset[k] * w;
+                let reference_velocity = c[k] * target_velocity[k] + state.offset[k] * dw;
+                state.reference[k] = reference;
+                out.reference_angle[j] = reference;
+                out.reference_velocity[j] = reference_velocity;
+                out.torque[j] = gains.k[j] * (reference - angle[j])
+                    + gains.k_hat[j] * (reference_velocity - velocity[j]);
+            }
+        }
+        out
+    }
+}
