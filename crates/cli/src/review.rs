@@ -1,15 +1,75 @@
-//! `exo review FILE.mcap [B.mcap]`.
+//! `exo review FILE.mcap [B.mcap] [--json] [--strict]`: the review of one run, or two side by
+//! side. The metrics are computed by `exo_log::review`; this module reads, prints and chooses
+//! the exit code.
+//!
+//! Exit codes: 0 when every file was reviewed (an incomplete file is reviewed as far as it
+//! could be read, with a warning on stderr); 1 when a file had nothing readable, or could not
+//! be opened; 2 with `--strict` when a file was incomplete (the review is still printed).
 
+use anyhow::Context;
+use exo_log::review::{self, Review};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Arguments of `exo review`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Log file.
-    pub file: String,
+    /// Log file to review; with a second file, the two runs are compared (B relative to A).
+    #[arg(value_name = "FILE.mcap", num_args = 1..=2, required = true)]
+    pub files: Vec<PathBuf>,
+    /// Print JSON instead of text (one review, or `{a, b, differences}` for two files).
+    #[arg(long)]
+    pub json: bool,
+    /// Exit with code 2 if a log is truncated or damaged (the review is printed anyway).
+    #[arg(long)]
+    pub strict: bool,
+}
+
+/// Exit code for `--strict` when a log was incomplete.
+const INCOMPLETE: u8 = 2;
+
+fn load(path: &std::path::Path) -> anyhow::Result<Review> {
+    let log = exo_log::read(path).with_context(|| format!("cannot review {}", path.display()))?;
+    if let Some(why) = &log.truncated {
+        eprintln!(
+            "exo review: warning: {} is incomplete; reviewing what was readable: {why}",
+            path.display()
+        );
+    }
+    Ok(review::review(&log))
 }
 
 /// Runs `exo review`.
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("review is not built yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let reviews = args
+        .files
+        .iter()
+        .map(|p| load(p))
+        .collect::<anyhow::Result<Vec<Review>>>()?;
+    let incomplete = reviews.iter().any(|r| r.truncated.is_some());
+    match reviews.as_slice() {
+        [one] => {
+            if args.json {
+                println!("{}", serde_json::to_string_pretty(one)?);
+            } else {
+                print!("{one}");
+            }
+        }
+        [a, b] => {
+            let c = review::compare(a, b);
+            if args.json {
+                println!("{}", serde_json::to_string_pretty(&c)?);
+            } else {
+                println!("A = {}", args.files[0].display());
+                println!("B = {}", args.files[1].display());
+                print!("{c}");
+            }
+        }
+        _ => anyhow::bail!("give one log to review or two to compare"),
+    }
+    Ok(if args.strict && incomplete {
+        ExitCode::from(INCOMPLETE)
+    } else {
+        ExitCode::SUCCESS
+    })
 }

@@ -1,0 +1,49 @@
+//! exo MCAP logs: what one run of the controller (simulated or real) leaves behind, and the
+//! review that turns it into the seeds' metrics.
+//!
+//! * [`LogWriter`] writes the four frame channels and the event channel to an MCAP file from a
+//!   logger thread, so the 1 ms loop never waits on the disk (an inline zstd chunk flush can take
+//!   several milliseconds, DESIGN.md "Measured here").
+//! * [`read`] reads a log back into frames, bit-exact, and tolerates a truncated or corrupt file:
+//!   it returns what was readable and says what was not.
+//! * [`review`] computes the seed metrics (wearer effort seed 000 eq (12), activation level per
+//!   phase seed 000 eq (1), RMS angular velocity seed 002 eq (23), steady-state swing frequency
+//!   seed 002 §8–9) and compares two runs.
+//!
+//! Messages are protobuf, with the schemas generated from one table per frame ([`schema`]), so
+//! Foxglove and the Python `mcap` library read the files natively. Every channel and field is
+//! described in `docs/log-format.md`.
+
+mod error;
+mod event;
+mod meta;
+mod proto;
+mod reader;
+pub mod review;
+pub mod schema;
+mod writer;
+
+pub use error::LogError;
+pub use event::{Event, derive_events};
+pub use meta::RunMetadata;
+pub use proto::DecodeError;
+pub use reader::{LogContents, read, read_bytes};
+pub use writer::{ChannelCounts, LogStats, LogWriter, QUEUE_CAPACITY};
+
+/// Duration of one controller tick in nanoseconds: the log time of a message is `tick × TICK_NS`
+/// (simulated time, so two runs of the same scenario give the same file).
+pub const TICK_NS: u64 = 1_000_000;
+
+/// The MCAP topics, one per channel.
+pub mod topic {
+    /// [`exo_frames::SensorFrame`]s.
+    pub const SENSOR: &str = "/sensor";
+    /// [`exo_frames::TorqueFrame`]s.
+    pub const TORQUE: &str = "/torque";
+    /// [`exo_frames::DiagnosticsFrame`]s.
+    pub const DIAGNOSTICS: &str = "/diagnostics";
+    /// [`exo_frames::TruthFrame`]s (simulator only).
+    pub const TRUTH: &str = "/truth";
+    /// [`crate::Event`]s.
+    pub const EVENTS: &str = "/events";
+}

@@ -1,0 +1,97 @@
+//! Run metadata: what produced a log, stored as one MCAP metadata record named `exo.run`.
+
+use crate::error::LogError;
+use std::collections::BTreeMap;
+
+/// Name of the MCAP metadata record.
+pub const METADATA_NAME: &str = "exo.run";
+/// Version of the log format (`docs/log-format.md`), stored under `log_format`.
+pub const LOG_FORMAT_VERSION: &str = "1";
+
+const RESERVED: [&str; 6] = [
+    "scenario",
+    "assist",
+    "seed",
+    "profile_toml",
+    "log_format",
+    "writer",
+];
+
+/// What a run was: enough to reproduce it (scenario, assist, seed, the profile TOML itself) and
+/// whatever else the producer wants kept (`extra`, e.g. duration, build, command line).
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct RunMetadata {
+    /// Scenario name (`walk`, `knee-swing`, …).
+    pub scenario: String,
+    /// Assistance on.
+    pub assist: bool,
+    /// Random seed of the run.
+    pub seed: u64,
+    /// The subject profile in force, as TOML text (exo-profile's form), so the log alone
+    /// reproduces the controller configuration.
+    pub profile_toml: String,
+    /// Further key/value pairs. Keys must not be one of the reserved keys above.
+    pub extra: Vec<(String, String)>,
+}
+
+impl RunMetadata {
+    /// The MCAP metadata map, with `log_format` and `writer` added.
+    pub(crate) fn to_map(&self) -> Result<BTreeMap<String, String>, LogError> {
+        let mut m = BTreeMap::new();
+        m.insert("scenario".into(), self.scenario.clone());
+        m.insert("assist".into(), self.assist.to_string());
+        m.insert("seed".into(), self.seed.to_string());
+        m.insert("profile_toml".into(), self.profile_toml.clone());
+        m.insert("log_format".into(), LOG_FORMAT_VERSION.into());
+        m.insert(
+            "writer".into(),
+            concat!("exo-log ", env!("CARGO_PKG_VERSION")).into(),
+        );
+        for (k, v) in &self.extra {
+            if RESERVED.contains(&k.as_str()) {
+                return Err(LogError::Metadata(format!(
+                    "extra key `{k}` is reserved (one of {RESERVED:?})"
+                )));
+            }
+            if m.insert(k.clone(), v.clone()).is_some() {
+                return Err(LogError::Metadata(format!("extra key `{k}` given twice")));
+            }
+        }
+        Ok(m)
+    }
+
+    /// Reads the map back. Unparsable values are reported, not guessed: they stay in `extra`
+    /// under their key and a note is returned.
+    pub(crate) fn from_map(m: &BTreeMap<String, String>) -> (RunMetadata, Vec<String>) {
+        let mut notes = Vec::new();
+        let mut meta = RunMetadata {
+            scenario: m.get("scenario").cloned().unwrap_or_default(),
+            profile_toml: m.get("profile_toml").cloned().unwrap_or_default(),
+            ..RunMetadata::default()
+        };
+        match m.get("assist").map(String::as_str) {
+            Some("true") => meta.assist = true,
+            Some("false") | None => {}
+            Some(other) => notes.push(format!("metadata `assist` = {other:?} is not a bool")),
+        }
+        if let Some(s) = m.get("seed") {
+            match s.parse() {
+                Ok(v) => meta.seed = v,
+                Err(_) => notes.push(format!("metadata `seed` = {s:?} is not a u64")),
+            }
+        }
+        if let Some(v) = m.get("log_format")
+            && v != LOG_FORMAT_VERSION
+        {
+            notes.push(format!(
+                "log format version {v} (this reader knows {LOG_FORMAT_VERSION})"
+            ));
+        }
+        meta.extra = m
+            .iter()
+            .filter(|(k, _)| !RESERVED.contains(&k.as_str()))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        (meta, notes)
+    }
+}

@@ -1,0 +1,233 @@
+//! The tolerant reader: every readable message of an exo log back into frames, bit-exact, and
+//! a plain statement of whatever could not be read.
+//!
+//! A log cut short (a killed process, a full disk) ends inside a record; a damaged one has a
+//! chunk whose CRC or compression fails. Both are common enough in the field that a reader which
+//! gives up on the whole file would lose hours of data, so this one reads record by record,
+//! skips a damaged chunk whose framing is intact, stops at the first record it cannot frame, and
+//! reports all of it in [`LogContents::truncated`].
+
+use crate::error::LogError;
+use crate::event::Event;
+use crate::meta::{METADATA_NAME, RunMetadata};
+use crate::schema::{DiagnosticsCodec, ENCODING, EventCodec, SensorCodec, TorqueCodec, TruthCodec};
+use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame, TruthFrame};
+use mcap::records::Record;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Undecodable messages reported by name; the rest are only counted.
+const MAX_REPORTED: usize = 5;
+
+/// Everything read from a log, in file order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LogContents {
+    /// The run metadata, if the file has an `exo.run` record.
+    pub metadata: Option<RunMetadata>,
+    /// `/sensor`.
+    pub sensors: Vec<SensorFrame>,
+    /// `/torque`.
+    pub torques: Vec<TorqueFrame>,
+    /// `/diagnostics`.
+    pub diagnostics: Vec<DiagnosticsFrame>,
+    /// `/truth`.
+    pub truths: Vec<TruthFrame>,
+    /// `/events`.
+    pub events: Vec<Event>,
+    /// Messages on channels that are not exo channels (another tool's), counted and skipped.
+    pub other_messages: u64,
+    /// `None` for a complete, intact file. Otherwise what was wrong (truncated, a damaged
+    /// chunk, undecodable messages, no footer): everything before and around it was read.
+    pub truncated: Option<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    Sensor,
+    Torque,
+    Diagnostics,
+    Truth,
+    Event,
+    Other,
+}
+
+#[derive(Debug, Default)]
+struct State {
+    out: LogContents,
+    schemas: HashMap<u16, (String, String)>,
+    channels: HashMap<u16, (Kind, String)>,
+    problems: Vec<String>,
+    undecodable: u64,
+    messages: u64,
+    last_log_time: u64,
+    past_data_end: bool,
+    footer: bool,
+}
+
+/// Reads a log file. See [`read_bytes`].
+pub fn read(path: &Path) -> Result<LogContents, LogError> {
+    let bytes = std::fs::read(path).map_err(|source| LogError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    read_bytes(&bytes).map_err(|e| match e {
+        LogError::Unreadable { reason } => LogError::Unreadable {
+            reason: format!("{}: {reason}", path.display()),
+        },
+        other => other,
+    })
+}
+
+/// Reads a log held in memory. A truncated or damaged file gives what was readable, with
+/// [`LogContents::truncated`] saying what was not; a file with nothing readable (not MCAP,
+/// empty, or damaged before its first message) is [`LogError::Unreadable`].
+pub fn read_bytes(buf: &[u8]) -> Result<LogContents, LogError> {
+    if buf.is_empty() {
+        return Err(unreadable("the file is empty"));
+    }
+    if !buf.starts_with(mcap::MAGIC) {
+        return Err(unreadable(
+            "not an MCAP file (it does not start with the MCAP magic bytes)",
+        ));
+    }
+    let mut st = State::default();
+    let records =
+        mcap::read::LinearReader::new_with_options(buf, mcap::read::Options::IgnoreEndMagic.into())
+            .map_err(|e| unreadable(&format!("not a readable MCAP file: {e}")))?;
+    for record in records {
+        match record {
+            Ok(Record::Chunk { header, data }) => read_chunk(&mut st, header, &data),
+            Ok(Record::Footer(_)) => st.footer = true,
+            Ok(r) => handle(&mut st, r),
+            Err(e) => {
+                st.problems.push(format!(
+                    "the file ends in the middle of a record or is damaged after {} messages \
+                     (last log time {:.3} s): {e}; everything before was read",
+                    st.messages,
+                    st.last_log_time as f64 * 1e-9
+                ));
+                break;
+            }
+        }
+    }
+    if st.problems.is_empty() && !(st.footer && buf.ends_with(mcap::MAGIC)) {
+        st.problems.push(
+            "the file has no complete footer (the writer did not finish): all its messages were read"
+                .into(),
+        );
+    }
+    if st.undecodable > 0 {
+        st.problems.push(format!(
+            "{} messages could not be decoded and were skipped",
+            st.undecodable
+        ));
+    }
+    let nothing = st.messages == 0 && st.out.metadata.is_none() && st.channels.is_empty();
+    if nothing && !st.problems.is_empty() {
+        return Err(unreadable(&format!(
+            "nothing readable: {}",
+            st.problems.join("; ")
+        )));
+    }
+    if !st.problems.is_empty() {
+        st.out.truncated = Some(st.problems.join("; "));
+    }
+    Ok(st.out)
+}
+
+fn unreadable(reason: &str) -> LogError {
+    LogError::Unreadable {
+        reason: reason.to_string(),
+    }
+}
+
+fn read_chunk(st: &mut State, header: mcap::records::ChunkHeader, data: &[u8]) {
+    let start = header.message_start_time;
+    let reader = match mcap::read::ChunkReader::new(header, data) {
+        Ok(r) => r,
+        Err(e) => {
+            st.problems.push(format!(
+                "a chunk starting at log time {:.3} s cannot be read ({e}); its messages were skipped",
+                start as f64 * 1e-9
+            ));
+            return;
+        }
+    };
+    for record in reader {
+        match record {
+            Ok(r) => handle(st, r),
+            Err(e) => {
+                st.problems.push(format!(
+                    "a chunk starting at log time {:.3} s is damaged ({e}); its messages from \
+                     there on were skipped",
+                    start as f64 * 1e-9
+                ));
+                return;
+            }
+        }
+    }
+}
+
+fn handle(st: &mut State, record: Record<'_>) {
+    match record {
+        Record::Schema { header, .. } if !st.past_data_end => {
+            st.schemas
+                .insert(header.id, (header.name.clone(), header.encoding.clone()));
+        }
+        Record::Channel(ch) if !st.past_data_end => {
+            let kind = match st.schemas.get(&ch.schema_id) {
+                Some((name, enc)) if enc == ENCODING && ch.message_encoding == ENCODING => {
+                    match name.as_str() {
+                        SensorCodec::NAME => Kind::Sensor,
+                        TorqueCodec::NAME => Kind::Torque,
+                        DiagnosticsCodec::NAME => Kind::Diagnostics,
+                        TruthCodec::NAME => Kind::Truth,
+                        EventCodec::NAME => Kind::Event,
+                        _ => Kind::Other,
+                    }
+                }
+                _ => Kind::Other,
+            };
+            st.channels.insert(ch.id, (kind, ch.topic.clone()));
+        }
+        Record::Metadata(m) if m.name == METADATA_NAME => {
+            let (meta, notes) = RunMetadata::from_map(&m.metadata);
+            st.problems.extend(notes);
+            st.out.metadata = Some(meta);
+        }
+        Record::Message { header, data } => {
+            st.messages += 1;
+            st.last_log_time = header.log_time;
+            let Some((kind, topic)) = st.channels.get(&header.channel_id) else {
+                st.undecodable += 1;
+                return;
+            };
+            if let Err(e) = decode_into(&mut st.out, *kind, &data) {
+                if st.undecodable < MAX_REPORTED as u64 {
+                    st.problems.push(format!(
+                        "message {} on {topic} at log time {:.3} s: {e}",
+                        header.sequence,
+                        header.log_time as f64 * 1e-9
+                    ));
+                }
+                st.undecodable += 1;
+            }
+        }
+        Record::DataEnd(_) => st.past_data_end = true,
+        _ => {}
+    }
+}
+
+fn decode_into(out: &mut LogContents, kind: Kind, data: &[u8]) -> Result<(), crate::DecodeError> {
+    match kind {
+        Kind::Sensor => out.sensors.push(SensorCodec::decode(data)?),
+        Kind::Torque => out.torques.push(TorqueCodec::decode(data)?),
+        Kind::Diagnostics => out.diagnostics.push(DiagnosticsCodec::decode(data)?),
+        Kind::Truth => out.truths.push(TruthCodec::decode(data)?),
+        Kind::Event => out
+            .events
+            .push(Event::from_record(EventCodec::decode(data)?)?),
+        Kind::Other => out.other_messages += 1,
+    }
+    Ok(())
+}

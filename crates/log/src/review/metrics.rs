@@ -1,0 +1,246 @@
+//! The seed metrics as plain functions of sample series (1 sample per 1 ms tick), so each can be
+//! checked against a hand-computed value.
+
+/// Samples per second: one per 1 ms tick.
+pub const SAMPLE_RATE_HZ: f64 = 1000.0;
+
+/// Window of the running RMS angular velocity, seed 002 eq (23): T = 0.15 s.
+pub const OMEGA_WINDOW_S: f64 = 0.15;
+
+/// Smallest swing amplitude (rad) for which a swing frequency is reported; below it the joint
+/// is taken as still and noise would make up the "frequency".
+pub const MIN_SWING_AMPLITUDE_RAD: f64 = 0.01;
+
+/// Hysteresis of the zero-crossing detector as a fraction of the swing amplitude.
+pub const SWING_HYSTERESIS: f64 = 0.25;
+
+/// Wearer effort, seed 000 eq (12): J_τm = (1/t_f) ∫₀^t_f |τ_m(t)| dt, the mean absolute muscle
+/// torque over the trial, here the mean of |τ_m| over equally spaced samples. `None` for no
+/// samples.
+pub fn mean_abs(samples: &[f64]) -> Option<f64> {
+    if samples.is_empty() {
+        return None;
+    }
+    Some(samples.iter().map(|x| x.abs()).sum::<f64>() / samples.len() as f64)
+}
+
+/// The running RMS angular velocity of seed 002 eq (23),
+/// Ω_h(t) = sqrt((1/T) ∫_{t−T}^{t} θ̇(τ)² dτ), for every sample whose window of `window`
+/// samples is complete (the first `window − 1` samples have none). The window sum slides, and
+/// is recomputed from scratch every window length so rounding cannot accumulate.
+pub fn running_rms(velocity: &[f64], window: usize) -> Vec<f64> {
+    let window = window.max(1);
+    if velocity.len() < window {
+        return Vec::new();
+    }
+    let mut out = Vec::with_capacity(velocity.len() + 1 - window);
+    let mut sum: f64 = velocity[..window].iter().map(|v| v * v).sum();
+    out.push((sum / window as f64).max(0.0).sqrt());
+    for i in window..velocity.len() {
+        if (i - window + 1).is_multiple_of(window) {
+            sum = velocity[i + 1 - window..=i].iter().map(|v| v * v).sum();
+        } else {
+            sum += velocity[i] * velocity[i] - velocity[i - window] * velocity[i - window];
+        }
+        out.push((sum / window as f64).max(0.0).sqrt());
+    }
+    out
+}
+
+/// Summary of Ω_h over a run.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct OmegaSummary {
+    /// Mean of Ω_h(t) over the whole run, rad/s.
+    pub mean_rad_s: f64,
+    /// Mean of Ω_h(t) over the steady state (the second half of the run, as seed 002 §8 takes
+    /// the last 7.5 s of its 15 s trials), rad/s.
+    pub steady_state_rad_s: f64,
+    /// Largest Ω_h(t), rad/s.
+    pub max_rad_s: f64,
+}
+
+/// Ω_h (eq (23), T = 0.15 s) summarised; `None` if the run is shorter than one window.
+/// `steady_from` is the first sample of the steady state.
+pub fn omega_summary(velocity: &[f64], steady_from: usize) -> Option<OmegaSummary> {
+    let window = (OMEGA_WINDOW_S * SAMPLE_RATE_HZ).round() as usize;
+    let omega = running_rms(velocity, window);
+    if omega.is_empty() {
+        return None;
+    }
+    let mean = omega.iter().sum::<f64>() / omega.len() as f64;
+    // omega[k] belongs to sample k + window − 1.
+    let first = steady_from.saturating_sub(window - 1).min(omega.len() - 1);
+    let steady = &omega[first..];
+    Some(OmegaSummary {
+        mean_rad_s: mean,
+        steady_state_rad_s: steady.iter().sum::<f64>() / steady.len() as f64,
+        max_rad_s: omega.iter().copied().fold(0.0, f64::max),
+    })
+}
+
+/// A steady swing.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Swing {
+    /// Swing frequency f_c, Hz.
+    pub frequency_hz: f64,
+    /// Swing amplitude A_c, rad (√2 × RMS about the mean: exact for a sinusoid).
+    pub amplitude_rad: f64,
+    /// Whole cycles the frequency was measured over.
+    pub cycles: usize,
+}
+
+/// Steady-state swing frequency f_c,ss of an angle series (seed 002 §8: the average frequency
+/// over the steady-state interval). Seed 002 takes it from the Hilbert transform of the lowest
+/// intrinsic mode and notes (footnote 4) that other methods serve for a steady swing; this uses
+/// upward zero crossings of the mean-removed angle with hysteresis (a crossing counts only after
+/// the angle went below −h, h = 25 % of the amplitude, so sensor noise cannot add crossings),
+/// each crossing time interpolated between samples: f = (crossings − 1) / (t_last − t_first).
+/// `None` when the swing is smaller than [`MIN_SWING_AMPLITUDE_RAD`] or shows fewer than two
+/// whole cycles.
+pub fn swing_frequency(time_s: &[f64], angle: &[f64]) -> Option<Swing> {
+    let n = time_s.len().min(angle.len());
+    if n < 3 {
+        return None;
+    }
+    let (t, x) = (&time_s[..n], &angle[..n]);
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let rms = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let amplitude = std::f64::consts::SQRT_2 * rms;
+    if amplitude.is_nan() || amplitude < MIN_SWING_AMPLITUDE_RAD {
+        return None;
+    }
+    let h = SWING_HYSTERESIS * amplitude;
+    let mut armed = false;
+    let mut crossings: Vec<f64> = Vec::new();
+    for i in 0..n {
+        let xi = x[i] - mean;
+        if xi < -h {
+            armed = true;
+        } else if armed && xi >= 0.0 && i > 0 {
+            let xp = x[i - 1] - mean;
+            let frac = if xi > xp { -xp / (xi - xp) } else { 0.0 };
+            crossings.push(t[i - 1] + frac.clamp(0.0, 1.0) * (t[i] - t[i - 1]));
+            armed = false;
+        }
+    }
+    let cycles = crossings.len().checked_sub(1)?;
+    if cycles < 2 {
+        return None;
+    }
+    let span = crossings[cycles] - crossings[0];
+    if span.is_nan() || span <= 0.0 {
+        return None;
+    }
+    Some(Swing {
+        frequency_hz: cycles as f64 / span,
+        amplitude_rad: amplitude,
+        cycles,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn effort_is_the_mean_absolute_torque() {
+        assert_eq!(mean_abs(&[1.0, -3.0, 2.0, -2.0]), Some(2.0));
+        assert_eq!(mean_abs(&[]), None);
+    }
+
+    #[test]
+    fn running_rms_of_a_step_and_a_constant() {
+        // Window 3 over [1,1,1,3,3,3]: sqrt((1+1+1)/3)=1, sqrt((1+1+9)/3), sqrt((1+9+9)/3), 3.
+        let out = running_rms(&[1.0, 1.0, 1.0, 3.0, 3.0, 3.0], 3);
+        let want = [1.0, (11.0f64 / 3.0).sqrt(), (19.0f64 / 3.0).sqrt(), 3.0];
+        assert_eq!(out.len(), 4);
+        for (a, b) in out.iter().zip(want) {
+            assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        }
+        // A long constant stays exact across the periodic recomputation.
+        let c = running_rms(&vec![-2.5; 10_000], 150);
+        assert!(c.iter().all(|v| (v - 2.5).abs() < 1e-12));
+        assert!(running_rms(&[1.0], 2).is_empty());
+    }
+
+    fn sine_velocity(a: f64, f: f64, n: usize) -> Vec<f64> {
+        // θ = A sin(2π f t) sampled at 1 kHz; θ̇ = A·2πf·cos(2π f t).
+        (0..n)
+            .map(|k| a * 2.0 * PI * f * (2.0 * PI * f * k as f64 * 1e-3).cos())
+            .collect()
+    }
+
+    #[test]
+    fn omega_of_a_sinusoid_matches_eq_22_when_the_window_spans_half_periods() {
+        // With T = 0.15 s exactly one half period (f = 10/3 Hz) the window mean of cos² is 1/2 at
+        // every t, so Ω_h(t) = A·2πf/√2 = √2·π·A·f, seed 002 eq (22), at every sample.
+        let (a, f) = (0.4, 10.0 / 3.0);
+        let s = omega_summary(&sine_velocity(a, f, 6000), 3000).unwrap();
+        let eq22 = 2f64.sqrt() * PI * a * f;
+        for v in [s.mean_rad_s, s.steady_state_rad_s, s.max_rad_s] {
+            assert!((v - eq22).abs() / eq22 < 1e-6, "{s:?} vs {eq22}");
+        }
+    }
+
+    #[test]
+    fn omega_of_a_slow_sinusoid_matches_the_closed_form_window_integral() {
+        // (1/T)∫_{t−T}^{t} (Aω cos ωτ)² dτ = (Aω)²/2 · [1 + (sin 2ωt − sin 2ω(t−T)) / (2ωT)].
+        // The discrete window covers samples k−149..k, i.e. the integral over
+        // [t − T + dt/2 − dt/2, t + dt/2] to midpoint accuracy.
+        let (a, f) = (0.5, 1.0);
+        let w = 2.0 * PI * f;
+        let v = sine_velocity(a, f, 20_000);
+        let out = running_rms(&v, 150);
+        let (t_win, dt) = (0.15, 1e-3);
+        let mut sum = 0.0;
+        for (i, got) in out.iter().enumerate() {
+            let t = (i + 149) as f64 * dt + dt / 2.0;
+            let ms = (a * w).powi(2) / 2.0
+                * (1.0 + ((2.0 * w * t).sin() - (2.0 * w * (t - t_win)).sin()) / (2.0 * w * t_win));
+            let want = ms.max(0.0).sqrt();
+            assert!(
+                (got - want).abs() < 2e-3 * a * w,
+                "sample {i}: {got} vs {want}"
+            );
+            sum += want;
+        }
+        let s = omega_summary(&v, 0).unwrap();
+        assert!(
+            (s.mean_rad_s - sum / out.len() as f64).abs() < 1e-3,
+            "{s:?}"
+        );
+        assert!(s.max_rad_s <= a * w + 1e-9);
+    }
+
+    #[test]
+    fn swing_frequency_of_known_sines() {
+        for f in [0.33, 0.67, 1.0, 1.33] {
+            let t: Vec<f64> = (0..15_000).map(|k| k as f64 * 1e-3).collect();
+            // Offset, phase and deterministic noise (an LCG, ±0.02 rad) must not matter.
+            let mut seed = 12345u32;
+            let x: Vec<f64> = t
+                .iter()
+                .map(|&t| {
+                    seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                    let noise = (f64::from(seed >> 8) / f64::from(1u32 << 24) - 0.5) * 0.04;
+                    0.3 + 0.5 * (2.0 * PI * f * t + 0.7).sin() + noise
+                })
+                .collect();
+            let s = swing_frequency(&t, &x).unwrap();
+            assert!((s.frequency_hz - f).abs() < 2e-3 * f, "{f}: {s:?}");
+            assert!((s.amplitude_rad - 0.5).abs() < 0.01, "{s:?}");
+        }
+    }
+
+    #[test]
+    fn no_swing_frequency_for_still_or_short_signals() {
+        let t: Vec<f64> = (0..5000).map(|k| k as f64 * 1e-3).collect();
+        let still: Vec<f64> = t.iter().map(|t| 0.001 * (10.0 * t).sin()).collect();
+        assert_eq!(swing_frequency(&t, &still), None);
+        // 1.5 cycles only.
+        let short: Vec<f64> = t.iter().map(|t| (2.0 * PI * 0.3 * t).sin()).collect();
+        assert_eq!(swing_frequency(&t, &short), None);
+        assert_eq!(swing_frequency(&[], &[]), None);
+    }
+}
