@@ -22,5 +22,6 @@ pub mod lq;
 pub mod matrix;
 pub mod model_file;
 pub mod riccati;
+pub mod stability;
 
 pub use error::{DesignError, Result};

@@ -1,0 +1,97 @@
+//! The seed 002 stability figures, each on the model its figure belongs to, against the seed's
+//! numbers. Tolerances: the closed forms eq (9) and (13) are exact statements about the
+//! simplified model, so the numerical pole search must agree to bisection precision; Fig. 9's
+//! "about 10 dB" is read off a plot, so ±1 dB.
+
+use exo_design::stability::detailed::{Drive, Encoder};
+use exo_design::stability::simplified::{
+    admittance_gain_db, numeric_ic_lower_bound, numeric_min_virtual_inertia,
+};
+use exo_design::stability::{DetailedModel, Seed002Parameters, SimplifiedModel, alpha_threshold};
+
+#[test]
+fn eq9_min_virtual_inertia_matches_the_closed_loop_poles_for_any_kp() {
+    let p = Seed002Parameters::default();
+    let analytic = p.min_virtual_inertia();
+    assert!((analytic - 0.005_781_77).abs() < 1e-8, "{analytic}");
+    // Eq (10): I_arm + I_h ≫ I_s, so the bound is close to I_m.
+    assert!((analytic - p.i_m).abs() / p.i_m < 0.03);
+    for k_p in [0.1, 1.0, 10.0] {
+        let m = SimplifiedModel { k_p, ..SimplifiedModel::new(p, 0.0) };
+        let numeric = numeric_min_virtual_inertia(&m).expect("boundary exists");
+        assert!((numeric - analytic).abs() / analytic < 1e-6, "k_p {k_p}: {numeric} vs {analytic}");
+    }
+}
+
+#[test]
+fn eq13_ic_bound_matches_the_closed_loop_poles() {
+    let p = Seed002Parameters::default();
+    assert!((p.ic_lower_bound() + 0.4509).abs() < 1e-12);
+    for k_p in [0.3, 1.0, 3.0] {
+        let m = SimplifiedModel { k_p, ..SimplifiedModel::new(p, 0.0) };
+        let numeric = numeric_ic_lower_bound(&m).expect("boundary exists");
+        assert!(
+            (numeric - p.ic_lower_bound()).abs() < 1e-4,
+            "k_p {k_p}: {numeric} vs {}",
+            p.ic_lower_bound()
+        );
+        // Just inside the bound the loop is stable, just outside it is not.
+        assert!(SimplifiedModel { ic: numeric + 1e-3, ..m }.is_stable().expect("poles"));
+        assert!(!SimplifiedModel { ic: numeric - 1e-3, ..m }.is_stable().expect("poles"));
+    }
+}
+
+#[test]
+fn fig9_admittance_gain_at_1hz_is_about_10_db() {
+    let p = Seed002Parameters::default();
+    let m = SimplifiedModel::new(p, 0.0);
+    let db = admittance_gain_db(&m, -0.8 * (p.i_arm + p.i_h), 1.0);
+    assert!((db - 10.0).abs() < 1.0, "{db} dB");
+    // At high frequency all admittances converge to the I_c = 0 one (seed, Fig. 9 text).
+    let high = admittance_gain_db(&m, -0.8 * (p.i_arm + p.i_h), 50.0);
+    assert!(high.abs() < 1.0, "{high} dB at 50 Hz");
+}
+
+#[test]
+fn the_alpha_threshold_is_a_true_stability_boundary_of_the_detailed_model() {
+    // Rigid drive, Ī = 0.1: a configuration where our design is stable at I_c = 0.
+    let mut d = DetailedModel::seed_with_our_controller();
+    d.drive = Drive::Rigid;
+    d.controller = d.controller.with_admittance_model(0.1, 0.0, 0.0).expect("valid");
+    let t = alpha_threshold(&d).expect("analysis runs");
+    assert!(t.radius_at_zero < 1.0);
+    let ic = t.ic.expect("a boundary below I_c = 0");
+    assert!(d.radius(ic + 1e-3).expect("radius") < 1.0);
+    assert!(d.radius(ic - 1e-3).expect("radius") > 1.0);
+    let alpha = t.alpha.expect("alpha");
+    assert!((d.params.ic_for_alpha(alpha) - ic).abs() < 1e-12);
+}
+
+#[test]
+fn our_default_design_on_the_seed_drive_is_reported_not_hidden() {
+    // The default gains on the seed's compliant drive: whatever the verdict, the analysis
+    // must give a finite radius and either a boundary or an explicit "unstable at I_c = 0".
+    for encoder in [Encoder::Motor, Encoder::Output] {
+        let d = DetailedModel {
+            encoder,
+            ..DetailedModel::seed_with_our_controller()
+        };
+        let t = alpha_threshold(&d).expect("analysis runs");
+        assert!(t.radius_at_zero.is_finite());
+        assert_eq!(t.alpha.is_none(), t.ic.is_none());
+        if t.radius_at_zero >= 1.0 {
+            assert!(t.alpha.is_none());
+        }
+        eprintln!("{encoder:?}: {t:?}");
+    }
+}
+
+#[test]
+fn bad_parameters_are_errors() {
+    let mut d = DetailedModel::seed_with_our_controller();
+    d.params.i_h = -1.0;
+    assert!(d.radius(0.0).is_err());
+    let d = DetailedModel::seed_with_our_controller();
+    assert!(d.radius(f64::NAN).is_err());
+    assert!(d.controller.with_admittance_model(0.0, 0.0, 0.0).is_err());
+}
