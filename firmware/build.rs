@@ -62,8 +62,11 @@ fn embed_profile(manifest: &Path, out: &Path) {
         .unwrap_or_else(|e| fail(&format!("cannot serialise the profile: {e}")));
     // The firmware deserialises these bytes at boot: check here that it will succeed and give
     // back the very same configuration, so a boot-time failure cannot happen.
-    let back: exo_control::Config = postcard::from_bytes(&bytes)
-        .unwrap_or_else(|e| fail(&format!("profile does not round-trip through postcard: {e}")));
+    let back: exo_control::Config = postcard::from_bytes(&bytes).unwrap_or_else(|e| {
+        fail(&format!(
+            "profile does not round-trip through postcard: {e}"
+        ))
+    });
     if postcard::to_allocvec(&back).ok().as_deref() != Some(&bytes[..]) {
         fail("profile does not round-trip through postcard bit for bit");
     }
@@ -84,12 +87,8 @@ fn embed_replay(out: &Path) {
     };
     let replay = PathBuf::from(replay);
     println!("cargo:rerun-if-changed={}", replay.display());
-    let bytes = fs::read(&replay).unwrap_or_else(|e| {
-        fail(&format!(
-            "cannot read EXO_REPLAY {}: {e}",
-            replay.display()
-        ))
-    });
+    let bytes = fs::read(&replay)
+        .unwrap_or_else(|e| fail(&format!("cannot read EXO_REPLAY {}: {e}", replay.display())));
     if bytes.is_empty() || bytes.len() % SENSOR_FRAME_BYTES != 0 {
         fail(&format!(
             "EXO_REPLAY {} holds {} bytes: not a whole, non-zero number of {SENSOR_FRAME_BYTES}-byte \

@@ -34,24 +34,36 @@ fn main() -> ! {
     let Some(mut core) = cortex_m::Peripherals::take() else {
         board::Active::halt(board::HaltReason::Boot)
     };
+    boot(&mut core.SYST);
+    // Everything large (the decoded Config, the controller while it is built) lived in
+    // `boot`'s frame, which is gone now: repaint that stack so the final high-water mark is
+    // the depth of the running image (main + the tick), reported apart from the boot's.
+    let boot_stack = stack::high_water_mark();
+    stack::repaint_below_sp();
+    runtime::run(core.SYST, boot_stack)
+}
+
+/// Brings the board up, decodes the compiled-in configuration and hands the application to
+/// the control task. Kept out of line so its large frame is released before the task starts.
+#[inline(never)]
+fn boot(syst: &mut cortex_m::peripheral::SYST) {
     let mut board = board::Active::init();
     let config = match embedded_config::load() {
         Ok(c) => c,
         Err(_) => board.fail(board::HaltReason::Config),
     };
-    board.boot_report(&config, &mut core.SYST);
+    board.boot_report(&config, syst);
     let controller = match exo_control::Controller::new(&config) {
         Ok(c) => c,
         Err(_) => board.fail(board::HaltReason::Config),
     };
-    runtime::start(core.SYST, board, controller)
+    runtime::install(board, controller);
 }
 
 /// The 1 kHz control task.
 #[exception]
 fn SysTick() {
-    static mut APP: Option<runtime::App<board::Active>> = None;
-    runtime::run_tick(APP);
+    runtime::run_tick();
 }
 
 /// A bus, usage or memory fault escalated here: zero torque first, then report and stop.

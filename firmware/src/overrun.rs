@@ -76,9 +76,4 @@ impl OverrunSupervisor {
             }
         }
     }
-
-    /// True while zero torque is forced.
-    pub const fn is_safe(&self) -> bool {
-        self.safe
-    }
 }

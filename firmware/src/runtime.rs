@@ -26,22 +26,38 @@ pub struct App<B: Board> {
     ticks: u64,
     /// SysTick reload value (counts per tick minus one).
     reload: u32,
+    /// Stack high-water mark of the boot, bytes.
+    boot_stack: u32,
 }
 
-/// Hands the application from `main` to the SysTick handler, once.
-static HANDOFF: Mutex<RefCell<Option<App<crate::board::Active>>>> = Mutex::new(RefCell::new(None));
+/// The application, owned by the SysTick handler once `main` has put it here. Borrowed in place
+/// each tick (never moved out), so the ~3 KB controller is not copied onto the handler's stack.
+static APP: Mutex<RefCell<Option<App<crate::board::Active>>>> = Mutex::new(RefCell::new(None));
 
-/// Starts the 1 kHz task and idles; never returns.
-pub fn start(mut syst: SYST, board: crate::board::Active, controller: Controller) -> ! {
+/// Hands the application to the control task (before [`run`] starts it).
+pub fn install(board: crate::board::Active, controller: Controller) {
     let reload = <crate::board::Active as Board>::CORE_CLOCK_HZ / TICK_HZ - 1;
-    let app = App {
-        board,
-        controller,
-        supervisor: OverrunSupervisor::new(),
-        ticks: 0,
-        reload,
-    };
-    cortex_m::interrupt::free(|cs| HANDOFF.borrow(cs).replace(Some(app)));
+    cortex_m::interrupt::free(|cs| {
+        *APP.borrow(cs).borrow_mut() = Some(App {
+            board,
+            controller,
+            supervisor: OverrunSupervisor::new(),
+            ticks: 0,
+            reload,
+            boot_stack: 0,
+        });
+    });
+}
+
+/// Starts the 1 kHz task and idles; never returns. `boot_stack` is the stack the boot used
+/// (reported at the end of a QEMU run).
+pub fn run(mut syst: SYST, boot_stack: u32) -> ! {
+    let reload = <crate::board::Active as Board>::CORE_CLOCK_HZ / TICK_HZ - 1;
+    cortex_m::interrupt::free(|cs| {
+        if let Some(app) = APP.borrow(cs).borrow_mut().as_mut() {
+            app.boot_stack = boot_stack;
+        }
+    });
     syst.set_clock_source(SystClkSource::Core);
     syst.set_reload(reload);
     syst.clear_current();
@@ -53,14 +69,14 @@ pub fn start(mut syst: SYST, board: crate::board::Active, controller: Controller
     }
 }
 
-/// Body of the SysTick handler: takes the application on the first tick, then runs one tick.
-pub fn run_tick(slot: &mut Option<App<crate::board::Active>>) {
-    if slot.is_none() {
-        *slot = cortex_m::interrupt::free(|cs| HANDOFF.borrow(cs).take());
-    }
-    if let Some(app) = slot.as_mut() {
-        app.tick();
-    }
+/// Body of the SysTick handler: one tick. The critical section costs a `cpsid`/`cpsie` pair;
+/// SysTick is the only interrupt, and NMI/HardFault are not masked by it.
+pub fn run_tick() {
+    cortex_m::interrupt::free(|cs| {
+        if let Some(app) = APP.borrow(cs).borrow_mut().as_mut() {
+            app.tick();
+        }
+    });
 }
 
 impl<B: Board> App<B> {
@@ -71,6 +87,7 @@ impl<B: Board> App<B> {
             let report = TickReport {
                 ticks: self.ticks,
                 overruns: self.supervisor.total,
+                boot_stack: self.boot_stack,
             };
             self.board.finish(&report)
         };

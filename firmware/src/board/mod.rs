@@ -87,6 +87,8 @@ pub struct TickReport {
     pub ticks: u64,
     /// Overruns since boot.
     pub overruns: u32,
+    /// Stack high-water mark of the boot (before the task started), bytes.
+    pub boot_stack: u32,
 }
 
 /// Why the image stopped.

@@ -14,14 +14,14 @@
 //!   virtual clock advances 1 ns per instruction, so one SysTick count is 40 instructions;
 //!   [`calibrate`] measures that ratio at boot with a loop of known length.
 
-use super::{
-    Board, HaltReason, MotorDrivers, SensorSource, Telemetry, TickReport, Watchdog,
-};
+use super::{Board, HaltReason, MotorDrivers, SensorSource, Telemetry, TickReport, Watchdog};
 use core::sync::atomic::{AtomicUsize, Ordering};
 use cortex_m::peripheral::SYST;
 use cortex_m_semihosting::{debug, hprintln, nr};
 use exo_control::Config;
-use exo_frames::{DiagnosticsFrame, FromBytes, IntoBytes, JOINTS, JointMode, SensorFrame, TorqueFrame};
+use exo_frames::{
+    DiagnosticsFrame, FromBytes, IntoBytes, JOINTS, JointMode, SensorFrame, TorqueFrame,
+};
 
 /// The replayed sensor sequence (whole frames: `build.rs` checks the length).
 static REPLAY: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/replay.bin"));
@@ -153,8 +153,11 @@ impl MotorDrivers for QemuBoard {
 
 impl Watchdog for QemuBoard {
     fn feed_watchdog(&mut self) {
-        // Writing INTCLR clears the interrupt and reloads the counter.
+        // Writing INTCLR clears the interrupt and reloads the counter; the registers ignore
+        // writes while locked, so unlock around it (the lock guards against stray writes).
+        reg_write(wdog::LOCK, wdog::UNLOCK_KEY);
         reg_write(wdog::INTCLR, 1);
+        reg_write(wdog::LOCK, 0);
     }
 }
 
@@ -189,7 +192,8 @@ impl Board for QemuBoard {
     }
 
     fn boot_report(&mut self, config: &Config, syst: &mut SYST) {
-        let mut buf = [0u8; 4096];
+        // Exactly the embedded length: a re-encoding of another length is itself a mismatch.
+        let mut buf = [0u8; crate::embedded_config::CONFIG_LEN];
         match postcard::to_slice(config, &mut buf) {
             Ok(bytes) => {
                 if let Some(fd) = open_write(b"config.bin\0") {
@@ -200,11 +204,13 @@ impl Board for QemuBoard {
         }
         let (short, long) = calibrate(syst);
         hprintln!(
-            "exo-fw boot board=mps2-an386 frames={} config_bytes={} calib_10k={} calib_20k={}",
+            "exo-fw boot board=mps2-an386 frames={} config_bytes={} calib_10k={} calib_20k={} \
+             controller_bytes={}",
             REPLAY.len() / core::mem::size_of::<SensorFrame>(),
             crate::embedded_config::CONFIG_BYTES.len(),
             short,
-            long
+            long,
+            core::mem::size_of::<exo_control::Controller>()
         );
     }
 
@@ -225,10 +231,11 @@ impl Board for QemuBoard {
 
     fn finish(&mut self, report: &TickReport) -> ! {
         hprintln!(
-            "exo-fw done ticks={} overruns={} stack_bytes={}",
+            "exo-fw done ticks={} overruns={} stack_bytes={} boot_stack_bytes={}",
             report.ticks,
             report.overruns,
-            crate::stack::high_water_mark()
+            crate::stack::high_water_mark(),
+            report.boot_stack
         );
         debug::exit(debug::EXIT_SUCCESS);
         loop {

@@ -1,0 +1,123 @@
+//! Cost of `Controller::step` per tick, in instructions, from the QEMU run.
+//!
+//! Under `-icount shift=0` QEMU's virtual clock advances exactly 1 ns per instruction, and the
+//! AN386's SysTick counts the 25 MHz core clock of that virtual time: one count is 40
+//! instructions. The image reads SysTick just before and after `step` and writes the count
+//! difference of every tick. The ratio is not assumed: at boot the image times two loops that
+//! differ by exactly 20,000 instructions, and the count difference must be 500. A tick's figure
+//! is thus exact to one count (40 instructions).
+
+use anyhow::{Result, bail};
+use exo_frames::{Task, TorqueFrame};
+
+/// Instructions in the longer calibration loop minus the shorter one.
+const CALIBRATION_INSTRUCTIONS: u32 = 20_000;
+
+/// Instructions per SysTick count, from the boot calibration.
+pub fn instructions_per_count(calib_short: u32, calib_long: u32) -> Result<u32> {
+    let counts = calib_long.saturating_sub(calib_short);
+    if counts == 0 || CALIBRATION_INSTRUCTIONS % counts != 0 {
+        bail!(
+            "SysTick calibration gave {counts} counts for {CALIBRATION_INSTRUCTIONS} instructions: \
+             is QEMU running with -icount shift=0?"
+        );
+    }
+    Ok(CALIBRATION_INSTRUCTIONS / counts)
+}
+
+/// min / median / max over a set of ticks.
+#[derive(Clone, Debug)]
+pub struct Stats {
+    /// Task name (or `all`).
+    pub task: String,
+    /// Ticks counted.
+    pub ticks: usize,
+    /// Fewest instructions.
+    pub min: u64,
+    /// Median.
+    pub median: u64,
+    /// Most.
+    pub max: u64,
+}
+
+fn stats(task: &str, mut v: Vec<u64>) -> Option<Stats> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_unstable();
+    Some(Stats {
+        task: task.to_owned(),
+        ticks: v.len(),
+        min: v[0],
+        median: v[v.len() / 2],
+        max: v[v.len() - 1],
+    })
+}
+
+/// Groups the per-tick counts by the task active in that tick's torque frame.
+pub fn per_task(counts: &[u32], torques: &[TorqueFrame], per_count: u32) -> Vec<Stats> {
+    let insns = |c: u32| u64::from(c) * u64::from(per_count);
+    let mut out = Vec::new();
+    for task in Task::ALL {
+        let v: Vec<u64> = counts
+            .iter()
+            .zip(torques)
+            .filter(|(_, t)| t.task == task.code())
+            .map(|(c, _)| insns(*c))
+            .collect();
+        out.extend(stats(task.name(), v));
+    }
+    out.extend(stats("all", counts.iter().map(|c| insns(*c)).collect()));
+    out
+}
+
+/// The cost table as text (also written to `cost.txt`).
+pub fn table(stats: &[Stats], per_count: u32) -> String {
+    let mut s = format!(
+        "step cost under QEMU (-icount shift=0; instructions, resolution {per_count}):\n\
+         {:<14} {:>7} {:>8} {:>8} {:>8} {:>9}\n",
+        "task", "ticks", "min", "median", "max", "max/168k"
+    );
+    for st in stats {
+        s.push_str(&format!(
+            "{:<14} {:>7} {:>8} {:>8} {:>8} {:>8.1}%\n",
+            st.task,
+            st.ticks,
+            st.min,
+            st.median,
+            st.max,
+            st.max as f64 / 168_000.0 * 100.0
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn calibration_must_be_exact() {
+        assert_eq!(instructions_per_count(500, 1000).unwrap(), 40);
+        assert!(instructions_per_count(500, 500).is_err());
+        assert!(instructions_per_count(500, 1003).is_err());
+    }
+
+    #[test]
+    fn stats_group_by_task() {
+        let torques: Vec<TorqueFrame> = [0u8, 1, 1, 1]
+            .iter()
+            .map(|t| TorqueFrame {
+                task: *t,
+                ..TorqueFrame::default()
+            })
+            .collect();
+        let s = per_task(&[1, 3, 2, 9], &torques, 40);
+        let walk = s.iter().find(|s| s.task == "walk").unwrap();
+        assert_eq!(
+            (walk.ticks, walk.min, walk.median, walk.max),
+            (3, 80, 120, 360)
+        );
+        assert_eq!(s.last().unwrap().ticks, 4);
+    }
+}

@@ -1,0 +1,124 @@
+//! Building the firmware images: cargo for thumbv7em in `firmware/`, then `.bin` and `.hex`.
+
+use crate::{image, paths, scenario};
+use anyhow::{Context, Result, bail};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// A board the firmware is built for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Board {
+    /// QEMU mps2-an386.
+    Qemu,
+    /// STM32F407 Discovery.
+    Stm32,
+}
+
+impl Board {
+    /// Name on the command line and of the output folder.
+    pub fn name(self) -> &'static str {
+        match self {
+            Board::Qemu => "qemu",
+            Board::Stm32 => "stm32",
+        }
+    }
+
+    /// `qemu`, `stm32` or `all`.
+    pub fn parse_list(s: &str) -> Result<Vec<Board>> {
+        Ok(match s {
+            "qemu" => vec![Board::Qemu],
+            "stm32" => vec![Board::Stm32],
+            "all" => vec![Board::Stm32, Board::Qemu],
+            other => bail!("unknown board {other:?}: qemu, stm32 or all"),
+        })
+    }
+
+    fn feature(self) -> &'static str {
+        match self {
+            Board::Qemu => "board-qemu",
+            Board::Stm32 => "board-stm32",
+        }
+    }
+
+    /// The profile compiled in when none is given.
+    pub fn default_profile(self) -> PathBuf {
+        let name = match self {
+            Board::Qemu => "qemu-proof.toml",
+            Board::Stm32 => "default.toml",
+        };
+        paths::firmware().join("profiles").join(name)
+    }
+}
+
+/// The outputs of one build.
+#[derive(Debug)]
+pub struct Built {
+    /// The ELF (with debug info, for probe-rs and size analysis).
+    pub elf: PathBuf,
+    /// The profile compiled in.
+    pub profile: PathBuf,
+}
+
+/// Builds a board's image. The QEMU image embeds the standard scenario, generated first.
+pub fn build_board(board: Board, profile: Option<&Path>) -> Result<Built> {
+    match board {
+        Board::Stm32 => build(board, profile, None),
+        Board::Qemu => {
+            let out = paths::board_out(board.name());
+            let sc = scenario::standard();
+            let files = sc.write(&out)?;
+            build(board, profile, Some(&files))
+        }
+    }
+}
+
+/// Runs cargo for the image and writes `<board>/exo-firmware.{elf,bin,hex}`.
+pub fn build(
+    board: Board,
+    profile: Option<&Path>,
+    replay: Option<&scenario::ScenarioFiles>,
+) -> Result<Built> {
+    let profile = match profile {
+        Some(p) => p.to_path_buf(),
+        None => board.default_profile(),
+    };
+    let profile = std::fs::canonicalize(&profile)
+        .with_context(|| format!("subject profile {}", profile.display()))?;
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(paths::firmware())
+        .args(["build", "--release", "--no-default-features", "--features"])
+        .arg(board.feature())
+        .arg("--target-dir")
+        .arg(paths::firmware_cargo_target())
+        .env("EXO_PROFILE", &profile)
+        // The host build's flags must not leak into the thumb build.
+        .env_remove("RUSTFLAGS")
+        .env_remove("CARGO_ENCODED_RUSTFLAGS");
+    match replay {
+        Some(f) => {
+            cmd.env("EXO_REPLAY", &f.replay)
+                .env("EXO_INJECT", &f.inject);
+        }
+        None => {
+            cmd.env_remove("EXO_REPLAY").env_remove("EXO_INJECT");
+        }
+    }
+    let status = cmd.status().context("running cargo for the firmware")?;
+    if !status.success() {
+        bail!("firmware build for board {} failed", board.name());
+    }
+    let built_elf = paths::firmware_cargo_target()
+        .join("thumbv7em-none-eabihf")
+        .join("release")
+        .join("exo-firmware");
+    let out = paths::board_out(board.name());
+    std::fs::create_dir_all(&out)?;
+    let elf = out.join("exo-firmware.elf");
+    std::fs::copy(&built_elf, &elf).with_context(|| format!("copying {}", built_elf.display()))?;
+    let data = std::fs::read(&elf)?;
+    let img = image::load_image(&data)?;
+    std::fs::write(out.join("exo-firmware.bin"), &img.bytes)?;
+    std::fs::write(out.join("exo-firmware.hex"), image::intel_hex(&img))?;
+    Ok(Built { elf, profile })
+}

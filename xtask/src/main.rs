@@ -1,0 +1,97 @@
+//! Project tasks for the exo firmware, run as `cargo xtask …` (alias in `.cargo/config.toml`).
+//!
+//! - `cargo xtask fw build [--board qemu|stm32|all]`: builds the images (release), and writes
+//!   ELF, `.bin` and `.hex` to `target/fw/<board>/`.
+//! - `cargo xtask fw size`: flash, static RAM and maximum stack of both images; exits non-zero
+//!   when a budget is exceeded.
+//! - `cargo xtask qemu`: the QEMU proof: a recorded scenario of walking, standing up, stairs,
+//!   safety-envelope faults, compensation and injected overruns runs on the QEMU image and on
+//!   the host build of exo-control; every torque and diagnostics frame must match bit for bit.
+//!   Also reports the instruction count of `step` per tick and task.
+//!
+//! Options common to all: `--profile PATH` (the subject profile compiled in; default
+//! `firmware/profiles/qemu-proof.toml` for the QEMU image, `firmware/profiles/default.toml`
+//! for the STM32 image).
+
+mod compare;
+mod cost;
+mod firmware;
+mod image;
+mod paths;
+mod qemu;
+mod reference;
+mod scenario;
+mod size;
+
+/// The firmware's overrun rules, compiled here too so the host reference applies the very same.
+#[path = "../../firmware/src/overrun.rs"]
+#[allow(dead_code)]
+mod overrun;
+
+use anyhow::{Result, bail};
+use std::path::PathBuf;
+
+const USAGE: &str = "usage:
+  cargo xtask fw build [--board qemu|stm32|all] [--profile PATH]
+  cargo xtask fw size [--profile PATH]
+  cargo xtask qemu [--profile PATH]";
+
+/// Parsed command-line options.
+#[derive(Debug, Default)]
+struct Options {
+    board: Option<String>,
+    profile: Option<PathBuf>,
+}
+
+fn parse_options(args: &[String]) -> Result<Options> {
+    let mut o = Options::default();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--board" => o.board = it.next().cloned(),
+            "--profile" => o.profile = it.next().map(PathBuf::from),
+            other => bail!("unknown option {other:?}\n{USAGE}"),
+        }
+    }
+    Ok(o)
+}
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("xtask: error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let words: Vec<&str> = args.iter().map(String::as_str).collect();
+    match words.as_slice() {
+        ["fw", "build", rest @ ..] => {
+            let o = parse_options(&to_owned(rest))?;
+            let boards = firmware::Board::parse_list(o.board.as_deref().unwrap_or("all"))?;
+            for board in boards {
+                let built = firmware::build_board(board, o.profile.as_deref())?;
+                println!(
+                    "built {} image: {} (.bin, .hex beside it)",
+                    board.name(),
+                    built.elf.display()
+                );
+            }
+            Ok(())
+        }
+        ["fw", "size", rest @ ..] => {
+            let o = parse_options(&to_owned(rest))?;
+            size::run(o.profile.as_deref())
+        }
+        ["qemu", rest @ ..] => {
+            let o = parse_options(&to_owned(rest))?;
+            qemu::prove(o.profile.as_deref())
+        }
+        _ => bail!("{USAGE}"),
+    }
+}
+
+fn to_owned(words: &[&str]) -> Vec<String> {
+    words.iter().map(|s| (*s).to_owned()).collect()
+}

@@ -1,0 +1,202 @@
+//! `cargo xtask qemu`: run the QEMU image over the scenario and compare with the host build.
+
+use crate::firmware::{self, Board};
+use crate::{compare, cost, paths, reference, scenario};
+use anyhow::{Context, Result, bail};
+use exo_frames::{FromBytes, TorqueFrame};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Wall-clock limit of one QEMU run (the scenario takes a few seconds).
+const TIMEOUT: Duration = Duration::from_secs(300);
+
+/// What one QEMU run reported and wrote.
+#[derive(Debug)]
+pub struct QemuRun {
+    /// Folder holding `torques.bin`, `diagnostics.bin`, `cost.bin`, `config.bin`.
+    pub dir: PathBuf,
+    /// Ticks the image ran.
+    pub ticks: u64,
+    /// Overruns it counted.
+    pub overruns: u32,
+    /// Stack high-water mark of the running image (main's idle loop plus the tick), from stack
+    /// painting, bytes.
+    pub stack_bytes: u32,
+    /// Stack high-water mark of the boot (config decoding, controller construction), bytes.
+    pub boot_stack_bytes: u32,
+    /// SysTick counts of the two calibration loops.
+    pub calib: (u32, u32),
+}
+
+/// Finds `key=value` in a report line.
+fn field(line: &str, key: &str) -> Option<u64> {
+    line.split_whitespace()
+        .find_map(|w| w.strip_prefix(key)?.strip_prefix('=')?.parse().ok())
+}
+
+/// Runs the ELF under `qemu-system-arm -machine mps2-an386`, deterministic instruction counting.
+pub fn run_image(elf: &Path, dir: &Path) -> Result<QemuRun> {
+    if dir.exists() {
+        std::fs::remove_dir_all(dir)?;
+    }
+    std::fs::create_dir_all(dir)?;
+    let mut child = Command::new("qemu-system-arm")
+        .current_dir(dir)
+        .args(["-machine", "mps2-an386", "-cpu", "cortex-m4"])
+        .args(["-nographic", "-monitor", "none", "-serial", "none"])
+        .args(["-semihosting-config", "enable=on,target=native"])
+        .args(["-icount", "shift=0,sleep=off", "-no-reboot"])
+        .arg("-kernel")
+        .arg(elf)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .context("starting qemu-system-arm (Debian: apt-get install -y qemu-system-arm)")?;
+    let started = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait()? {
+            break s;
+        }
+        if started.elapsed() > TIMEOUT {
+            let _ = child.kill();
+            let _ = child.wait();
+            bail!("QEMU did not finish within {TIMEOUT:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let mut out = String::new();
+    if let Some(mut s) = child.stdout.take() {
+        s.read_to_string(&mut out)?;
+    }
+    print!("{out}");
+    if let Some(line) = out.lines().find(|l| l.starts_with("exo-fw halt")) {
+        bail!("the firmware halted under QEMU: {line}");
+    }
+    if !status.success() {
+        bail!("QEMU exited with {status}");
+    }
+    let boot = out
+        .lines()
+        .find(|l| l.starts_with("exo-fw boot"))
+        .context("no boot report from the firmware")?;
+    let done = out
+        .lines()
+        .find(|l| l.starts_with("exo-fw done"))
+        .context("no end-of-run report from the firmware")?;
+    let num =
+        |line: &str, key: &str| field(line, key).with_context(|| format!("no {key} in {line:?}"));
+    Ok(QemuRun {
+        dir: dir.to_path_buf(),
+        ticks: num(done, "ticks")?,
+        overruns: num(done, "overruns")? as u32,
+        stack_bytes: num(done, "stack_bytes")? as u32,
+        boot_stack_bytes: num(done, "boot_stack_bytes")? as u32,
+        calib: (
+            num(boot, "calib_10k")? as u32,
+            num(boot, "calib_20k")? as u32,
+        ),
+    })
+}
+
+fn read(dir: &Path, name: &str) -> Result<Vec<u8>> {
+    std::fs::read(dir.join(name)).with_context(|| format!("reading the firmware's {name}"))
+}
+
+/// The whole proof. Exits with an error on the first difference.
+pub fn prove(profile: Option<&Path>) -> Result<()> {
+    let out = paths::board_out(Board::Qemu.name());
+    let sc = scenario::standard();
+    let files = sc.write(&out)?;
+    let built = firmware::build(Board::Qemu, profile, Some(&files))?;
+    println!(
+        "scenario: {} frames, {} segments, {} injected overruns; profile {}",
+        sc.frames.len(),
+        sc.segments.len(),
+        sc.inject.len(),
+        built.profile.display()
+    );
+
+    let host = reference::run(&built.profile, &sc)?;
+    reference::check_expectations(&sc, &host)?;
+    println!("host run exercises every segment's phases and faults");
+
+    let run = run_image(&built.elf, &out.join("run"))?;
+
+    let fw_config = read(&run.dir, "config.bin")?;
+    if fw_config != host.config_bytes {
+        bail!(
+            "the firmware's Config differs from the host's: {} vs {} postcard bytes",
+            fw_config.len(),
+            host.config_bytes.len()
+        );
+    }
+    if run.ticks != sc.frames.len() as u64 {
+        bail!(
+            "the firmware ran {} ticks of {}",
+            run.ticks,
+            sc.frames.len()
+        );
+    }
+    if run.overruns as usize != sc.inject.len() {
+        bail!(
+            "the firmware counted {} overruns, {} were injected",
+            run.overruns,
+            sc.inject.len()
+        );
+    }
+    use exo_frames::IntoBytes;
+    let fw_torques = read(&run.dir, "torques.bin")?;
+    check(
+        "torque",
+        compare::torques(&fw_torques, host.torques.as_slice().as_bytes()),
+    )?;
+    let fw_diag = read(&run.dir, "diagnostics.bin")?;
+    check(
+        "diagnostics",
+        compare::diagnostics(&fw_diag, host.diagnostics.as_slice().as_bytes()),
+    )?;
+    println!(
+        "QEMU proof: {} torque and diagnostics frames bit-identical to the host build; \
+         Config bit-identical; {} overruns detected as injected; stack {} bytes running, {} at boot",
+        sc.frames.len(),
+        run.overruns,
+        run.stack_bytes,
+        run.boot_stack_bytes
+    );
+
+    let per_count = cost::instructions_per_count(run.calib.0, run.calib.1)?;
+    let counts: Vec<u32> = read(&run.dir, "cost.bin")?
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    let torques: Vec<TorqueFrame> = fw_torques
+        .chunks_exact(size_of::<TorqueFrame>())
+        .filter_map(|c| TorqueFrame::read_from_bytes(c).ok())
+        .collect();
+    let table = cost::table(&cost::per_task(&counts, &torques, per_count), per_count);
+    print!("{table}");
+    std::fs::write(out.join("cost.txt"), &table)?;
+    Ok(())
+}
+
+fn check(what: &str, r: Result<Vec<compare::Difference>, String>) -> Result<()> {
+    match r {
+        Err(e) => bail!("{what} frames: {e}"),
+        Ok(d) if d.is_empty() => Ok(()),
+        Ok(d) => {
+            for x in &d {
+                eprintln!(
+                    "DIFFERENCE {what} tick {} field {}: firmware {} host {}",
+                    x.tick, x.field, x.firmware, x.host
+                );
+            }
+            bail!(
+                "{what} frame of tick {} differs from the host build ({} field(s))",
+                d[0].tick,
+                d.len()
+            )
+        }
+    }
+}

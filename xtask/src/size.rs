@@ -1,0 +1,81 @@
+//! `cargo xtask fw size`: flash, static RAM and stack of both images, against the budgets.
+
+use crate::firmware::{self, Board};
+use crate::{image, paths, qemu, scenario};
+use anyhow::{Result, bail};
+use std::path::Path;
+
+/// Flash budget of the image, bytes.
+pub const FLASH_BUDGET: u64 = 128 * 1024;
+/// Static RAM budget (`.data` + `.bss` + `.uninit`), bytes.
+pub const STATIC_RAM_BUDGET: u64 = 32 * 1024;
+/// Stack budget (deepest use measured by stack painting under QEMU), bytes.
+pub const STACK_BUDGET: u64 = 16 * 1024;
+
+/// Builds both images, measures, prints the report; an error if a budget is exceeded.
+pub fn run(profile: Option<&Path>) -> Result<()> {
+    let stm32 = firmware::build_board(Board::Stm32, profile)?;
+    let stm32_sizes = image::sizes(&std::fs::read(&stm32.elf)?)?;
+
+    let out = paths::board_out(Board::Qemu.name());
+    let sc = scenario::standard();
+    let files = sc.write(&out)?;
+    let qemu_img = firmware::build(Board::Qemu, profile, Some(&files))?;
+    let qemu_sizes = image::sizes(&std::fs::read(&qemu_img.elf)?)?;
+    let replay = std::fs::metadata(&files.replay)?.len() + std::fs::metadata(&files.inject)?.len();
+    let run = qemu::run_image(&qemu_img.elf, &out.join("size-run"))?;
+    let stack = u64::from(run.stack_bytes);
+    let boot_stack = u64::from(run.boot_stack_bytes);
+
+    let kib = |b: u64| b as f64 / 1024.0;
+    let mut over = Vec::new();
+    let mut check = |what: String, value: u64, budget: u64| {
+        let ok = value <= budget;
+        println!(
+            "  {what:<40} {value:>8} B {:>7.1} KiB   budget {:>6.1} KiB  {}",
+            kib(value),
+            kib(budget),
+            if ok { "ok" } else { "OVER" }
+        );
+        if !ok {
+            over.push(what);
+        }
+    };
+    println!("firmware size report");
+    println!("stm32 (STM32F407, profile {}):", stm32.profile.display());
+    check("flash".into(), stm32_sizes.flash, FLASH_BUDGET);
+    check(
+        "static RAM (.data+.bss+.uninit)".into(),
+        stm32_sizes.static_ram,
+        STATIC_RAM_BUDGET,
+    );
+    println!("qemu (mps2-an386, profile {}):", qemu_img.profile.display());
+    check(
+        format!("flash without the {replay} B replay"),
+        qemu_sizes.flash.saturating_sub(replay),
+        FLASH_BUDGET,
+    );
+    println!(
+        "  {:<40} {:>8} B",
+        "flash with the replay", qemu_sizes.flash
+    );
+    check(
+        "static RAM (.data+.bss+.uninit)".into(),
+        qemu_sizes.static_ram,
+        STATIC_RAM_BUDGET,
+    );
+    check(
+        "max stack running (painted, QEMU run)".into(),
+        stack,
+        STACK_BUDGET,
+    );
+    check(
+        "max stack at boot (painted, QEMU run)".into(),
+        boot_stack,
+        STACK_BUDGET,
+    );
+    if !over.is_empty() {
+        bail!("over budget: {}", over.join(", "));
+    }
+    Ok(())
+}
