@@ -14,6 +14,7 @@ reproduce every number; docs/control/admittance.md explains the models. Nothing 
 to match a seed figure: the weights are written down below with their reasons.
 """
 import pathlib
+import subprocess
 import numpy as np
 import scipy.linalg as sl
 import scipy.signal as ss
@@ -154,7 +155,12 @@ pub const KALMAN_GAIN_ANGLE: [f32; 2] = {rust_arr(L1[:, 0])};
 /// Kalman measurement-update gain, angle and velocity measured (`kalman_knee_velocity.toml`).
 pub const KALMAN_GAIN_ANGLE_VELOCITY: [[f32; 2]; 2] = {rust_mat(L2)};
 """
-(ROOT / "crates" / "control" / "src" / "compensation" / "defaults.rs").write_text(rs)
+DEFAULTS_RS = ROOT / "crates" / "control" / "src" / "compensation" / "defaults.rs"
+DEFAULTS_RS.write_text(rs)
+try:  # keep the generated file rustfmt-clean, as CI checks
+    subprocess.run(["rustfmt", "--edition", "2024", str(DEFAULTS_RS)], check=True)
+except (OSError, subprocess.CalledProcessError) as err:
+    print("warning: rustfmt failed on", DEFAULTS_RS, err)
 
 cl = np.linalg.eigvals(A_LQ - B_LQ @ K_LQ)
 ob1 = np.linalg.eigvals((np.eye(2) - L1 @ C1) @ AD)
