@@ -10,9 +10,11 @@
 //! | 1–3 | idle | the phase lasted [`StairsConfig::phase_timeout_ticks`] |
 //!
 //! Seed §3.3.3 only says phase 1 *starts* on `f_lf`; the cycle closes 3 → 1 on the same
-//! condition, which recurs when the left foot lands on the next stair. FRF crossings are
-//! [`Arming::Rising`] (a foot standing on its stair does not restart the lift); the hip-angle
-//! shift is [`Arming::Level`] (the hip only rises toward it during the lift).
+//! condition, which recurs when the left foot lands on the next stair. The other foot's landing
+//! is [`Arming::Rising`] (a foot standing on its stair does not restart the lift); the own
+//! hip angle and the own foot's landing are [`Arming::Level`]: the hip only rises toward its
+//! threshold during the lift, and the own foot is in the air in phase 2, so a foot that is
+//! already down when phase 2 begins shifts to phase 3 at once instead of being missed.
 //!
 //! Modes: phase 1 hip active, knee free; phase 2 hip and knee free; phase 3 hip and knee
 //! active in extension (−12 / −20 N m, §4.2.3). Phase 1's hip assist is **flexion** (+16 N m):
@@ -69,9 +71,9 @@ impl Stairs {
             let clock = &mut self.legs[own];
             clock.tick();
             // (this phase's exit condition, the next phase, the arming of the next phase's
-            // exit: FRF crossings rise, the hip-angle shift out of phase 1 is a level).
+            // exit: the other foot's landing is a crossing, the own hip and own foot levels).
             let (condition, next, arming) = match clock.phase {
-                Phase::P1 => (lifted, Phase::P2, Arming::Rising),
+                Phase::P1 => (lifted, Phase::P2, Arming::Level),
                 Phase::P2 => (own_front, Phase::P3, Arming::Rising),
                 _ => (other_front, Phase::P1, Arming::Level),
             };

@@ -1,0 +1,76 @@
+//! The debounce / hysteresis rule under FRF noise: noise smaller than the hysteresis band
+//! around both walking thresholds makes no extra transition; the same noise with the rule
+//! switched off (1 tick, no band) makes the phase chatter — so the rule is what prevents it.
+
+mod common;
+use common::{Rig, frame};
+use exo_control::Config;
+use exo_control::frames::{Phase, Task};
+
+/// A deterministic pseudo-random noise in [−amplitude, amplitude] (xorshift32).
+struct Noise(u32);
+impl Noise {
+    fn next(&mut self, amplitude: f32) -> f32 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 17;
+        self.0 ^= self.0 << 5;
+        (self.0 as f32 / u32::MAX as f32 * 2.0 - 1.0) * amplitude
+    }
+}
+
+/// Counts right-leg phase changes over 10 s of noise around 180 N (rear) and 640 N (front)
+/// on the left foot, after one clean step into phase 1.
+fn transitions(config: &Config, amplitude: f32) -> usize {
+    let mut config = *config;
+    // Longer than the noise, so the walking timeout does not count as a transition.
+    config.walk.phase_timeout_ticks = 20_000;
+    let mut rig = Rig::new(&config);
+    let f = |heel: f32, toe: f32| frame(Task::Walk, [0.0; 4], [heel, 300.0], [toe, 300.0]);
+    rig.run(10, &f(0.0, 0.0));
+    rig.run(10, &f(300.0, 0.0));
+    assert_eq!(rig.diag().phase[1], Phase::P1.code());
+    let mut noise = Noise(0x1234_5678);
+    let mut last = rig.diag().phase[1];
+    let mut count = 0;
+    for _ in 0..10_000 {
+        let heel = 180.0 + noise.next(amplitude);
+        let toe = 640.0 + noise.next(amplitude);
+        let out = rig.step(&f(heel, toe));
+        if out.phase[1] != last {
+            count += 1;
+            last = out.phase[1];
+        }
+    }
+    count
+}
+
+#[test]
+fn noise_inside_the_band_makes_at_most_one_transition() {
+    let config = Config::default();
+    assert_eq!(config.debounce.frf_hysteresis, 20.0);
+    // ±15 N around both thresholds: phase 1 → 2 may fire once (the front really is above
+    // 640 N at times), then phase 2 waits for a rear crossing that the noise cannot arm.
+    assert!(transitions(&config, 15.0) <= 1);
+}
+
+#[test]
+fn without_the_rule_the_same_noise_chatters() {
+    let mut config = Config::default();
+    config.debounce.ticks = 1;
+    config.debounce.frf_hysteresis = 0.0;
+    assert!(transitions(&config, 15.0) > 100);
+}
+
+#[test]
+fn the_debounce_alone_filters_single_tick_spikes() {
+    let mut config = Config::default();
+    config.debounce.frf_hysteresis = 0.0;
+    // Spikes of 1 tick out of 4 above threshold never last 5 consecutive ticks.
+    let mut rig = Rig::new(&config);
+    let f = |heel: f32| frame(Task::Walk, [0.0; 4], [heel, 300.0], [0.0, 300.0]);
+    for k in 0..4000 {
+        let heel = if k % 4 == 0 { 300.0 } else { 100.0 };
+        let out = rig.step(&f(heel));
+        assert_eq!(out.phase[1], Phase::Idle.code());
+    }
+}
