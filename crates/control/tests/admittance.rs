@@ -190,4 +190,12 @@ fn inertia_compensation_raises_the_free_swing_frequency() {
         assert!(tail < 0.02, "swing did not decay: {tail}");
     }
     assert!(assist.max_filtered_acceleration > 0.1);
+
+    // For the record (no assertion: it is near the coupled-stability limit, see stability.md):
+    // the seed's largest gain.
+    let strong = simulate(Mode::Admittance(-0.24));
+    let tail = strong.angle[TICKS - 1000..]
+        .iter()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    println!("I_c = -0.24: largest |swing| over the last second {tail:.4} rad");
 }
