@@ -1,18 +1,353 @@
-//! `exo design …`.
+//! `exo design …`: the off-line design tools of exo-design on the command line. Each prints a
+//! readable table, or JSON with `--json`; bad input is an error (non-zero exit) that names the
+//! file and what is wrong.
 
+use anyhow::Context as _;
+use exo_design::butterworth::{lowpass, sos_response};
+use exo_design::identify::identify_csv;
+use exo_design::kalman::design_kalman;
+use exo_design::lq::design_lq;
+use exo_design::matrix::{Mat, to_rows};
+use exo_design::model_file::ModelFile;
+use exo_design::stability::detailed::{Drive, Encoder};
+use exo_design::stability::simplified::{
+    admittance_gain_db, numeric_ic_lower_bound, numeric_min_virtual_inertia,
+};
+use exo_design::stability::{DetailedModel, Seed002Parameters, SimplifiedModel, alpha_threshold};
+use serde_json::json;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// The design subcommands.
 #[derive(Debug, clap::Subcommand)]
 pub enum Command {
-    /// Least-squares identification (seed 000 eq (2)–(8)).
+    /// Least-squares identification of I, D, Mgl, C (seed 000 eq (1)–(8)) from a CSV with
+    /// columns t (s), angle (rad), torque (N m).
     Identify {
-        /// CSV file with columns t, angle, torque.
-        data: String,
+        /// CSV file with a header and columns t, angle, torque, uniformly sampled.
+        data: PathBuf,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
     },
+    /// Discrete LQ gain (u = −k x) from the DARE for a model with a, b, q, r (and optional dt).
+    Lq {
+        /// Model TOML file.
+        model: PathBuf,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Steady-state Kalman gain for a model with a, c, q, r (and optional dt).
+    Kalman {
+        /// Model TOML file.
+        model: PathBuf,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Butterworth low-pass as second-order sections [b0, b1, b2, a0, a1, a2].
+    Filter {
+        /// Filter order.
+        #[arg(long)]
+        order: usize,
+        /// Cutoff (−3 dB) frequency, Hz.
+        #[arg(long)]
+        cutoff: f64,
+        /// Sample rate, Hz.
+        #[arg(long)]
+        rate: f64,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Seed 002 stability analyses: eq (9)/(10), eq (13), Fig. 9 and the α_i threshold.
+    Stability(StabilityArgs),
+}
+
+/// Parameters of `exo design stability` (defaults: seed 002 §7.3).
+#[derive(Debug, clap::Args)]
+pub struct StabilityArgs {
+    /// Motor inertia reflected on the output, kg m².
+    #[arg(long, default_value_t = 0.0059)]
+    i_m: f64,
+    /// Output drive inertia, kg m².
+    #[arg(long, default_value_t = 0.0091)]
+    i_s: f64,
+    /// Exoskeleton arm inertia, kg m².
+    #[arg(long, default_value_t = 0.185)]
+    i_arm: f64,
+    /// Drive natural frequency ω_n,e, rad/s.
+    #[arg(long, default_value_t = 1131.0)]
+    omega_ne: f64,
+    /// Inertia compensator cutoff ω_lo, rad/s.
+    #[arg(long, default_value_t = 25.1)]
+    omega_lo: f64,
+    /// Human limb inertia, kg m².
+    #[arg(long, default_value_t = 0.26)]
+    i_h: f64,
+    /// Human limb damping, N m s/rad.
+    #[arg(long, default_value_t = 2.0)]
+    b_h: f64,
+    /// Human limb stiffness, N m/rad.
+    #[arg(long, default_value_t = 11.0)]
+    k_h: f64,
+    /// Velocity-tracking gain k_p of the simplified model (eq (5)), N m s/rad.
+    #[arg(long, default_value_t = 1.0)]
+    k_p: f64,
+    /// Frequency of the Fig. 9 gain, Hz.
+    #[arg(long, default_value_t = 1.0)]
+    freq: f64,
+    /// Compensator gain of the Fig. 9 gain as a multiple of −(I_arm + I_h).
+    #[arg(long, default_value_t = 0.8)]
+    ic_fraction: f64,
+    /// Detailed model: virtual inertia of the admittance model (default: exo-control's).
+    #[arg(long)]
+    virtual_inertia: Option<f64>,
+    /// Detailed model: encoder on the motor (the seed's) or on the output shaft.
+    #[arg(long, value_enum, default_value = "motor")]
+    encoder: EncoderArg,
+    /// Detailed model: the seed's compliant cable drive, or a rigid one.
+    #[arg(long, value_enum, default_value = "compliant")]
+    drive: DriveArg,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum EncoderArg {
+    Motor,
+    Output,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum DriveArg {
+    Compliant,
+    Rigid,
 }
 
 /// Runs `exo design …`.
-pub fn run(_cmd: Command) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("design tools are not built yet")
+pub fn run(cmd: Command) -> anyhow::Result<ExitCode> {
+    match cmd {
+        Command::Identify { data, json } => identify(&data, json),
+        Command::Lq { model, json } => lq(&model, json),
+        Command::Kalman { model, json } => kalman(&model, json),
+        Command::Filter {
+            order,
+            cutoff,
+            rate,
+            json,
+        } => filter(order, cutoff, rate, json),
+        Command::Stability(args) => stability(&args),
+    }
+}
+
+fn print_json(v: &serde_json::Value) -> anyhow::Result<ExitCode> {
+    println!("{}", serde_json::to_string_pretty(v)?);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn fmt_matrix(name: &str, m: &Mat) -> String {
+    let mut s = format!("{name} =\n");
+    for i in 0..m.nrows() {
+        s.push_str("  [");
+        for j in 0..m.ncols() {
+            s.push_str(&format!(" {:>14.7e}", m[(i, j)]));
+        }
+        s.push_str(" ]\n");
+    }
+    s
+}
+
+fn identify(path: &std::path::Path, json: bool) -> anyhow::Result<ExitCode> {
+    let x = identify_csv(path)?;
+    if json {
+        return print_json(&json!({
+            "inertia": x.inertia,
+            "viscous": x.viscous,
+            "gravity": x.gravity,
+            "coulomb": x.coulomb,
+            "residual_rms": x.residual_rms,
+            "samples": x.samples,
+            "rate_hz": x.rate_hz,
+        }));
+    }
+    println!("identification of seed 000 eq (1) from {}", path.display());
+    println!("  {} samples used at {:.1} Hz", x.samples, x.rate_hz);
+    println!("  {:<28} {:>12}", "parameter", "value");
+    println!("  {:<28} {:>12.5} kg m²", "inertia I", x.inertia);
+    println!("  {:<28} {:>12.5} N m s/rad", "viscous D", x.viscous);
+    println!("  {:<28} {:>12.5} N m", "gravity moment Mgl", x.gravity);
+    println!("  {:<28} {:>12.5} N m", "Coulomb friction C", x.coulomb);
+    println!("  {:<28} {:>12.5} N m", "residual RMS", x.residual_rms);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn load_model(path: &std::path::Path) -> anyhow::Result<ModelFile> {
+    Ok(ModelFile::load(path)?)
+}
+
+fn lq(path: &std::path::Path, json: bool) -> anyhow::Result<ExitCode> {
+    let model = load_model(path)?;
+    let d = design_lq(&model)?;
+    if json {
+        return print_json(&json!({
+            "k": to_rows(&d.dare.k),
+            "p": to_rows(&d.dare.p),
+            "residual": d.dare.residual,
+            "closed_loop_radius": d.dare.closed_loop_radius,
+        }));
+    }
+    println!("discrete LQ design for {} (u = −k x)", path.display());
+    if model.dt.is_some() {
+        println!("  continuous model discretised by zero-order hold, dt = {:?} s", model.dt);
+    }
+    print!("{}", fmt_matrix("k", &d.dare.k));
+    print!("{}", fmt_matrix("p", &d.dare.p));
+    println!("DARE residual (max abs)      {:.3e}", d.dare.residual);
+    println!("closed-loop spectral radius  {:.9}", d.dare.closed_loop_radius);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn kalman(path: &std::path::Path, json: bool) -> anyhow::Result<ExitCode> {
+    let model = load_model(path)?;
+    let d = design_kalman(&model)?;
+    if json {
+        return print_json(&json!({
+            "l": to_rows(&d.l),
+            "p": to_rows(&d.p),
+            "residual": d.residual,
+            "error_radius": d.error_radius,
+        }));
+    }
+    println!("steady-state Kalman filter for {}", path.display());
+    println!("  x̂ = x⁻ + l (y − c x⁻);  p = a-priori error covariance");
+    print!("{}", fmt_matrix("l", &d.l));
+    print!("{}", fmt_matrix("p", &d.p));
+    println!("filter DARE residual (max abs)      {:.3e}", d.residual);
+    println!("error dynamics spectral radius      {:.9}", d.error_radius);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn filter(order: usize, cutoff: f64, rate: f64, json: bool) -> anyhow::Result<ExitCode> {
+    let f = lowpass(order, cutoff, rate)?;
+    if json {
+        return print_json(&json!({ "sos": f.sos }));
+    }
+    println!("Butterworth low-pass, order {order}, cutoff {cutoff} Hz, rate {rate} Hz");
+    println!(
+        "  {:>3} {:>15} {:>15} {:>15} {:>4} {:>15} {:>15}",
+        "sec", "b0", "b1", "b2", "a0", "a1", "a2"
+    );
+    for (i, s) in f.sos.iter().enumerate() {
+        println!(
+            "  {:>3} {:>15.8e} {:>15.8e} {:>15.8e} {:>4} {:>15.8e} {:>15.8e}",
+            i, s[0], s[1], s[2], s[3], s[4], s[5]
+        );
+    }
+    let dc = sos_response(&f.sos, 0.0, rate).norm();
+    let at_cut = sos_response(&f.sos, cutoff, rate).norm();
+    println!(
+        "  gain: DC {:.6}, at cutoff {:.4} dB",
+        dc,
+        20.0 * at_cut.log10()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
+    let params = Seed002Parameters {
+        i_m: a.i_m,
+        i_s: a.i_s,
+        i_arm: a.i_arm,
+        omega_ne: a.omega_ne,
+        omega_lo: a.omega_lo,
+        b_c: 0.0,
+        i_h: a.i_h,
+        b_h: a.b_h,
+        k_h: a.k_h,
+    };
+    params.validate()?;
+    for (name, v) in [("k_p", a.k_p), ("freq", a.freq), ("ic_fraction", a.ic_fraction)] {
+        if !(v.is_finite() && v > 0.0) {
+            anyhow::bail!("--{} must be a positive number, got {v}", name.replace('_', "-"));
+        }
+    }
+    let simple = SimplifiedModel {
+        k_p: a.k_p,
+        ..SimplifiedModel::new(params, 0.0)
+    };
+    let min_vi = params.min_virtual_inertia();
+    let min_vi_num = numeric_min_virtual_inertia(&simple).context("eq (9) pole search")?;
+    let ic_bound = params.ic_lower_bound();
+    let ic_bound_num = numeric_ic_lower_bound(&simple).context("eq (13) pole search")?;
+    let ic_fig9 = -a.ic_fraction * (params.i_arm + params.i_h);
+    let db = admittance_gain_db(&simple, ic_fig9, a.freq);
+
+    let mut detailed = DetailedModel::seed_with_our_controller();
+    detailed.params = params;
+    detailed.encoder = match a.encoder {
+        EncoderArg::Motor => Encoder::Motor,
+        EncoderArg::Output => Encoder::Output,
+    };
+    detailed.drive = match a.drive {
+        DriveArg::Compliant => Drive::Compliant,
+        DriveArg::Rigid => Drive::Rigid,
+    };
+    if let Some(ib) = a.virtual_inertia {
+        detailed.controller = detailed.controller.with_admittance_model(ib, 0.0, 0.0)?;
+    }
+    let t = alpha_threshold(&detailed)?;
+    let verdict = match t.alpha {
+        Some(_) => "stable at I_c = 0; loses stability at the threshold",
+        None if t.radius_at_zero >= 1.0 => "UNSTABLE already at I_c = 0 (no threshold)",
+        None => "stable for every I_c down to −10 (I_arm + I_h)",
+    };
+    if a.json {
+        return print_json(&json!({
+            "min_virtual_inertia": min_vi,
+            "min_virtual_inertia_numeric": min_vi_num,
+            "min_virtual_inertia_approx_eq10": params.i_m,
+            "ic_lower_bound": ic_bound,
+            "ic_lower_bound_numeric": ic_bound_num,
+            "alpha_threshold": t.alpha,
+            "alpha_threshold_ic": t.ic,
+            "detailed_radius_at_ic_zero": t.radius_at_zero,
+            "detailed_drive": detailed.drive,
+            "detailed_encoder": detailed.encoder,
+            "admittance_gain_db_1hz": db,
+            "admittance_gain_freq_hz": a.freq,
+            "admittance_gain_ic": ic_fig9,
+        }));
+    }
+    println!("seed 002 stability analyses");
+    println!("simplified model (Fig. 6–8, k_p = {} N m s/rad):", a.k_p);
+    println!(
+        "  min virtual inertia eq (9)      {:>10.6} kg m²  (poles: {:.6}; eq (10) ≈ I_m = {})",
+        min_vi, min_vi_num, params.i_m
+    );
+    println!(
+        "  I_c lower bound eq (13)         {:>10.6} kg m²  (poles: {:.6})",
+        ic_bound, ic_bound_num
+    );
+    println!(
+        "  |Y_e^h| at {} Hz, I_c = {:.4}   {:>+10.3} dB relative to I_c = 0 (Fig. 9)",
+        a.freq, ic_fig9, db
+    );
+    println!(
+        "detailed model (Fig. 10, our controller, {:?} drive, {:?} encoder):",
+        detailed.drive, detailed.encoder
+    );
+    println!(
+        "  closed-loop spectral radius at I_c = 0: {:.6} -> {verdict}",
+        t.radius_at_zero
+    );
+    match (t.alpha, t.ic) {
+        (Some(alpha), Some(ic)) => println!(
+            "  α_i threshold eq (20)           {alpha:>10.4}      (I_c = {ic:.4} kg m²; seed: ≈ 0.53)"
+        ),
+        _ => println!("  α_i threshold eq (20)           none (seed: ≈ 0.53); see docs/control/stability.md"),
+    }
+    Ok(ExitCode::SUCCESS)
 }
