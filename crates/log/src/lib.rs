@@ -21,6 +21,7 @@ mod proto;
 mod reader;
 pub mod review;
 pub mod schema;
+pub mod synthetic;
 mod writer;
 
 pub use error::LogError;

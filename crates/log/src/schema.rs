@@ -159,8 +159,18 @@ pub mod event_kind {
 /// One enum of the descriptor: name and `(value name, number)` pairs.
 fn enums() -> Vec<(&'static str, Vec<(String, u8)>)> {
     fn values(prefix: &str, items: impl Iterator<Item = (&'static str, u8)>) -> Vec<(String, u8)> {
+        // `phase1` in enum `Phase` becomes `PHASE1`, `swing` becomes `PHASE_SWING`: protobuf
+        // enum values share the package scope, so each carries its enum's prefix once.
         items
-            .map(|(n, c)| (format!("{prefix}_{}", n.to_uppercase()), c))
+            .map(|(n, c)| {
+                let upper = n.to_uppercase();
+                let name = if upper.starts_with(prefix) {
+                    upper
+                } else {
+                    format!("{prefix}_{upper}")
+                };
+                (name, c)
+            })
             .collect()
     }
     vec![

@@ -246,8 +246,10 @@ fn a_damaged_chunk_is_skipped_and_reported() {
     let path = tmp("damaged.mcap");
     let w = write_random(&path, 6000);
     let mut bytes = std::fs::read(&path).unwrap();
-    // Flip bytes in the middle of the file (inside a compressed chunk).
-    let mid = bytes.len() / 2;
+    // Flip bytes in the middle of the second chunk's compressed data (found via the summary).
+    let summary = mcap::read::Summary::read(&bytes).unwrap().unwrap();
+    let chunk = &summary.chunk_indexes[1];
+    let mid = (chunk.chunk_start_offset + chunk.chunk_length / 2) as usize;
     for b in &mut bytes[mid..mid + 16] {
         *b ^= 0x5a;
     }
@@ -256,6 +258,8 @@ fn a_damaged_chunk_is_skipped_and_reported() {
     assert!(why.contains("chunk") || why.contains("record"), "{why}");
     assert!(log.sensors.len() < w.sensors.len());
     assert!(!log.sensors.is_empty());
+    // Reading went on past the damaged chunk to the end of the file.
+    assert_eq!(log.sensors.last().map(|f| f.tick), Some(5999));
 }
 
 #[test]
