@@ -13,6 +13,7 @@
 //! Everything is `f64` (design precision); the controller receives `f32` copies.
 
 pub mod butterworth;
+pub mod calibrate;
 pub mod csv;
 pub mod discretize;
 pub mod error;
