@@ -16,7 +16,7 @@ const CALIBRATION_INSTRUCTIONS: u32 = 20_000;
 /// Instructions per SysTick count, from the boot calibration.
 pub fn instructions_per_count(calib_short: u32, calib_long: u32) -> Result<u32> {
     let counts = calib_long.saturating_sub(calib_short);
-    if counts == 0 || CALIBRATION_INSTRUCTIONS % counts != 0 {
+    if counts == 0 || !CALIBRATION_INSTRUCTIONS.is_multiple_of(counts) {
         bail!(
             "SysTick calibration gave {counts} counts for {CALIBRATION_INSTRUCTIONS} instructions: \
              is QEMU running with -icount shift=0?"

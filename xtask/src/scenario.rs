@@ -301,7 +301,11 @@ fn gait(t: usize) -> Pose {
 fn stairs(t: usize) -> Pose {
     let step = t / 1200;
     let s = (t % 1200) as f32;
-    let moving = if step % 2 == 0 { Leg::Left } else { Leg::Right };
+    let moving = if step.is_multiple_of(2) {
+        Leg::Left
+    } else {
+        Leg::Right
+    };
     let mut p = Pose {
         angle: [0.05; JOINTS],
         heel: [200.0; LEGS],
