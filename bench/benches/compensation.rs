@@ -10,19 +10,16 @@ use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use exo_control::compensation::{
     Compensation, CompensationConfig, CompensationInput, CompensationOutput,
 };
-use exo_control::frames::{JOINTS, Joint, SensorFrame, Task};
+use exo_control::frames::{JOINTS, SensorFrame, Task};
 use exo_control::{Config, Controller};
 
 fn stack() -> CompensationConfig {
     let mut c = CompensationConfig::default();
-    for j in Joint::ALL {
-        let jc = c.joint_mut(j);
-        if j.is_hip() {
-            jc.impedance.enabled = true;
-        } else {
-            jc.admittance.enabled = true;
-            jc.inertia.enabled = true;
-        }
+    c.left_hip.impedance.enabled = true;
+    c.right_hip.impedance.enabled = true;
+    for knee in [&mut c.left_knee, &mut c.right_knee] {
+        knee.admittance.enabled = true;
+        knee.inertia.enabled = true;
     }
     c
 }

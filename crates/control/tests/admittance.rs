@@ -35,8 +35,7 @@ enum Mode {
 fn config(ic: f32) -> Config {
     let mut c = Config::default();
     let mut comp = CompensationConfig::default();
-    for j in [Joint::LeftKnee, Joint::RightKnee] {
-        let jc = comp.joint_mut(j);
+    for jc in [&mut comp.left_knee, &mut comp.right_knee] {
         jc.admittance.enabled = true;
         jc.inertia.enabled = true;
         jc.inertia.gain = ic;

@@ -7,7 +7,7 @@ use exo_control::compensation::impedance::impedance_torque;
 use exo_control::compensation::observer::KalmanObserver;
 use exo_control::compensation::{
     AdmittanceConfig, Compensation, CompensationConfig, CompensationConfigError as E,
-    CompensationInput, CompensationOutput, EstimateSource, ImpedanceConfig, ObserverConfig,
+    CompensationInput, CompensationOutput, EstimateSource, KneeImpedanceConfig, ObserverConfig,
     defaults,
 };
 use exo_control::frames::{JOINTS, Joint};
@@ -184,12 +184,13 @@ fn zero_order_hold_matches_a_fine_step_simulation() {
 
 #[test]
 fn impedance_torque_matches_eq_10_with_table_1_and_2_values() {
-    let mut c = ImpedanceConfig::knee();
-    // Table 1 identified values, a Table 2 setting: I_v 0.05, D_v 1.564, M_v g l 2.483, C_v 0.28.
-    c.target.inertia = 0.05;
-    c.target.viscous = 1.564;
-    c.target.gravity = 2.483;
-    c.target.coulomb = 0.28;
+    let mut c = KneeImpedanceConfig::default();
+    assert_eq!(c.identified(), [0.17, 3.13, 3.31, 0.57], "Table 1");
+    // A Table 2 setting: I_v 0.05, D_v 1.564, M_v g l 2.483, C_v 0.28.
+    c.virtual_inertia = 0.05;
+    c.virtual_viscous = 1.564;
+    c.virtual_gravity = 2.483;
+    c.virtual_coulomb = 0.28;
     c.gravity_hip_coupling = 0.0; // seed 000's seated swing: φ = θ from the hanging position
     let (theta, vel, acc) = (0.4f64, 1.5f64, -3.0f64);
     let want = (0.17 - 0.05) * acc
@@ -199,16 +200,21 @@ fn impedance_torque_matches_eq_10_with_table_1_and_2_values() {
     let got = impedance_torque(&c, theta as f32, 0.0, vel as f32, acc as f32);
     assert!((f64::from(got) - want).abs() < 1e-5, "{got} vs {want}");
     // Virtual = identified: nothing to compensate.
-    c.target = c.identified;
+    [
+        c.virtual_inertia,
+        c.virtual_viscous,
+        c.virtual_gravity,
+        c.virtual_coulomb,
+    ] = c.identified();
     assert_eq!(impedance_torque(&c, 0.4, 0.0, 1.5, -3.0), 0.0);
     // Walking knee: the gravity angle is θ_knee − θ_hip; shank hanging → no gravity torque.
-    let k = ImpedanceConfig::knee();
+    let k = KneeImpedanceConfig::default();
     let t = impedance_torque(&k, 0.7, 0.7, 0.0, 0.0);
     assert!(t.abs() < 1e-6, "{t}");
     // Smooth sign: continuous through zero velocity, ±(C_a − C_v) well away from it.
-    let mut f = ImpedanceConfig::knee();
-    f.target = f.identified;
-    f.target.coulomb = 0.0;
+    let mut f = KneeImpedanceConfig::default();
+    [f.virtual_inertia, f.virtual_viscous, f.virtual_gravity] = [0.17, 3.13, 3.31];
+    f.virtual_coulomb = 0.0;
     assert_eq!(impedance_torque(&f, 0.0, 0.0, 0.0, 0.0), 0.0);
     assert!((impedance_torque(&f, 0.0, 0.0, 1.0, 0.0) - 0.57).abs() < 1e-4);
     assert!((impedance_torque(&f, 0.0, 0.0, -1.0, 0.0) + 0.57).abs() < 1e-4);
@@ -373,7 +379,7 @@ fn every_validation_rule_has_its_own_error() {
     type Case<'a> = (&'a dyn Fn(&mut CompensationConfig), E);
     let cases: [Case; 16] = [
         (
-            &|c| c.left_hip.impedance.target.viscous = f32::NAN,
+            &|c| c.left_hip.impedance.virtual_viscous = f32::NAN,
             E::NotFinite,
         ),
         (&|c| c.left_knee.inertia.gain = f32::INFINITY, E::NotFinite),
@@ -383,15 +389,15 @@ fn every_validation_rule_has_its_own_error() {
         ),
         (&|c| c.right_knee.inertia.sos[1][5] = 1.0, E::FilterUnstable),
         (
-            &|c| c.right_knee.impedance.identified.inertia = 0.0,
+            &|c| c.right_knee.impedance.inertia = 0.0,
             E::IdentifiedOutOfRange,
         ),
         (
-            &|c| c.left_knee.impedance.target.inertia = -0.03,
+            &|c| c.left_knee.impedance.virtual_inertia = -0.03,
             E::VirtualBelowTable2,
         ),
         (
-            &|c| c.left_knee.impedance.target.coulomb = -0.2,
+            &|c| c.left_knee.impedance.virtual_coulomb = -0.2,
             E::VirtualBelowTable2,
         ),
         (
@@ -441,7 +447,7 @@ fn every_validation_rule_has_its_own_error() {
     );
     // The Table 2 end values themselves are accepted.
     assert_eq!(
-        knee(&|c| c.left_knee.impedance.target.inertia = -0.020),
+        knee(&|c| c.left_knee.impedance.virtual_inertia = -0.020),
         Ok(())
     );
     // Every error has a distinct name.
@@ -454,27 +460,44 @@ fn every_validation_rule_has_its_own_error() {
 #[test]
 fn hips_default_to_hip_values() {
     let c = CompensationConfig::default();
-    assert_eq!(c.joint(Joint::LeftHip).impedance.gravity_hip_coupling, 0.0);
-    assert_eq!(c.joint(Joint::RightKnee).impedance.identified.inertia, 0.17);
-    assert!(
-        c.joints()
-            .iter()
-            .all(|j| !j.impedance.enabled && !j.admittance.enabled && !j.inertia.enabled)
-    );
+    assert_eq!(c.left_hip.impedance.gravity_hip_coupling, 0.0);
+    assert_eq!(c.right_hip.impedance.inertia, 0.35);
+    assert_eq!(c.right_knee.impedance.inertia, 0.17);
+    assert_eq!(c.left_knee.impedance.gravity_hip_coupling, -1.0);
+    let off = |i: bool, a: bool, c: bool| !i && !a && !c;
+    assert!(off(
+        c.left_hip.impedance.enabled,
+        c.left_hip.admittance.enabled,
+        c.left_hip.inertia.enabled
+    ));
+    assert!(off(
+        c.left_knee.impedance.enabled,
+        c.left_knee.admittance.enabled,
+        c.left_knee.inertia.enabled
+    ));
+    assert!(off(
+        c.right_hip.impedance.enabled,
+        c.right_hip.admittance.enabled,
+        c.right_hip.inertia.enabled
+    ));
+    assert!(off(
+        c.right_knee.impedance.enabled,
+        c.right_knee.admittance.enabled,
+        c.right_knee.inertia.enabled
+    ));
 }
 
 fn all_on() -> CompensationConfig {
     let mut c = CompensationConfig::default();
-    for j in Joint::ALL {
-        let jc = c.joint_mut(j);
-        jc.impedance.enabled = true;
-        jc.admittance.enabled = j == Joint::LeftKnee || j == Joint::RightKnee;
-        jc.inertia.enabled = true;
-        jc.impedance.source = if j.is_hip() {
-            EstimateSource::Observer
-        } else {
-            EstimateSource::Difference
-        };
+    for hip in [&mut c.left_hip, &mut c.right_hip] {
+        hip.impedance.enabled = true;
+        hip.inertia.enabled = true;
+        hip.impedance.source = EstimateSource::Observer;
+    }
+    for knee in [&mut c.left_knee, &mut c.right_knee] {
+        knee.impedance.enabled = true;
+        knee.admittance.enabled = true;
+        knee.inertia.enabled = true;
     }
     c
 }
@@ -580,7 +603,7 @@ proptest! {
             comp.step(&cfg, &input, &mut out);
             assert_finite(&out);
             for j in 0..JOINTS {
-                let limit = cfg.joints()[j].admittance.torque_limit;
+                let limit = cfg.admittance(Joint::ALL[j]).torque_limit;
                 prop_assert!(out.admittance[j].abs() <= limit);
             }
         }

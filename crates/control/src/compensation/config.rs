@@ -7,7 +7,8 @@
 
 use super::biquad::{self, Sos};
 use super::defaults;
-use exo_frames::{JOINTS, Joint};
+use core::marker::PhantomData;
+use exo_frames::Joint;
 
 /// Everything the joint-level compensation needs, per joint.
 ///
@@ -16,32 +17,20 @@ use exo_frames::{JOINTS, Joint};
 /// does not know about, and impedance compensation changes what the wearer feels, so neither may
 /// switch on by surprise. A profile turns a feature on with, for example,
 /// `[compensation.left_knee.admittance] enabled = true`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct CompensationConfig {
     /// Smoothed-difference velocity and acceleration estimation (all joints).
     pub estimator: EstimatorConfig,
     /// Left hip.
-    pub left_hip: JointCompensationConfig,
+    pub left_hip: HipCompensationConfig,
     /// Left knee.
-    pub left_knee: JointCompensationConfig,
+    pub left_knee: KneeCompensationConfig,
     /// Right hip.
-    pub right_hip: JointCompensationConfig,
+    pub right_hip: HipCompensationConfig,
     /// Right knee.
-    pub right_knee: JointCompensationConfig,
-}
-
-impl Default for CompensationConfig {
-    fn default() -> Self {
-        Self {
-            estimator: EstimatorConfig::default(),
-            left_hip: JointCompensationConfig::hip(),
-            left_knee: JointCompensationConfig::knee(),
-            right_hip: JointCompensationConfig::hip(),
-            right_knee: JointCompensationConfig::knee(),
-        }
-    }
+    pub right_knee: KneeCompensationConfig,
 }
 
 /// Smoothed differences (seed 000 §2.2): a backward difference of the angle, then a low-pass
@@ -67,13 +56,38 @@ impl Default for EstimatorConfig {
     }
 }
 
-/// The compensation of one joint.
+/// The kind of a joint, as a type: selects the defaults of its configuration.
+pub trait JointKind: Clone + Copy + core::fmt::Debug + PartialEq + Default + 'static {
+    /// True for a hip.
+    const IS_HIP: bool;
+}
+
+/// Marker: a hip joint.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Hip;
+
+/// Marker: a knee joint.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Knee;
+
+impl JointKind for Hip {
+    const IS_HIP: bool = true;
+}
+
+impl JointKind for Knee {
+    const IS_HIP: bool = false;
+}
+
+/// The compensation of one joint. `K` selects the joint kind's defaults (a hip's identified
+/// segment and gravity reference differ from a knee's), so a profile that gives only part of a
+/// hip's table gets hip values for the rest, never knee values. Use the aliases
+/// [`HipCompensationConfig`] and [`KneeCompensationConfig`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct JointCompensationConfig {
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields, bound = ""))]
+pub struct JointCompensationConfig<K: JointKind> {
     /// Virtual impedance compensation, seed 000 eq (10).
-    pub impedance: ImpedanceConfig,
+    pub impedance: ImpedanceConfig<K>,
     /// Admittance model and LQ tracker, seed 002 §7.1.
     pub admittance: AdmittanceConfig,
     /// Kalman state observer, seed 002 §7.1 (always runs; it feeds the LQ tracker and, if
@@ -83,31 +97,21 @@ pub struct JointCompensationConfig {
     pub inertia: InertiaConfig,
 }
 
-impl JointCompensationConfig {
-    /// Knee defaults: seed 000 Table 1 and seed 002 §7.3 / §8 numbers.
-    pub fn knee() -> Self {
+/// A hip's compensation: our own hip segment values for the impedance (the seeds identify only a
+/// knee); the admittance and observer gains are the knee design, to be redesigned for a hip with
+/// `exo design lq|kalman` before a hip's admittance is enabled.
+pub type HipCompensationConfig = JointCompensationConfig<Hip>;
+/// A knee's compensation: seed 000 Table 1 and seed 002 §7.3 / §8 numbers.
+pub type KneeCompensationConfig = JointCompensationConfig<Knee>;
+
+impl<K: JointKind> Default for JointCompensationConfig<K> {
+    fn default() -> Self {
         Self {
-            impedance: ImpedanceConfig::knee(),
+            impedance: ImpedanceConfig::default(),
             admittance: AdmittanceConfig::default(),
             observer: ObserverConfig::default(),
             inertia: InertiaConfig::default(),
         }
-    }
-
-    /// Hip defaults: our own exoskeleton hip segment values (the seeds identify only a knee);
-    /// the admittance and observer gains are the knee design, to be redesigned for a hip with
-    /// `exo design lq|kalman` before the hip's admittance is enabled.
-    pub fn hip() -> Self {
-        Self {
-            impedance: ImpedanceConfig::hip(),
-            ..Self::knee()
-        }
-    }
-}
-
-impl Default for JointCompensationConfig {
-    fn default() -> Self {
-        Self::knee()
     }
 }
 
@@ -123,30 +127,12 @@ pub enum EstimateSource {
     Observer,
 }
 
-/// The four parameters of seed 000 eq (1) / (4): `X = [I, D, M g l, C]`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct JointDynamics {
-    /// Moment of inertia, kg m².
-    pub inertia: f32,
-    /// Viscous coefficient, N m s/rad.
-    pub viscous: f32,
-    /// Gravitational moment `M g l`, N m.
-    pub gravity: f32,
-    /// Coulomb friction, N m.
-    pub coulomb: f32,
-}
-
-impl JointDynamics {
-    fn all_finite(&self) -> bool {
-        [self.inertia, self.viscous, self.gravity, self.coulomb]
-            .iter()
-            .all(|v| v.is_finite())
-    }
-}
-
 /// Virtual impedance compensation, seed 000 eq (10)–(11).
+///
+/// The identified parameters `X = [I_h, D_h, M_h g l_h, C_a]` of eq (4) are `inertia`,
+/// `viscous`, `gravity`, `coulomb`; the virtual impedance of eq (11) the wearer should feel is
+/// `virtual_*`. (Flat fields rather than two nested tables, so that a profile giving one value
+/// keeps the defaults of the others.)
 ///
 /// The gravity term needs the angle of the segment from its hanging position, measured in the
 /// joint's positive direction: `φ = gravity_sign · θ + gravity_hip_coupling · θ_hip + gravity_offset`
@@ -157,15 +143,26 @@ impl JointDynamics {
 /// pitch is not included (see docs/control/compensation.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct ImpedanceConfig {
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields, bound = ""))]
+pub struct ImpedanceConfig<K: JointKind> {
     /// Adds the compensating torque of eq (10).
     pub enabled: bool,
-    /// Identified exoskeleton parameters `I_h, D_h, M_h g l_h, C_a` (seed 000 Table 1).
-    pub identified: JointDynamics,
-    /// Virtual impedance `I_v, D_v, M_v g l_h, C_v` the wearer should feel (eq (11)); each must
-    /// lie above the lower end of seed 000 Table 2 relative to the identified value.
-    pub target: JointDynamics,
+    /// Identified moment of inertia `I_h`, kg m² (> 0; seed 000 Table 1 knee: 0.17).
+    pub inertia: f32,
+    /// Identified viscous coefficient `D_h`, N m s/rad (≥ 0; knee: 3.13).
+    pub viscous: f32,
+    /// Identified gravitational moment `M_h g l_h`, N m (≥ 0; knee: 3.31).
+    pub gravity: f32,
+    /// Identified Coulomb friction `C_a`, N m (≥ 0; knee: 0.57).
+    pub coulomb: f32,
+    /// Virtual inertia `I_v`, kg m² (≥ −11.8 % of `inertia`, the lower end of Table 2).
+    pub virtual_inertia: f32,
+    /// Virtual viscous coefficient `D_v`, N m s/rad (≥ −25 % of `viscous`).
+    pub virtual_viscous: f32,
+    /// Virtual gravitational moment `M_v g l_h`, N m (≥ −25 % of `gravity`).
+    pub virtual_gravity: f32,
+    /// Virtual Coulomb friction `C_v`, N m (≥ −25 % of `coulomb`).
+    pub virtual_coulomb: f32,
     /// Sign of the joint angle in `φ` (+1 or −1).
     pub gravity_sign: f32,
     /// Coefficient of the same leg's hip angle in `φ` (−1 for a knee, 0 for a hip), in [−1, 1].
@@ -176,63 +173,78 @@ pub struct ImpedanceConfig {
     pub coulomb_smoothing: f32,
     /// Velocity and acceleration estimate used.
     pub source: EstimateSource,
+    /// The joint kind whose defaults fill what a profile leaves out (a marker; not serialised).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub kind: PhantomData<K>,
 }
 
-impl ImpedanceConfig {
-    /// Seed 000 Table 1 knee; virtual values from the seed's criteria (§4–5): less inertia and
-    /// Coulomb friction, viscous friction at the stress trough (positive, 25 %), gravity kept.
-    pub fn knee() -> Self {
-        Self {
-            enabled: false,
-            identified: JointDynamics {
-                inertia: 0.17,
-                viscous: 3.13,
-                gravity: 3.31,
-                coulomb: 0.57,
-            },
-            target: JointDynamics {
-                inertia: 0.034,
-                viscous: 0.782,
-                gravity: 3.31,
-                coulomb: 0.0,
-            },
-            gravity_sign: 1.0,
-            gravity_hip_coupling: -1.0,
-            gravity_offset: 0.0,
-            coulomb_smoothing: 0.1,
-            source: EstimateSource::Difference,
-        }
-    }
+/// A hip's impedance compensation.
+pub type HipImpedanceConfig = ImpedanceConfig<Hip>;
+/// A knee's impedance compensation.
+pub type KneeImpedanceConfig = ImpedanceConfig<Knee>;
 
-    /// Our hip segment (thigh frame carrying the knee drive): plausible values of the same kind
-    /// as Table 1, to be replaced by `exo design identify` on the real device.
-    pub fn hip() -> Self {
-        Self {
-            enabled: false,
-            identified: JointDynamics {
-                inertia: 0.35,
-                viscous: 3.5,
-                gravity: 8.0,
-                coulomb: 0.7,
-            },
-            target: JointDynamics {
-                inertia: 0.07,
-                viscous: 0.875,
-                gravity: 8.0,
-                coulomb: 0.0,
-            },
-            gravity_sign: 1.0,
-            gravity_hip_coupling: 0.0,
-            gravity_offset: 0.0,
-            coulomb_smoothing: 0.1,
-            source: EstimateSource::Difference,
-        }
-    }
-}
-
-impl Default for ImpedanceConfig {
+impl<K: JointKind> Default for ImpedanceConfig<K> {
+    /// Knee: seed 000 Table 1; virtual values from the seed's criteria (§4–5): less inertia
+    /// (20 %) and no Coulomb friction, viscous friction at the stress trough (positive, 25 %),
+    /// gravity kept. Hip: our exoskeleton hip segment (thigh frame carrying the knee drive),
+    /// plausible values of the same kind, to be replaced by `exo design identify`; virtual values
+    /// in the same ratios.
     fn default() -> Self {
-        Self::knee()
+        let (inertia, viscous, gravity, coulomb) = if K::IS_HIP {
+            (0.35, 3.5, 8.0, 0.7)
+        } else {
+            (0.17, 3.13, 3.31, 0.57)
+        };
+        Self {
+            enabled: false,
+            inertia,
+            viscous,
+            gravity,
+            coulomb,
+            virtual_inertia: if K::IS_HIP { 0.07 } else { 0.034 },
+            virtual_viscous: if K::IS_HIP { 0.875 } else { 0.782 },
+            virtual_gravity: gravity,
+            virtual_coulomb: 0.0,
+            gravity_sign: 1.0,
+            gravity_hip_coupling: if K::IS_HIP { 0.0 } else { -1.0 },
+            gravity_offset: 0.0,
+            coulomb_smoothing: 0.1,
+            source: EstimateSource::Difference,
+            kind: PhantomData,
+        }
+    }
+}
+
+impl<K: JointKind> ImpedanceConfig<K> {
+    /// The identified parameters `[I_h, D_h, M_h g l_h, C_a]`.
+    pub fn identified(&self) -> [f32; 4] {
+        [self.inertia, self.viscous, self.gravity, self.coulomb]
+    }
+
+    /// The virtual impedance `[I_v, D_v, M_v g l_h, C_v]`.
+    pub fn virtual_impedance(&self) -> [f32; 4] {
+        [
+            self.virtual_inertia,
+            self.virtual_viscous,
+            self.virtual_gravity,
+            self.virtual_coulomb,
+        ]
+    }
+
+    fn all_finite(&self) -> bool {
+        self.identified()
+            .iter()
+            .chain(self.virtual_impedance().iter())
+            .chain(
+                [
+                    self.gravity_sign,
+                    self.gravity_hip_coupling,
+                    self.gravity_offset,
+                    self.coulomb_smoothing,
+                ]
+                .iter(),
+            )
+            .all(|v| v.is_finite())
     }
 }
 
@@ -417,34 +429,24 @@ impl CompensationConfig {
         Self::default()
     }
 
-    /// The configuration of joint `j`.
-    pub fn joint(&self, j: Joint) -> &JointCompensationConfig {
+    /// Joint `j`'s admittance configuration.
+    pub fn admittance(&self, j: Joint) -> &AdmittanceConfig {
         match j {
-            Joint::LeftHip => &self.left_hip,
-            Joint::LeftKnee => &self.left_knee,
-            Joint::RightHip => &self.right_hip,
-            Joint::RightKnee => &self.right_knee,
+            Joint::LeftHip => &self.left_hip.admittance,
+            Joint::LeftKnee => &self.left_knee.admittance,
+            Joint::RightHip => &self.right_hip.admittance,
+            Joint::RightKnee => &self.right_knee.admittance,
         }
     }
 
-    /// Mutable configuration of joint `j`.
-    pub fn joint_mut(&mut self, j: Joint) -> &mut JointCompensationConfig {
+    /// Joint `j`'s inertia compensation configuration.
+    pub fn inertia(&self, j: Joint) -> &InertiaConfig {
         match j {
-            Joint::LeftHip => &mut self.left_hip,
-            Joint::LeftKnee => &mut self.left_knee,
-            Joint::RightHip => &mut self.right_hip,
-            Joint::RightKnee => &mut self.right_knee,
+            Joint::LeftHip => &self.left_hip.inertia,
+            Joint::LeftKnee => &self.left_knee.inertia,
+            Joint::RightHip => &self.right_hip.inertia,
+            Joint::RightKnee => &self.right_knee.inertia,
         }
-    }
-
-    /// The four joint configurations in joint order.
-    pub fn joints(&self) -> [&JointCompensationConfig; JOINTS] {
-        [
-            &self.left_hip,
-            &self.left_knee,
-            &self.right_hip,
-            &self.right_knee,
-        ]
     }
 
     /// Checks every value; rules are checked in the order of [`CompensationConfigError`].
@@ -453,12 +455,22 @@ impl CompensationConfig {
         if !self.all_finite() {
             return Err(E::NotFinite);
         }
-        let mut sections: [&Sos; 2 + 2 * JOINTS] = [&self.estimator.velocity_sos; 2 + 2 * JOINTS];
-        sections[1] = &self.estimator.acceleration_sos;
-        for (i, jc) in self.joints().iter().enumerate() {
-            sections[2 + 2 * i] = &jc.inertia.sos[0];
-            sections[3 + 2 * i] = &jc.inertia.sos[1];
-        }
+        let [h0, h1] = &self.left_hip.inertia.sos;
+        let [k0, k1] = &self.left_knee.inertia.sos;
+        let [h2, h3] = &self.right_hip.inertia.sos;
+        let [k2, k3] = &self.right_knee.inertia.sos;
+        let sections = [
+            &self.estimator.velocity_sos,
+            &self.estimator.acceleration_sos,
+            h0,
+            h1,
+            k0,
+            k1,
+            h2,
+            h3,
+            k2,
+            k3,
+        ];
         if sections.iter().any(|s| s[3] != 1.0) {
             return Err(E::FilterNotNormalised);
         }
@@ -466,10 +478,12 @@ impl CompensationConfig {
             return Err(E::FilterUnstable);
         }
         for rule in 3..=12u8 {
-            for jc in self.joints() {
-                if let Some(e) = check_joint(jc, rule) {
-                    return Err(e);
-                }
+            let found = check_joint(&self.left_hip, rule)
+                .or(check_joint(&self.left_knee, rule))
+                .or(check_joint(&self.right_hip, rule))
+                .or(check_joint(&self.right_knee, rule));
+            if let Some(e) = found {
+                return Err(e);
             }
         }
         Ok(())
@@ -481,54 +495,47 @@ impl CompensationConfig {
             .iter()
             .chain(e.acceleration_sos.iter())
             .all(|v| v.is_finite())
-            && self.joints().iter().all(|j| j.all_finite())
+            && self.left_hip.all_finite()
+            && self.left_knee.all_finite()
+            && self.right_hip.all_finite()
+            && self.right_knee.all_finite()
     }
 }
 
-impl JointCompensationConfig {
+impl<K: JointKind> JointCompensationConfig<K> {
     fn all_finite(&self) -> bool {
-        let i = &self.impedance;
         let a = &self.admittance;
         let o = &self.observer;
         let c = &self.inertia;
-        i.identified.all_finite()
-            && i.target.all_finite()
-            && [
-                i.gravity_sign,
-                i.gravity_hip_coupling,
-                i.gravity_offset,
-                i.coulomb_smoothing,
-            ]
-            .iter()
-            .chain([a.inertia, a.damping, a.stiffness].iter())
-            .chain(a.phi.iter().flatten())
-            .chain(a.gamma.iter())
-            .chain(a.lq_gain.iter())
-            .chain([a.integral_limit, a.tracking_limit, a.torque_limit].iter())
-            .chain(o.a.iter().flatten())
-            .chain(o.b.iter())
-            .chain(o.gain_angle.iter())
-            .chain(o.gain_angle_velocity.iter().flatten())
-            .chain([c.gain, c.gain_limit].iter())
-            .chain(c.sos.iter().flatten())
-            .all(|v| v.is_finite())
+        self.impedance.all_finite()
+            && [a.inertia, a.damping, a.stiffness]
+                .iter()
+                .chain(a.phi.iter().flatten())
+                .chain(a.gamma.iter())
+                .chain(a.lq_gain.iter())
+                .chain([a.integral_limit, a.tracking_limit, a.torque_limit].iter())
+                .chain(o.a.iter().flatten())
+                .chain(o.b.iter())
+                .chain(o.gain_angle.iter())
+                .chain(o.gain_angle_velocity.iter().flatten())
+                .chain([c.gain, c.gain_limit].iter())
+                .chain(c.sos.iter().flatten())
+                .all(|v| v.is_finite())
     }
 }
 
 /// Rule number `rule` (the discriminant of [`CompensationConfigError`]) for one joint.
-fn check_joint(jc: &JointCompensationConfig, rule: u8) -> Option<CompensationConfigError> {
+fn check_joint<K: JointKind>(
+    jc: &JointCompensationConfig<K>,
+    rule: u8,
+) -> Option<CompensationConfigError> {
     use CompensationConfigError as E;
     let imp = &jc.impedance;
     let adm = &jc.admittance;
     let ok = match rule {
-        3 => {
-            let x = &imp.identified;
-            x.inertia > 0.0 && x.viscous >= 0.0 && x.gravity >= 0.0 && x.coulomb >= 0.0
-        }
+        3 => imp.inertia > 0.0 && imp.viscous >= 0.0 && imp.gravity >= 0.0 && imp.coulomb >= 0.0,
         4 => {
-            let (x, v) = (&imp.identified, &imp.target);
-            let id = [x.inertia, x.viscous, x.gravity, x.coulomb];
-            let tg = [v.inertia, v.viscous, v.gravity, v.coulomb];
+            let (id, tg) = (imp.identified(), imp.virtual_impedance());
             // A small tolerance so the Table 2 end values themselves are accepted in f32.
             (0..4).all(|k| f64::from(tg[k]) >= TABLE2_LOWER[k] * f64::from(id[k]) - 1e-6)
         }

@@ -10,21 +10,20 @@
 //! equals it to within 2 % for |θ̇| > 2.3 ε but is continuous through zero, so velocity noise
 //! around a reversal does not make the Coulomb term chatter between ±(C_a − C_v).
 
-use super::config::ImpedanceConfig;
+use super::config::{ImpedanceConfig, JointKind};
 
 /// The compensating torque of eq (10), N m. `hip_angle` is the same leg's hip angle (used only
 /// through `gravity_hip_coupling`).
-pub fn impedance_torque(
-    c: &ImpedanceConfig,
+pub fn impedance_torque<K: JointKind>(
+    c: &ImpedanceConfig<K>,
     angle: f32,
     hip_angle: f32,
     velocity: f32,
     acceleration: f32,
 ) -> f32 {
-    let (x, v) = (&c.identified, &c.target);
     let phi = c.gravity_sign * angle + c.gravity_hip_coupling * hip_angle + c.gravity_offset;
-    (x.inertia - v.inertia) * acceleration
-        + (x.viscous - v.viscous) * velocity
-        + (x.gravity - v.gravity) * c.gravity_sign * libm::sinf(phi)
-        + (x.coulomb - v.coulomb) * libm::tanhf(velocity / c.coulomb_smoothing)
+    (c.inertia - c.virtual_inertia) * acceleration
+        + (c.viscous - c.virtual_viscous) * velocity
+        + (c.gravity - c.virtual_gravity) * c.gravity_sign * libm::sinf(phi)
+        + (c.coulomb - c.virtual_coulomb) * libm::tanhf(velocity / c.coulomb_smoothing)
 }

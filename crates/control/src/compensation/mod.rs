@@ -33,7 +33,9 @@ pub mod observer;
 
 pub use config::{
     AdmittanceConfig, CompensationConfig, CompensationConfigError, EstimateSource, EstimatorConfig,
-    ImpedanceConfig, InertiaConfig, JointCompensationConfig, JointDynamics, ObserverConfig,
+    Hip, HipCompensationConfig, HipImpedanceConfig, ImpedanceConfig, InertiaConfig,
+    JointCompensationConfig, JointKind, Knee, KneeCompensationConfig, KneeImpedanceConfig,
+    ObserverConfig,
 };
 
 use admittance::AdmittanceTracker;
@@ -143,15 +145,20 @@ impl Compensation {
             let hip_angle = input.angle[hip];
             let hip_ok = input.valid[hip] && hip_angle.is_finite();
             let state = &mut self.joints[j];
-            step_joint(
-                config,
-                config.joint(joint),
-                state,
-                input,
-                j,
-                hip_ok.then_some(hip_angle),
-                out,
-            );
+            let hip_angle = hip_ok.then_some(hip_angle);
+            let e = &config.estimator;
+            match joint {
+                Joint::LeftHip => step_joint(e, &config.left_hip, state, input, j, hip_angle, out),
+                Joint::LeftKnee => {
+                    step_joint(e, &config.left_knee, state, input, j, hip_angle, out)
+                }
+                Joint::RightHip => {
+                    step_joint(e, &config.right_hip, state, input, j, hip_angle, out)
+                }
+                Joint::RightKnee => {
+                    step_joint(e, &config.right_knee, state, input, j, hip_angle, out)
+                }
+            }
             if !state.is_finite() {
                 // Unreachable with finite inputs of sane size; never let it spread.
                 *state = JointState::default();
@@ -183,9 +190,9 @@ fn finite_or_zero(v: f32) -> f32 {
     if v.is_finite() { v } else { 0.0 }
 }
 
-fn step_joint(
-    all: &CompensationConfig,
-    c: &JointCompensationConfig,
+fn step_joint<K: JointKind>(
+    e: &EstimatorConfig,
+    c: &JointCompensationConfig<K>,
     s: &mut JointState,
     input: &CompensationInput,
     j: usize,
@@ -218,7 +225,6 @@ fn step_joint(
     }
 
     // 1. smoothed differences (seed 000 §2.2)
-    let e = &all.estimator;
     let (velocity, acceleration) = s.difference.step(
         &e.velocity_sos,
         &e.acceleration_sos,
