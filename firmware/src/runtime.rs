@@ -5,7 +5,7 @@
 //! tick's timing depend on nothing but the tick itself, and lets the overrun test be exact: the
 //! SysTick exception is pending again at the end of a tick exactly when the next tick was due.
 
-use crate::board::{Board, TickReport};
+use crate::board::{Acquired, Board, TickReport};
 use crate::overrun::OverrunSupervisor;
 use core::cell::RefCell;
 use cortex_m::interrupt::Mutex;
@@ -82,17 +82,24 @@ pub fn run_tick() {
 impl<B: Board> App<B> {
     /// One tick. Nothing here formats text: logs are the board's business, off the tick path.
     fn tick(&mut self) {
-        let Some(frame) = self.board.acquire(self.ticks) else {
-            // The sensor source has ended (the QEMU replay): report and stop.
-            let report = TickReport {
-                ticks: self.ticks,
-                overruns: self.supervisor.total,
-                boot_stack: self.boot_stack,
-            };
-            self.board.finish(&report)
+        let frame = match self.board.acquire(self.ticks) {
+            Acquired::Frame(f) => Some(f),
+            Acquired::Missing => None,
+            Acquired::End => {
+                // The sensor source has ended (the QEMU replay): report and stop.
+                let report = TickReport {
+                    ticks: self.ticks,
+                    overruns: self.supervisor.total,
+                    boot_stack: self.boot_stack,
+                };
+                self.board.finish(&report)
+            }
         };
         let before = SYST::get_current();
-        let mut torque = self.controller.step(&frame);
+        let mut torque = match &frame {
+            Some(f) => self.controller.step(f),
+            None => self.controller.stale_tick(),
+        };
         let after = SYST::get_current();
         self.supervisor.apply(&mut torque);
         self.board.command(&torque);

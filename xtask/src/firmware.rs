@@ -98,10 +98,10 @@ pub fn build(
     match replay {
         Some(f) => {
             cmd.env("EXO_REPLAY", &f.replay)
-                .env("EXO_INJECT", &f.inject);
+                .env("EXO_EVENTS", &f.events);
         }
         None => {
-            cmd.env_remove("EXO_REPLAY").env_remove("EXO_INJECT");
+            cmd.env_remove("EXO_REPLAY").env_remove("EXO_EVENTS");
         }
     }
     let status = cmd.status().context("running cargo for the firmware")?;

@@ -36,17 +36,25 @@ fn field(line: &str, key: &str) -> Option<u64> {
         .find_map(|w| w.strip_prefix(key)?.strip_prefix('=')?.parse().ok())
 }
 
-/// Runs the ELF under `qemu-system-arm -machine mps2-an386`, deterministic instruction counting.
-pub fn run_image(elf: &Path, dir: &Path) -> Result<QemuRun> {
+/// Runs the ELF under `qemu-system-arm -machine mps2-an386` with deterministic instruction
+/// counting (`-icount shift=0,sleep=off`: 1 ns of virtual time per instruction, and idle time
+/// skipped to the next timer instead of following the host clock). `args` go to the image's
+/// semihosting command line. Returns whether QEMU exited with success, and its stdout.
+fn run_qemu(elf: &Path, dir: &Path, args: &[&str]) -> Result<(bool, String)> {
     if dir.exists() {
         std::fs::remove_dir_all(dir)?;
     }
     std::fs::create_dir_all(dir)?;
+    let mut semihosting = String::from("enable=on,target=native,arg=exo-firmware");
+    for a in args {
+        semihosting.push_str(",arg=");
+        semihosting.push_str(a);
+    }
     let mut child = Command::new("qemu-system-arm")
         .current_dir(dir)
         .args(["-machine", "mps2-an386", "-cpu", "cortex-m4"])
         .args(["-nographic", "-monitor", "none", "-serial", "none"])
-        .args(["-semihosting-config", "enable=on,target=native"])
+        .args(["-semihosting-config", &semihosting])
         .args(["-icount", "shift=0,sleep=off", "-no-reboot"])
         .arg("-kernel")
         .arg(elf)
@@ -54,6 +62,12 @@ pub fn run_image(elf: &Path, dir: &Path) -> Result<QemuRun> {
         .stderr(Stdio::inherit())
         .spawn()
         .context("starting qemu-system-arm (Debian: apt-get install -y qemu-system-arm)")?;
+    let mut stdout = child.stdout.take().context("QEMU's stdout")?;
+    let reader = std::thread::spawn(move || {
+        let mut out = String::new();
+        let _ = stdout.read_to_string(&mut out);
+        out
+    });
     let started = Instant::now();
     let status = loop {
         if let Some(s) = child.try_wait()? {
@@ -66,16 +80,19 @@ pub fn run_image(elf: &Path, dir: &Path) -> Result<QemuRun> {
         }
         std::thread::sleep(Duration::from_millis(20));
     };
-    let mut out = String::new();
-    if let Some(mut s) = child.stdout.take() {
-        s.read_to_string(&mut out)?;
-    }
+    let out = reader.join().unwrap_or_default();
+    Ok((status.success(), out))
+}
+
+/// Runs the image over its embedded scenario to the end.
+pub fn run_image(elf: &Path, dir: &Path) -> Result<QemuRun> {
+    let (ok, out) = run_qemu(elf, dir, &[])?;
     print!("{out}");
     if let Some(line) = out.lines().find(|l| l.starts_with("exo-fw halt")) {
         bail!("the firmware halted under QEMU: {line}");
     }
-    if !status.success() {
-        bail!("QEMU exited with {status}");
+    if !ok {
+        bail!("QEMU exited with failure");
     }
     let boot = out
         .lines()
@@ -100,6 +117,47 @@ pub fn run_image(elf: &Path, dir: &Path) -> Result<QemuRun> {
     })
 }
 
+/// Provokes `fault` (`hang` or `hardfault`) at tick `at` and checks the image stops the way it
+/// must: the frames before match the host, then a zero-torque all-safe frame is the last thing
+/// commanded, the halt names `reason`, and QEMU exits with failure.
+fn fault_test(
+    elf: &Path,
+    dir: &Path,
+    fault: &str,
+    at: usize,
+    reason: &str,
+    host: &reference::HostRun,
+) -> Result<()> {
+    use exo_frames::{IntoBytes, JointMode};
+    let (ok, out) = run_qemu(elf, dir, &[&format!("fault={fault}@{at}")])?;
+    let expect = format!("exo-fw halt reason={reason}");
+    if ok || !out.lines().any(|l| l == expect) {
+        bail!("fault test {fault}: expected {expect:?} and a failing exit, got:\n{out}");
+    }
+    let fw = read(dir, "torques.bin")?;
+    let n = size_of::<TorqueFrame>();
+    // Ticks 0..=at were commanded (the fault comes after the torque of tick `at`), then the
+    // handler's zero frame.
+    if fw.len() != (at + 2) * n {
+        bail!(
+            "fault test {fault}: {} torque frames written, expected {}",
+            fw.len() / n,
+            at + 2
+        );
+    }
+    check(
+        "torque (before the fault)",
+        compare::torques(&fw[..(at + 1) * n], host.torques[..=at].as_bytes()),
+    )?;
+    let last = TorqueFrame::read_from_bytes(&fw[(at + 1) * n..])
+        .map_err(|_| anyhow::anyhow!("frame size"))?;
+    if last.torque != [0.0; 4] || last.mode != [JointMode::Safe.code(); 4] {
+        bail!("fault test {fault}: the last frame is not zero torque on every joint: {last:?}");
+    }
+    println!("fault test {fault}@{at}: zero torque commanded, then halted ({reason})");
+    Ok(())
+}
+
 fn read(dir: &Path, name: &str) -> Result<Vec<u8>> {
     std::fs::read(dir.join(name)).with_context(|| format!("reading the firmware's {name}"))
 }
@@ -114,7 +172,7 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
         "scenario: {} frames, {} segments, {} injected overruns; profile {}",
         sc.frames.len(),
         sc.segments.len(),
-        sc.inject.len(),
+        sc.overruns(),
         built.profile.display()
     );
 
@@ -139,11 +197,11 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
             sc.frames.len()
         );
     }
-    if run.overruns as usize != sc.inject.len() {
+    if run.overruns as usize != sc.overruns() {
         bail!(
             "the firmware counted {} overruns, {} were injected",
             run.overruns,
-            sc.inject.len()
+            sc.overruns()
         );
     }
     use exo_frames::IntoBytes;
@@ -178,6 +236,25 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
     let table = cost::table(&cost::per_task(&counts, &torques, per_count), per_count);
     print!("{table}");
     std::fs::write(out.join("cost.txt"), &table)?;
+
+    // The same image, made to hang (the watchdog must stop it) and to fault (the HardFault
+    // handler must): both command zero torque first.
+    fault_test(
+        &built.elf,
+        &out.join("hang"),
+        "hang",
+        1000,
+        "watchdog",
+        &host,
+    )?;
+    fault_test(
+        &built.elf,
+        &out.join("hardfault"),
+        "hardfault",
+        1500,
+        "hard_fault",
+        &host,
+    )?;
     Ok(())
 }
 

@@ -1,7 +1,7 @@
 //! The host reference: the same exo-control, built for the host, on the same frames.
 
 use crate::overrun::OverrunSupervisor;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, TickEvent};
 use anyhow::{Context, Result, bail};
 use exo_control::{Config, Controller};
 use exo_frames::{DiagnosticsFrame, FaultFlags, Phase, TorqueFrame};
@@ -20,8 +20,9 @@ pub struct HostRun {
     pub diagnostics: Vec<DiagnosticsFrame>,
 }
 
-/// Runs the controller over the scenario, applying the overrun rules at the injected ticks
-/// (an injected tick overruns: the firmware burns 1.5 ms in it).
+/// Runs the controller over the scenario as the firmware does: `stale_tick` where the frame is
+/// lost, `step` otherwise, and the overrun rules with an overrun at each overrun event (the
+/// firmware burns 1.5 ms in that tick).
 pub fn run(profile: &Path, sc: &Scenario) -> Result<HostRun> {
     let config = exo_profile::load(profile)?;
     let config_bytes = postcard::to_allocvec(&config).context("encoding the config")?;
@@ -31,11 +32,16 @@ pub fn run(profile: &Path, sc: &Scenario) -> Result<HostRun> {
     let mut torques = Vec::with_capacity(sc.frames.len());
     let mut diagnostics = Vec::with_capacity(sc.frames.len());
     for (i, frame) in sc.frames.iter().enumerate() {
-        let mut t = controller.step(frame);
+        let event = sc.event_at(i);
+        let mut t = if event == Some(TickEvent::Missing) {
+            controller.stale_tick()
+        } else {
+            controller.step(frame)
+        };
         supervisor.apply(&mut t);
         torques.push(t);
         diagnostics.push(*controller.diagnostics());
-        supervisor.end_tick(sc.inject.contains(&(i as u32)));
+        supervisor.end_tick(event == Some(TickEvent::Overrun));
     }
     Ok(HostRun {
         config,

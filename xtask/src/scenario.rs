@@ -80,6 +80,9 @@ enum Event {
     SeqGap(u64),
     /// The task byte names no task.
     BadTask,
+    /// This and the next `n − 1` frames do not arrive (they are lost, so the next frame that
+    /// does shows a sequence gap).
+    Lost(u32),
 }
 
 /// What the host run must show within a segment.
@@ -110,13 +113,22 @@ pub struct Segment {
     pub expect: Expect,
 }
 
+/// A test event the firmware acts out at one tick (`EXO_EVENTS`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TickEvent {
+    /// The firmware burns 1.5 ms after commanding the torque: the tick overruns.
+    Overrun = 1,
+    /// The tick's sensor frame does not arrive (it is lost): `stale_tick` instead of `step`.
+    Missing = 2,
+}
+
 /// The whole scenario.
 #[derive(Clone, Debug)]
 pub struct Scenario {
     /// One frame per tick.
     pub frames: Vec<SensorFrame>,
-    /// Frame indices at which the firmware burns time to overrun the tick.
-    pub inject: Vec<u32>,
+    /// Test events by tick, ascending.
+    pub events: Vec<(u32, TickEvent)>,
     /// The segments, in order.
     pub segments: Vec<Segment>,
 }
@@ -126,25 +138,40 @@ pub struct Scenario {
 pub struct ScenarioFiles {
     /// Raw `SensorFrame` bytes.
     pub replay: PathBuf,
-    /// Little-endian `u32` overrun-injection ticks.
-    pub inject: PathBuf,
+    /// Little-endian `u32` (tick, kind) pairs.
+    pub events: PathBuf,
 }
 
 impl Scenario {
-    /// Writes `scenario.bin` and `inject.bin` into `dir`.
+    /// Writes `scenario.bin` and `events.bin` into `dir`.
     pub fn write(&self, dir: &Path) -> Result<ScenarioFiles> {
         std::fs::create_dir_all(dir)?;
         let replay = dir.join("scenario.bin");
-        let inject = dir.join("inject.bin");
-        let bytes: Vec<u8> = self
-            .frames
+        let events = dir.join("events.bin");
+        write_if_changed(&replay, self.frames.as_slice().as_bytes())?;
+        let ev: Vec<u8> = self
+            .events
             .iter()
-            .flat_map(|f| f.as_bytes().to_vec())
+            .flat_map(|(t, k)| [t.to_le_bytes(), (*k as u32).to_le_bytes()].concat())
             .collect();
-        write_if_changed(&replay, &bytes)?;
-        let inj: Vec<u8> = self.inject.iter().flat_map(|t| t.to_le_bytes()).collect();
-        write_if_changed(&inject, &inj)?;
-        Ok(ScenarioFiles { replay, inject })
+        write_if_changed(&events, &ev)?;
+        Ok(ScenarioFiles { replay, events })
+    }
+
+    /// The event at frame `i`, if any.
+    pub fn event_at(&self, i: usize) -> Option<TickEvent> {
+        self.events
+            .binary_search_by_key(&(i as u32), |e| e.0)
+            .ok()
+            .map(|k| self.events[k].1)
+    }
+
+    /// Overrun events.
+    pub fn overruns(&self) -> usize {
+        self.events
+            .iter()
+            .filter(|e| e.1 == TickEvent::Overrun)
+            .count()
     }
 }
 
@@ -177,7 +204,7 @@ impl Noise {
 struct Builder {
     frames: Vec<SensorFrame>,
     segments: Vec<Segment>,
-    inject: Vec<u32>,
+    events: Vec<(u32, TickEvent)>,
     next_seq: u64,
     repeat_left: u64,
     noise: Noise,
@@ -188,7 +215,7 @@ impl Builder {
         Self {
             frames: Vec::new(),
             segments: Vec::new(),
-            inject: Vec::new(),
+            events: Vec::new(),
             next_seq: 1,
             repeat_left: 0,
             noise: Noise(0x2545_F491),
@@ -230,6 +257,11 @@ impl Builder {
                     Event::RepeatSeq(n) => self.repeat_left = n,
                     Event::SeqGap(n) => self.next_seq += n,
                     Event::BadTask => f.task = 200,
+                    Event::Lost(n) => {
+                        let at = self.frames.len() as u32;
+                        self.events
+                            .extend((at..at + n).map(|k| (k, TickEvent::Missing)));
+                    }
                 }
             }
             if self.repeat_left > 0 {
@@ -478,11 +510,16 @@ pub fn standard() -> Scenario {
         7200,
         code(Task::Stairs),
         stairs,
-        &[(4000, Event::NanAngle), (6500, Event::BadTask)],
+        &[
+            (4000, Event::NanAngle),
+            (5000, Event::Lost(2)),
+            (5800, Event::Lost(6)),
+            (6500, Event::BadTask),
+        ],
         Expect {
             task: Some(Task::Stairs),
             phases: both(&[P1, P2, P3]),
-            faults: vec![InvalidInput, InvalidTask],
+            faults: vec![InvalidInput, InvalidTask, StaleInput, SeqGap],
             ..Expect::default()
         },
     );
@@ -521,12 +558,18 @@ pub fn standard() -> Scenario {
             ..Expect::default()
         },
     );
+    // Five overruns in a row (the third forces zero torque), then a lone one.
     let at = (swing_start + 2000) as u32;
-    b.inject = vec![at, at + 1, at + 2, at + 3, at + 4, at + 500];
+    b.events.extend(
+        [at, at + 1, at + 2, at + 3, at + 4, at + 500]
+            .into_iter()
+            .map(|t| (t, TickEvent::Overrun)),
+    );
+    b.events.sort_by_key(|e| e.0);
 
     Scenario {
         frames: b.frames,
-        inject: b.inject,
+        events: b.events,
         segments: b.segments,
     }
 }
@@ -560,6 +603,14 @@ mod tests {
         assert_eq!(gaps, 1);
         assert!(s.frames.iter().any(|f| f.frf_heel[0].is_nan()));
         assert!(s.frames.iter().any(|f| f.task == 200));
+        assert_eq!(s.overruns(), 6);
+        let missing = s
+            .events
+            .iter()
+            .filter(|e| e.1 == TickEvent::Missing)
+            .count();
+        assert_eq!(missing, 8);
+        assert!(s.events.windows(2).all(|w| w[0].0 < w[1].0));
     }
 
     #[test]

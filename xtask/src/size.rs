@@ -22,7 +22,7 @@ pub fn run(profile: Option<&Path>) -> Result<()> {
     let files = sc.write(&out)?;
     let qemu_img = firmware::build(Board::Qemu, profile, Some(&files))?;
     let qemu_sizes = image::sizes(&std::fs::read(&qemu_img.elf)?)?;
-    let replay = std::fs::metadata(&files.replay)?.len() + std::fs::metadata(&files.inject)?.len();
+    let replay = std::fs::metadata(&files.replay)?.len() + std::fs::metadata(&files.events)?.len();
     let run = qemu::run_image(&qemu_img.elf, &out.join("size-run"))?;
     let stack = u64::from(run.stack_bytes);
     let boot_stack = u64::from(run.boot_stack_bytes);

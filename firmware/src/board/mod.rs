@@ -51,10 +51,21 @@ pub trait TaskSelector {
     fn task(&mut self) -> u8;
 }
 
+/// What the sensors delivered for one tick.
+#[derive(Clone, Copy, Debug)]
+pub enum Acquired {
+    /// This tick's frame.
+    Frame(SensorFrame),
+    /// No frame arrived in time (the controller's `stale_tick` handles it).
+    Missing,
+    /// The source has ended (a finished replay).
+    End,
+}
+
 /// Yields the sensor frame of each tick.
 pub trait SensorSource {
-    /// The frame for tick `tick`, or `None` when the source has ended (a finished replay).
-    fn acquire(&mut self, tick: u64) -> Option<SensorFrame>;
+    /// The frame for tick `tick`.
+    fn acquire(&mut self, tick: u64) -> Acquired;
 }
 
 /// The motor drivers of the four joints.
@@ -137,7 +148,8 @@ pub trait Board: SensorSource + MotorDrivers + Watchdog + Telemetry + Sized {
     fn idle();
 
     /// Test hook run after the torque of a tick is commanded and before the overrun check; the
-    /// QEMU board burns time here on the ticks listed in `EXO_INJECT`. Nothing by default.
+    /// QEMU board burns time here on the overrun ticks of `EXO_EVENTS`, and hangs or faults
+    /// on the tick its command line names. Nothing by default.
     fn injection_point(&mut self, _tick: u64) {}
 
     /// The sensor source has ended: report and stop.
@@ -165,6 +177,7 @@ where
         tick,
         ..SensorFrame::default()
     };
+    // Order: angles first (joint state), FRF last (closest in time to the phase decisions).
     frame.velocity_measured = sensors.read_angles(&mut frame.angle, &mut frame.velocity);
     sensors.read_interaction_torque(&mut frame.interaction_torque);
     sensors.read_frf(&mut frame.frf_heel, &mut frame.frf_toe);

@@ -14,7 +14,9 @@
 //!   virtual clock advances 1 ns per instruction, so one SysTick count is 40 instructions;
 //!   [`calibrate`] measures that ratio at boot with a loop of known length.
 
-use super::{Board, HaltReason, MotorDrivers, SensorSource, Telemetry, TickReport, Watchdog};
+use super::{
+    Acquired, Board, HaltReason, MotorDrivers, SensorSource, Telemetry, TickReport, Watchdog,
+};
 use core::sync::atomic::{AtomicUsize, Ordering};
 use cortex_m::peripheral::SYST;
 use cortex_m_semihosting::{debug, hprintln, nr};
@@ -25,11 +27,26 @@ use exo_frames::{
 
 /// The replayed sensor sequence (whole frames: `build.rs` checks the length).
 static REPLAY: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/replay.bin"));
-/// Tick indices (little-endian `u32`, ascending) at which to provoke an overrun.
-static INJECT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/inject.bin"));
+/// Test events: little-endian `u32` pairs (tick, kind), ascending by tick (`build.rs` checks).
+static EVENTS: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/events.bin"));
+/// Event kind: burn 1.5 ms after commanding the torque, so the tick overruns.
+const EVENT_OVERRUN: u32 = 1;
+/// Event kind: the tick's sensor frame does not arrive (it is dropped from the replay).
+const EVENT_MISSING: u32 = 2;
 
-/// Instructions burnt at an injected tick: 1.5 ms at `-icount shift=0`, so the tick overruns.
-const INJECT_BURN_LOOPS: u32 = 750_000;
+/// Loops burnt at an overrun event: 1.5 M instructions, 1.5 ms at `-icount shift=0`.
+const OVERRUN_BURN_LOOPS: u32 = 750_000;
+
+/// A fault provoked on purpose, chosen on QEMU's command line
+/// (`-semihosting-config …,arg=fault=hang@N` or `arg=fault=hardfault@N`), to prove the
+/// watchdog and the fault handler under QEMU with the very image of the main proof.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum TestFault {
+    /// Spin with the tick never ending: the watchdog must fire.
+    Hang(u64),
+    /// Execute a permanently undefined instruction: HardFault.
+    HardFault(u64),
+}
 
 /// Semihosting file of the torque frames; kept where the fault handlers can reach it.
 static TORQUE_FD: AtomicUsize = AtomicUsize::new(usize::MAX);
@@ -54,8 +71,10 @@ const WATCHDOG_COUNTS: u32 = 25_000_000 / 1000 * 5;
 pub struct QemuBoard {
     /// Next replay frame.
     next: usize,
-    /// Next entry of [`INJECT`].
-    inject_next: usize,
+    /// Next entry of [`EVENTS`].
+    event_next: usize,
+    /// The fault to provoke, if any.
+    test_fault: Option<TestFault>,
     diagnostics_fd: Option<usize>,
     cost_fd: Option<usize>,
 }
@@ -119,12 +138,71 @@ fn calibrate(syst: &mut SYST) -> (u32, u32) {
     (measure_spin(syst, 10_000), measure_spin(syst, 20_000))
 }
 
+/// Reads the command line QEMU passes through semihosting into `buf`; empty if none.
+fn command_line(buf: &mut [u8]) -> &[u8] {
+    let mut block = [buf.as_mut_ptr() as usize, buf.len()];
+    // SAFETY: GET_CMDLINE writes at most `block[1]` bytes at `block[0]` (our live buffer) and
+    // stores the length written in `block[1]`; `block` lives across the call.
+    let r = unsafe { cortex_m_semihosting::syscall1(nr::GET_CMDLINE, block.as_mut_ptr() as usize) };
+    let len = if r == 0 { block[1].min(buf.len()) } else { 0 };
+    &buf[..len]
+}
+
+/// Finds `fault=hang@N` or `fault=hardfault@N` among the words of the command line.
+fn parse_test_fault(cmdline: &[u8]) -> Option<TestFault> {
+    cmdline.split(|b| *b == b' ').find_map(|word| {
+        let rest = word.strip_prefix(b"fault=")?;
+        let at = rest.iter().position(|b| *b == b'@')?;
+        let mut n: u64 = 0;
+        for d in &rest[at + 1..] {
+            if !d.is_ascii_digit() {
+                return None;
+            }
+            n = n.checked_mul(10)?.checked_add(u64::from(d - b'0'))?;
+        }
+        match &rest[..at] {
+            b"hang" => Some(TestFault::Hang(n)),
+            b"hardfault" => Some(TestFault::HardFault(n)),
+            _ => None,
+        }
+    })
+}
+
+impl QemuBoard {
+    /// The event of kind `kind` at `tick`, consumed if present. Events are sorted by tick and
+    /// each tick is visited once, in order, so a cursor suffices.
+    fn take_event(&mut self, tick: u64, kind: u32) -> bool {
+        let at = self.event_next * 8;
+        let Some(pair) = EVENTS.get(at..at + 8) else {
+            return false;
+        };
+        let word = |i: usize| u32::from_le_bytes([pair[i], pair[i + 1], pair[i + 2], pair[i + 3]]);
+        if u64::from(word(0)) == tick && word(4) == kind {
+            self.event_next += 1;
+            true
+        } else {
+            false
+        }
+    }
+}
+
 impl SensorSource for QemuBoard {
-    fn acquire(&mut self, _tick: u64) -> Option<SensorFrame> {
-        let start = self.next.checked_mul(core::mem::size_of::<SensorFrame>())?;
-        let bytes = REPLAY.get(start..start + core::mem::size_of::<SensorFrame>())?;
+    fn acquire(&mut self, tick: u64) -> Acquired {
+        let size = core::mem::size_of::<SensorFrame>();
+        let Some(start) = self.next.checked_mul(size) else {
+            return Acquired::End;
+        };
+        let Some(bytes) = REPLAY.get(start..start + size) else {
+            return Acquired::End;
+        };
         self.next += 1;
-        SensorFrame::read_from_bytes(bytes).ok()
+        if self.take_event(tick, EVENT_MISSING) {
+            return Acquired::Missing;
+        }
+        match SensorFrame::read_from_bytes(bytes) {
+            Ok(f) => Acquired::Frame(f),
+            Err(_) => Acquired::Missing,
+        }
     }
 }
 
@@ -183,9 +261,12 @@ impl Board for QemuBoard {
         reg_write(wdog::LOAD, WATCHDOG_COUNTS);
         reg_write(wdog::CONTROL, wdog::INTEN_RESEN);
         reg_write(wdog::LOCK, 0);
+        let mut buf = [0u8; 128];
+        let test_fault = parse_test_fault(command_line(&mut buf));
         Self {
             next: 0,
-            inject_next: 0,
+            event_next: 0,
+            test_fault,
             diagnostics_fd: open_write(b"diagnostics.bin\0"),
             cost_fd: open_write(b"cost.bin\0"),
         }
@@ -205,27 +286,29 @@ impl Board for QemuBoard {
         let (short, long) = calibrate(syst);
         hprintln!(
             "exo-fw boot board=mps2-an386 frames={} config_bytes={} calib_10k={} calib_20k={} \
-             controller_bytes={}",
+             controller_bytes={} test_fault={:?}",
             REPLAY.len() / core::mem::size_of::<SensorFrame>(),
             crate::embedded_config::CONFIG_BYTES.len(),
             short,
             long,
-            core::mem::size_of::<exo_control::Controller>()
+            core::mem::size_of::<exo_control::Controller>(),
+            self.test_fault
         );
     }
 
     fn idle() {}
 
     fn injection_point(&mut self, tick: u64) {
-        let at = self.inject_next * 4;
-        let Some(word) = INJECT.get(at..at + 4) else {
-            return;
-        };
-        let mut le = [0u8; 4];
-        le.copy_from_slice(word);
-        if u64::from(u32::from_le_bytes(le)) == tick {
-            self.inject_next += 1;
-            spin(INJECT_BURN_LOOPS);
+        if self.take_event(tick, EVENT_OVERRUN) {
+            spin(OVERRUN_BURN_LOOPS);
+        }
+        match self.test_fault {
+            Some(TestFault::Hang(at)) if at == tick => loop {
+                // Never finish the tick and never feed the watchdog: its NMI must come.
+                cortex_m::asm::nop();
+            },
+            Some(TestFault::HardFault(at)) if at == tick => cortex_m::asm::udf(),
+            _ => {}
         }
     }
 

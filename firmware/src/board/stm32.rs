@@ -24,13 +24,13 @@
 //! drivers disabled. Logs: defmt over RTT, only from `idle` and the halt paths.
 
 use super::{
-    Board, FrfSensors, HaltReason, JointAngleSensors, MotorDrivers, SensorSource, TaskSelector,
-    Telemetry, TickReport, TorqueSensors, Watchdog, compose,
+    Acquired, Board, FrfSensors, HaltReason, JointAngleSensors, MotorDrivers, SensorSource,
+    TaskSelector, Telemetry, TickReport, TorqueSensors, Watchdog, compose,
 };
 use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::SYST;
 use exo_control::Config;
-use exo_frames::{DiagnosticsFrame, JOINTS, LEGS, SensorFrame, TorqueFrame};
+use exo_frames::{DiagnosticsFrame, JOINTS, LEGS, TorqueFrame};
 use stm32f4xx_hal::adc::Adc;
 use stm32f4xx_hal::adc::config::{AdcConfig, Clock, SampleTime};
 use stm32f4xx_hal::gpio::{
@@ -149,10 +149,11 @@ impl TaskSelector for Discovery {
 }
 
 impl SensorSource for Discovery {
-    fn acquire(&mut self, tick: u64) -> Option<SensorFrame> {
+    fn acquire(&mut self, tick: u64) -> Acquired {
+        // Blocking conversions cannot miss: every tick has its frame.
         self.seq = self.seq.wrapping_add(1);
         let seq = self.seq;
-        Some(compose(self, seq, tick))
+        Acquired::Frame(compose(self, seq, tick))
     }
 }
 
