@@ -29,7 +29,7 @@ pub use event::{Event, derive_events};
 pub use meta::RunMetadata;
 pub use proto::DecodeError;
 pub use reader::{LogContents, read, read_bytes};
-pub use writer::{ChannelCounts, LogStats, LogWriter, QUEUE_CAPACITY};
+pub use writer::{CHUNK_SIZE, ChannelCounts, LogStats, LogWriter, QUEUE_CAPACITY};
 
 /// Duration of one controller tick in nanoseconds: the log time of a message is `tick × TICK_NS`
 /// (simulated time, so two runs of the same scenario give the same file).

@@ -27,6 +27,11 @@ use std::time::{Duration, Instant};
 /// at four frames a tick; about 5 MB).
 pub const QUEUE_CAPACITY: usize = 16 * 1024;
 
+/// Uncompressed bytes per MCAP chunk (about 1.3 s of simulated time at ≈ 800 B a tick): the
+/// most a process killed without warning loses of a fast run (a real-time run loses at most
+/// [`FLUSH_INTERVAL`]).
+pub const CHUNK_SIZE: u64 = 1 << 20;
+
 /// The logger closes the current chunk at least this often (wall clock), so a process killed
 /// without warning loses at most about this much of a real-time run.
 const FLUSH_INTERVAL: Duration = Duration::from_secs(1);
@@ -251,6 +256,11 @@ impl Sink {
             .compression(Some(mcap::Compression::Zstd))
             // One compression thread is faster than the default pool on these 2-core machines.
             .compression_threads(0)
+            // zstd level 1: measured here 25 % less logger CPU than the default level 3 for a
+            // 7 % larger file (simulated minute: 12.3 MB vs 11.5 MB); the logger shares the two
+            // cores with the simulator and the controller.
+            .compression_level(1)
+            .chunk_size(Some(CHUNK_SIZE))
             .profile("")
             .library(concat!("exo-log ", env!("CARGO_PKG_VERSION")))
             .create(out)

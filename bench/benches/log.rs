@@ -1,0 +1,66 @@
+//! MCAP writer and reader throughput on a simulated minute (60 000 ticks × 4 frame channels
+//! plus events) of the deterministic synthetic run (`exo_log::synthetic`), and the file size.
+//!
+//! The frames are generated before timing, so the numbers are the logger's: enqueue, protobuf
+//! encoding, zstd chunking and file writes (write), or file read, decompression and decoding
+//! (read). Run: `cargo bench -p exo-bench --bench log`.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame, TruthFrame};
+use exo_log::{LogWriter, RunMetadata, derive_events};
+use std::path::PathBuf;
+
+const TICKS: u64 = 60_000;
+
+type Tick = (SensorFrame, TorqueFrame, DiagnosticsFrame, TruthFrame);
+
+fn minute() -> Vec<Tick> {
+    (0..TICKS)
+        .map(|k| exo_log::synthetic::frames(k, true))
+        .collect()
+}
+
+fn write(path: &PathBuf, frames: &[Tick]) -> exo_log::LogStats {
+    let w = LogWriter::create(path, &RunMetadata::default()).unwrap();
+    let mut prev: Option<&TorqueFrame> = None;
+    for (s, t, d, x) in frames {
+        w.sensor(s);
+        w.torque(t);
+        w.diagnostics(d);
+        w.truth(x);
+        for e in derive_events(prev, t) {
+            w.event(&e);
+        }
+        prev = Some(t);
+    }
+    w.finish().unwrap()
+}
+
+fn bench_log(c: &mut Criterion) {
+    let frames = minute();
+    let path = std::env::temp_dir().join(format!("exo-bench-log-{}.mcap", std::process::id()));
+    let stats = write(&path, &frames);
+    let messages = stats.messages.total();
+    eprintln!(
+        "simulated minute: {messages} messages, {} bytes ({:.2} MB, {:.1} B/message), {} blocked sends",
+        stats.bytes,
+        stats.bytes as f64 / 1e6,
+        stats.bytes as f64 / messages as f64,
+        stats.blocked_sends
+    );
+
+    let mut g = c.benchmark_group("log");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(messages));
+    g.bench_function("write_simulated_minute", |b| {
+        b.iter(|| write(&path, &frames))
+    });
+    g.bench_function("read_simulated_minute", |b| {
+        b.iter(|| exo_log::read(&path).unwrap().sensors.len())
+    });
+    g.finish();
+    let _ = std::fs::remove_file(&path);
+}
+
+criterion_group!(benches, bench_log);
+criterion_main!(benches);
