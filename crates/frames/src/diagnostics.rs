@@ -1,11 +1,11 @@
 //! The diagnostics frame: every controller internal of one tick, for logs and review.
 
 use crate::joint::{JOINTS, LEGS};
-use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 #[cfg(feature = "iceoryx2")]
 use iceoryx2_bb_derive_macros::ZeroCopySend;
 #[cfg(feature = "iceoryx2")]
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
+use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 
 /// Per-joint safety-action bits in [`DiagnosticsFrame::safety`].
 pub mod safety_bits {

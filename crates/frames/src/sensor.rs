@@ -1,11 +1,11 @@
 //! The sensor frame: everything the controller reads in one tick.
 
 use crate::joint::{JOINTS, LEGS};
-use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 #[cfg(feature = "iceoryx2")]
 use iceoryx2_bb_derive_macros::ZeroCopySend;
 #[cfg(feature = "iceoryx2")]
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
+use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 
 /// One tick of sensor readings, published by the sensors (or the simulator) with `seq = k`.
 ///

@@ -2,11 +2,11 @@
 
 use crate::codes::FaultFlags;
 use crate::joint::{JOINTS, LEGS};
-use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 #[cfg(feature = "iceoryx2")]
 use iceoryx2_bb_derive_macros::ZeroCopySend;
 #[cfg(feature = "iceoryx2")]
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
+use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 
 /// The controller's answer to the sensor frame with the same `seq`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, FromBytes, IntoBytes, KnownLayout, Immutable)]

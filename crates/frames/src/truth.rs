@@ -1,11 +1,11 @@
 //! The simulator-truth frame: what really happened in the simulated world, for logs and review.
 
 use crate::joint::{JOINTS, LEGS};
-use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 #[cfg(feature = "iceoryx2")]
 use iceoryx2_bb_derive_macros::ZeroCopySend;
 #[cfg(feature = "iceoryx2")]
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
+use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 
 /// Ground truth of one simulated tick. The controller never sees it; review metrics
 /// (wearer effort, seed 000 eq (12)) are computed from it.

@@ -1,2 +1,6 @@
-//! The host controller process (work in progress).
-fn main() {}
+//! `exo-controller`: the host controller process started by `exo sim` (see
+//! `exo_sim::controller_process`).
+
+fn main() -> std::process::ExitCode {
+    exo_sim::controller_process::main()
+}

@@ -1,0 +1,446 @@
+//! The iceoryx2 lockstep transport between the simulator and the host controller process.
+//!
+//! Four publish-subscribe services per run, all under one run prefix `exo/<pid>-<nonce>/` so two
+//! runs at once never share a service and a crashed run's leftovers are never opened again:
+//!
+//! | service | payload | direction |
+//! |---|---|---|
+//! | `sensor` | [`SensorFrame`] | simulator → controller |
+//! | `torque` | [`TorqueFrame`] | controller → simulator |
+//! | `diagnostics` | [`DiagnosticsFrame`] | controller → simulator (for the log) |
+//! | `control` | `u64` [`Command`] code | simulator → controller |
+//!
+//! Publish-subscribe has no wake-up of its own, and blocking on an iceoryx2 listener costs about
+//! 90 µs per wake-up on these machines, against about 2 µs for a polling round trip. So every
+//! wait here is a polling loop with a deadline ([`poll_until`]): it spins briefly, then yields,
+//! then sleeps in short naps, and always gives up at its deadline, because `receive()` alone
+//! would spin forever on a dead peer.
+
+use anyhow::{Context, Result, anyhow};
+use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame};
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use std::time::{Duration, Instant};
+
+/// The iceoryx2 service flavour: inter-process, shared memory.
+type Ipc = ipc::Service;
+
+/// Commands on the `control` service.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u64)]
+pub enum Command {
+    /// The run is over: the controller process exits with success.
+    Stop = 1,
+}
+
+/// A fresh run prefix: the process id plus a nonce from the clock, so a run never reuses the
+/// service names of an earlier (possibly crashed) run or of a run going on beside it.
+pub fn new_run_id() -> String {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos() as u64)
+        .unwrap_or(0);
+    format!("exo/{}-{:x}", std::process::id(), nanos & 0xffff_ffff_ffff)
+}
+
+fn service_name(run_id: &str, what: &str) -> Result<ServiceName> {
+    let name = format!("{run_id}/{what}");
+    ServiceName::new(&name).map_err(|e| anyhow!("bad iceoryx2 service name {name:?}: {e:?}"))
+}
+
+/// Builds the node of one side. Dead nodes of crashed runs are cleaned up by iceoryx2 when a
+/// node is created; the explicit call below makes that visible and independent of defaults.
+fn create_node(name: &str, signals: SignalHandlingMode) -> Result<Node<Ipc>> {
+    iceoryx2::prelude::set_log_level(LogLevel::Error);
+    let node_name =
+        NodeName::new(name).map_err(|e| anyhow!("bad iceoryx2 node name {name:?}: {e:?}"))?;
+    let node = NodeBuilder::new()
+        .name(&node_name)
+        .signal_handling_mode(signals)
+        .create::<Ipc>()
+        .map_err(|e| anyhow!("cannot create the iceoryx2 node {name:?}: {e:?}"))?;
+    let _ = node.try_cleanup_dead_nodes();
+    Ok(node)
+}
+
+/// Waits for `poll` to yield a value, until `deadline`. Spins for the first few microseconds
+/// (the peer usually answers within that), then yields the core, then naps 50 µs at a time so
+/// a slow peer on a busy 2-core machine does not have to compete with our spinning.
+pub fn poll_until<T>(
+    deadline: Instant,
+    mut poll: impl FnMut() -> Result<Option<T>>,
+) -> Result<Option<T>> {
+    let start = Instant::now();
+    loop {
+        if let Some(v) = poll()? {
+            return Ok(Some(v));
+        }
+        let now = Instant::now();
+        if now >= deadline {
+            return Ok(None);
+        }
+        let waited = now - start;
+        if waited < Duration::from_micros(20) {
+            std::hint::spin_loop();
+        } else if waited < Duration::from_micros(500) {
+            std::thread::yield_now();
+        } else {
+            std::thread::sleep(Duration::from_micros(50));
+        }
+    }
+}
+
+/// How a received sequence number relates to the expected one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SeqStatus {
+    /// Exactly the next one.
+    InOrder,
+    /// Ahead of the expected one: `lost` frames are missing.
+    Gap {
+        /// How many frames were skipped.
+        lost: u64,
+    },
+    /// The same as the last one accepted.
+    Duplicate,
+    /// Older than the last one accepted (late or reordered).
+    OutOfOrder,
+}
+
+/// Checks the `seq` of each received frame against the last accepted one, and counts anomalies.
+/// Both sides use it: the controller on sensor frames, the simulator on torque frames.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SeqChecker {
+    last: Option<u64>,
+    /// Frames skipped over by gaps.
+    pub lost: u64,
+    /// Frames received twice.
+    pub duplicates: u64,
+    /// Frames older than the last accepted one.
+    pub out_of_order: u64,
+}
+
+impl SeqChecker {
+    /// Classifies `seq`; in-order and gap frames become the new "last accepted".
+    pub fn check(&mut self, seq: u64) -> SeqStatus {
+        let status = match self.last {
+            None => SeqStatus::InOrder,
+            Some(last) if seq == last.wrapping_add(1) => SeqStatus::InOrder,
+            Some(last) if seq == last => SeqStatus::Duplicate,
+            Some(last) if seq > last => SeqStatus::Gap {
+                lost: seq - last - 1,
+            },
+            Some(_) => SeqStatus::OutOfOrder,
+        };
+        match status {
+            SeqStatus::InOrder => self.last = Some(seq),
+            SeqStatus::Gap { lost } => {
+                self.lost += lost;
+                self.last = Some(seq);
+            }
+            SeqStatus::Duplicate => self.duplicates += 1,
+            SeqStatus::OutOfOrder => self.out_of_order += 1,
+        }
+        status
+    }
+
+    /// The last accepted sequence number.
+    pub fn last(&self) -> Option<u64> {
+        self.last
+    }
+}
+
+/// The simulator's side: publishes sensor frames and commands, receives torque and diagnostics.
+pub struct SimPorts {
+    // Field order is drop order: ports before the node that owns them.
+    sensor: Publisher<Ipc, SensorFrame, ()>,
+    control: Publisher<Ipc, u64, ()>,
+    torque: Subscriber<Ipc, TorqueFrame, ()>,
+    diagnostics: Subscriber<Ipc, DiagnosticsFrame, ()>,
+    sensor_service:
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, SensorFrame, ()>,
+    torque_service:
+        iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, TorqueFrame, ()>,
+    node: Node<Ipc>,
+}
+
+impl std::fmt::Debug for SimPorts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SimPorts").finish_non_exhaustive()
+    }
+}
+
+/// Buffer depth of each subscriber: lockstep needs one, a few more let a late or duplicated
+/// frame be seen (and counted) instead of silently overwritten.
+const BUFFER: usize = 8;
+
+macro_rules! pubsub {
+    ($node:expr, $name:expr, $ty:ty, create) => {{
+        let name = $name;
+        $node
+            .service_builder(&name)
+            .publish_subscribe::<$ty>()
+            .max_publishers(1)
+            .max_subscribers(1)
+            .max_nodes(2)
+            .history_size(0)
+            .subscriber_max_buffer_size(BUFFER)
+            .enable_safe_overflow(true)
+            .create()
+            .map_err(|e| anyhow!("cannot create iceoryx2 service {name}: {e:?}"))
+    }};
+    ($node:expr, $name:expr, $ty:ty, open) => {{
+        let name = $name;
+        $node
+            .service_builder(&name)
+            .publish_subscribe::<$ty>()
+            .open()
+            .map_err(|e| anyhow!("cannot open iceoryx2 service {name}: {e:?}"))
+    }};
+}
+
+impl SimPorts {
+    /// Creates the four services of a run (they must not exist yet) and the simulator's ports.
+    pub fn create(run_id: &str) -> Result<Self> {
+        let node = create_node("exo-sim", SignalHandlingMode::HandleTerminationRequests)?;
+        let sensor_service = pubsub!(node, service_name(run_id, "sensor")?, SensorFrame, create)?;
+        let torque_service = pubsub!(node, service_name(run_id, "torque")?, TorqueFrame, create)?;
+        let diag_service = pubsub!(
+            node,
+            service_name(run_id, "diagnostics")?,
+            DiagnosticsFrame,
+            create
+        )?;
+        let control_service = pubsub!(node, service_name(run_id, "control")?, u64, create)?;
+        let sensor = sensor_service
+            .publisher_builder()
+            .create()
+            .map_err(|e| anyhow!("sensor publisher: {e:?}"))?;
+        let control = control_service
+            .publisher_builder()
+            .create()
+            .map_err(|e| anyhow!("control publisher: {e:?}"))?;
+        let torque = torque_service
+            .subscriber_builder()
+            .create()
+            .map_err(|e| anyhow!("torque subscriber: {e:?}"))?;
+        let diagnostics = diag_service
+            .subscriber_builder()
+            .create()
+            .map_err(|e| anyhow!("diagnostics subscriber: {e:?}"))?;
+        Ok(Self {
+            sensor,
+            control,
+            torque,
+            diagnostics,
+            sensor_service,
+            torque_service,
+            node,
+        })
+    }
+
+    /// True once the controller has its sensor subscriber and its torque publisher: from then
+    /// on nothing we publish is lost.
+    pub fn peer_connected(&self) -> bool {
+        self.sensor_service.dynamic_config().number_of_subscribers() >= 1
+            && self.torque_service.dynamic_config().number_of_publishers() >= 1
+    }
+
+    /// Publishes one sensor frame.
+    pub fn send_sensor(&self, frame: &SensorFrame) -> Result<()> {
+        self.sensor
+            .send_copy(*frame)
+            .map_err(|e| anyhow!("cannot publish sensor frame {}: {e:?}", frame.seq))?;
+        Ok(())
+    }
+
+    /// Publishes a command to the controller process.
+    pub fn send_command(&self, command: Command) -> Result<()> {
+        self.control
+            .send_copy(command as u64)
+            .map_err(|e| anyhow!("cannot publish command {command:?}: {e:?}"))?;
+        Ok(())
+    }
+
+    /// Takes the next torque frame, if one is waiting.
+    pub fn try_torque(&self) -> Result<Option<TorqueFrame>> {
+        match self.torque.receive() {
+            Ok(Some(s)) => Ok(Some(*s)),
+            Ok(None) => Ok(None),
+            Err(e) => Err(anyhow!("torque subscriber: {e:?}")),
+        }
+    }
+
+    /// Takes the next diagnostics frame, if one is waiting.
+    pub fn try_diagnostics(&self) -> Result<Option<DiagnosticsFrame>> {
+        match self.diagnostics.receive() {
+            Ok(Some(s)) => Ok(Some(*s)),
+            Ok(None) => Ok(None),
+            Err(e) => Err(anyhow!("diagnostics subscriber: {e:?}")),
+        }
+    }
+
+    /// True if a termination signal (Ctrl-C, SIGTERM) reached this process.
+    pub fn termination_requested(&self) -> bool {
+        self.node.wait(Duration::ZERO).is_err()
+    }
+}
+
+/// The controller process's side: receives sensor frames and commands, publishes torque and
+/// diagnostics.
+pub struct ControllerPorts {
+    sensor: Subscriber<Ipc, SensorFrame, ()>,
+    control: Subscriber<Ipc, u64, ()>,
+    torque: Publisher<Ipc, TorqueFrame, ()>,
+    diagnostics: Publisher<Ipc, DiagnosticsFrame, ()>,
+    _node: Node<Ipc>,
+}
+
+impl std::fmt::Debug for ControllerPorts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ControllerPorts").finish_non_exhaustive()
+    }
+}
+
+impl ControllerPorts {
+    /// Opens the run's services (created by the simulator), retrying until `timeout`.
+    pub fn open(run_id: &str, timeout: Duration) -> Result<Self> {
+        // Termination signals are left to the simulator, which stops us with a command; a
+        // Ctrl-C in the terminal reaches both processes and must not kill us mid-tick.
+        let node = create_node(
+            "exo-controller",
+            SignalHandlingMode::HandleTerminationRequests,
+        )?;
+        let deadline = Instant::now() + timeout;
+        let open = || -> Result<_> {
+            Ok((
+                pubsub!(node, service_name(run_id, "sensor")?, SensorFrame, open)?,
+                pubsub!(node, service_name(run_id, "torque")?, TorqueFrame, open)?,
+                pubsub!(
+                    node,
+                    service_name(run_id, "diagnostics")?,
+                    DiagnosticsFrame,
+                    open
+                )?,
+                pubsub!(node, service_name(run_id, "control")?, u64, open)?,
+            ))
+        };
+        let (sensor_s, torque_s, diag_s, control_s) = loop {
+            match open() {
+                Ok(s) => break s,
+                Err(e) if Instant::now() >= deadline => {
+                    return Err(e).context(format!(
+                        "the simulator's services for run {run_id} did not appear within {timeout:?}"
+                    ));
+                }
+                Err(_) => std::thread::sleep(Duration::from_millis(2)),
+            }
+        };
+        let sensor = sensor_s
+            .subscriber_builder()
+            .create()
+            .map_err(|e| anyhow!("sensor subscriber: {e:?}"))?;
+        let control = control_s
+            .subscriber_builder()
+            .create()
+            .map_err(|e| anyhow!("control subscriber: {e:?}"))?;
+        // Diagnostics publisher first: the simulator waits for the torque publisher, and by
+        // then every port of ours must exist.
+        let diagnostics = diag_s
+            .publisher_builder()
+            .create()
+            .map_err(|e| anyhow!("diagnostics publisher: {e:?}"))?;
+        let torque = torque_s
+            .publisher_builder()
+            .create()
+            .map_err(|e| anyhow!("torque publisher: {e:?}"))?;
+        Ok(Self {
+            sensor,
+            control,
+            torque,
+            diagnostics,
+            _node: node,
+        })
+    }
+
+    /// Takes the next sensor frame, if one is waiting.
+    pub fn try_sensor(&self) -> Result<Option<SensorFrame>> {
+        match self.sensor.receive() {
+            Ok(Some(s)) => Ok(Some(*s)),
+            Ok(None) => Ok(None),
+            Err(e) => Err(anyhow!("sensor subscriber: {e:?}")),
+        }
+    }
+
+    /// Takes the next command, if one is waiting (unknown codes are ignored).
+    pub fn try_command(&self) -> Result<Option<Command>> {
+        match self.control.receive() {
+            Ok(Some(s)) if *s == Command::Stop as u64 => Ok(Some(Command::Stop)),
+            Ok(_) => Ok(None),
+            Err(e) => Err(anyhow!("control subscriber: {e:?}")),
+        }
+    }
+
+    /// Publishes the answer of one tick: diagnostics first, so that when the simulator sees
+    /// torque frame `k` the diagnostics of tick `k` are already waiting for it.
+    pub fn send(&self, torque: &TorqueFrame, diagnostics: &DiagnosticsFrame) -> Result<()> {
+        self.diagnostics
+            .send_copy(*diagnostics)
+            .map_err(|e| anyhow!("cannot publish diagnostics {}: {e:?}", diagnostics.seq))?;
+        self.torque
+            .send_copy(*torque)
+            .map_err(|e| anyhow!("cannot publish torque frame {}: {e:?}", torque.seq))?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seq_checker_classifies_gaps_repeats_and_reorders() {
+        let mut c = SeqChecker::default();
+        assert_eq!(c.check(0), SeqStatus::InOrder);
+        assert_eq!(c.check(1), SeqStatus::InOrder);
+        assert_eq!(c.check(1), SeqStatus::Duplicate);
+        assert_eq!(c.check(4), SeqStatus::Gap { lost: 2 });
+        assert_eq!(c.check(3), SeqStatus::OutOfOrder);
+        assert_eq!(c.check(5), SeqStatus::InOrder);
+        assert_eq!((c.lost, c.duplicates, c.out_of_order), (2, 1, 1));
+        assert_eq!(c.last(), Some(5));
+    }
+
+    #[test]
+    fn a_pair_of_ports_exchanges_frames_in_one_process() {
+        let run = new_run_id();
+        let sim = SimPorts::create(&run).expect("create");
+        let ctl = ControllerPorts::open(&run, Duration::from_secs(2)).expect("open");
+        assert!(sim.peer_connected());
+        let frame = SensorFrame {
+            seq: 7,
+            ..SensorFrame::default()
+        };
+        sim.send_sensor(&frame).expect("send");
+        let got = poll_until(Instant::now() + Duration::from_secs(1), || ctl.try_sensor())
+            .expect("poll")
+            .expect("a frame");
+        assert_eq!(got, frame);
+        let t = TorqueFrame {
+            seq: 7,
+            ..TorqueFrame::default()
+        };
+        ctl.send(&t, &DiagnosticsFrame::default()).expect("send");
+        let back = poll_until(Instant::now() + Duration::from_secs(1), || sim.try_torque())
+            .expect("poll")
+            .expect("a torque frame");
+        assert_eq!(back.seq, 7);
+        assert!(sim.try_diagnostics().expect("diag").is_some());
+        // Nothing arrives: the wait ends at its deadline instead of spinning forever.
+        let none = poll_until(Instant::now() + Duration::from_millis(5), || {
+            sim.try_torque()
+        })
+        .expect("poll");
+        assert!(none.is_none());
+    }
+}
