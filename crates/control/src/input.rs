@@ -23,6 +23,29 @@ use exo_frames::{
     Fault, FaultFlags, FieldId, InvalidFields, JOINTS, Joint, LEGS, Leg, SensorFrame, validate,
 };
 
+/// The [`InvalidFields`] bits of every reading of a joint (angle, velocity, torque).
+const fn joint_mask(joint: Joint) -> u32 {
+    FieldId::Angle(joint).bit()
+        | FieldId::Velocity(joint).bit()
+        | FieldId::InteractionTorque(joint).bit()
+}
+
+/// The [`InvalidFields`] bits of a foot's FRF readings.
+const fn foot_mask(leg: Leg) -> u32 {
+    FieldId::FrfHeel(leg).bit() | FieldId::FrfToe(leg).bit()
+}
+
+// `InvalidFields::joint_invalid`/`foot_invalid` iterate over every field; on the tick path the
+// same answers come from one AND with these masks (a third of the step's time otherwise).
+const JOINT_MASK: [u32; JOINTS] = [
+    joint_mask(Joint::LeftHip),
+    joint_mask(Joint::LeftKnee),
+    joint_mask(Joint::RightHip),
+    joint_mask(Joint::RightKnee),
+];
+const FOOT_MASK: [u32; LEGS] = [foot_mask(Leg::Left), foot_mask(Leg::Right)];
+const CORRUPT_MASK: u32 = FieldId::Task.bit() | FieldId::VelocityMask.bit();
+
 /// The monitor's state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InputMonitor {
@@ -175,14 +198,12 @@ impl InputMonitor {
         if !v.task_ok {
             v.faults.set(Fault::InvalidTask);
         }
-        let corrupt = !v.task_ok || invalid.contains(FieldId::VelocityMask);
-        v.frf_ok = !(invalid.foot_invalid(Leg::Left) || invalid.foot_invalid(Leg::Right));
+        let corrupt = invalid.0 & CORRUPT_MASK != 0;
+        v.frf_ok = invalid.0 & (FOOT_MASK[0] | FOOT_MASK[1]) == 0;
         for joint in Joint::ALL {
             let j = joint as usize;
-            let valid = !repeat
-                && !corrupt
-                && !invalid.joint_invalid(joint)
-                && !invalid.foot_invalid(joint.leg());
+            let mask = JOINT_MASK[j] | FOOT_MASK[joint.leg() as usize];
+            let valid = !repeat && !corrupt && invalid.0 & mask == 0;
             v.joint_valid[j] = valid;
             if valid {
                 self.joint_run[j] = self.joint_run[j].saturating_add(1);
@@ -218,6 +239,26 @@ impl InputMonitor {
             }
             if !invalid.contains(FieldId::FrfToe(leg)) {
                 self.view.frf_toe[l] = frame.frf_toe[l];
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_masks_agree_with_invalid_fields() {
+        for field in FieldId::ALL {
+            let bad = InvalidFields(field.bit());
+            for joint in Joint::ALL {
+                let by_mask = bad.0 & JOINT_MASK[joint as usize] != 0;
+                assert_eq!(by_mask, bad.joint_invalid(joint), "{field:?} {joint:?}");
+            }
+            for leg in Leg::ALL {
+                let by_mask = bad.0 & FOOT_MASK[leg as usize] != 0;
+                assert_eq!(by_mask, bad.foot_invalid(leg), "{field:?} {leg:?}");
             }
         }
     }

@@ -144,9 +144,10 @@ proptest! {
     }
 
     #[test]
-    fn tight_limits_hold_too(events in prop::collection::vec(event(), 1..40), limit in 0.5f32..30.0, rate in 10.0f32..5000.0) {
+    fn tight_limits_hold_too(events in prop::collection::vec(event(), 1..40), limit in 24.0f32..60.0, rate in 10.0f32..5000.0) {
         let mut config = Config::default();
-        config.safety.torque_limit = [limit.max(24.0); JOINTS];
+        // At least the largest default assist (24 N m), which validation requires.
+        config.safety.torque_limit = [limit; JOINTS];
         config.safety.rate_limit = [rate; JOINTS];
         run(&config, &events);
     }
