@@ -7,9 +7,10 @@ pub const SAMPLE_RATE_HZ: f64 = 1000.0;
 /// Window of the running RMS angular velocity, seed 002 eq (23): T = 0.15 s.
 pub const OMEGA_WINDOW_S: f64 = 0.15;
 
-/// Smallest swing amplitude (rad) for which a swing frequency is reported; below it the joint
-/// is taken as still and noise would make up the "frequency".
-pub const MIN_SWING_AMPLITUDE_RAD: f64 = 0.01;
+/// Smallest swing amplitude (rad, ≈ 3°) for which a swing frequency is reported; below it the
+/// joint is taken as still and vibration or noise would make up the "frequency" (a simulated
+/// seated knee held still showed 9.5 Hz at 0.01 rad). Swings studied here are ±0.3…0.5 rad.
+pub const MIN_SWING_AMPLITUDE_RAD: f64 = 0.05;
 
 /// Hysteresis of the zero-crossing detector as a fraction of the swing amplitude.
 pub const SWING_HYSTERESIS: f64 = 0.25;
@@ -236,7 +237,7 @@ mod tests {
     #[test]
     fn no_swing_frequency_for_still_or_short_signals() {
         let t: Vec<f64> = (0..5000).map(|k| k as f64 * 1e-3).collect();
-        let still: Vec<f64> = t.iter().map(|t| 0.001 * (10.0 * t).sin()).collect();
+        let still: Vec<f64> = t.iter().map(|t| 0.03 * (60.0 * t).sin()).collect();
         assert_eq!(swing_frequency(&t, &still), None);
         // 1.5 cycles only.
         let short: Vec<f64> = t.iter().map(|t| (2.0 * PI * 0.3 * t).sin()).collect();

@@ -110,11 +110,12 @@ pub struct Review {
     pub assist: Option<bool>,
     /// Seed from the run metadata.
     pub seed: Option<u64>,
-    /// Ticks the log spans (last − first + 1 over the frame channels).
+    /// Ticks the run spans: last − first + 1 of the sensor frames (else truth, torque,
+    /// diagnostics).
     pub ticks: u64,
-    /// First tick of any frame.
+    /// First tick of the sensor frames (else truth, torque, diagnostics).
     pub first_tick: Option<u64>,
-    /// Last tick of any frame.
+    /// Last tick of the same channel.
     pub last_tick: Option<u64>,
     /// `ticks` × 1 ms, s.
     pub duration_s: f64,
@@ -162,20 +163,20 @@ pub fn review(log: &LogContents) -> Review {
         truth: log.truths.len() as u64,
         events: log.events.len() as u64,
     };
-    let ticks_iter = log
-        .sensors
-        .iter()
-        .map(|f| f.tick)
-        .chain(log.torques.iter().map(|f| f.tick))
-        .chain(log.diagnostics.iter().map(|f| f.tick))
-        .chain(log.truths.iter().map(|f| f.tick));
-    let (first_tick, last_tick) =
-        ticks_iter.fold((None, None), |(lo, hi): (Option<u64>, Option<u64>), t| {
-            (
-                Some(lo.map_or(t, |l| l.min(t))),
-                Some(hi.map_or(t, |h| h.max(t))),
-            )
-        });
+    // The run's length is that of its primary channel: the sensor frames (one per tick of the
+    // loop), else truth, torque, diagnostics. Channels can be offset by a tick (a controller
+    // that stamps its own tick), which must not lengthen the run.
+    let primary: Vec<u64> = if !log.sensors.is_empty() {
+        log.sensors.iter().map(|f| f.tick).collect()
+    } else if !log.truths.is_empty() {
+        log.truths.iter().map(|f| f.tick).collect()
+    } else if !log.torques.is_empty() {
+        log.torques.iter().map(|f| f.tick).collect()
+    } else {
+        log.diagnostics.iter().map(|f| f.tick).collect()
+    };
+    let first_tick = primary.iter().copied().min();
+    let last_tick = primary.iter().copied().max();
     let ticks = match (first_tick, last_tick) {
         (Some(a), Some(b)) => b - a + 1,
         _ => 0,

@@ -100,14 +100,14 @@ impl Display for Review {
             self.steady_state_from_tick
                 .map_or_else(|| "-".into(), |t| t.to_string())
         )?;
-        write!(f, "  {:<34}", "")?;
+        write!(f, "  {:<40}", "")?;
         for j in Joint::ALL {
             write!(f, "{:>11}", j.name())?;
         }
         writeln!(f)?;
         let row =
             |f: &mut Formatter<'_>, label: &str, get: &dyn Fn(&str) -> Option<f64>, prec: usize| {
-                write!(f, "  {label:<34}")?;
+                write!(f, "  {label:<40}")?;
                 for j in Joint::ALL {
                     write!(f, "{:>11}", opt(get(j.name()), prec))?;
                 }
@@ -167,12 +167,21 @@ impl Display for Review {
 }
 
 fn delta_row(f: &mut Formatter<'_>, label: &str, d: &Delta) -> fmt::Result {
+    delta_row_prec(f, label, d, 3)
+}
+
+/// A row of counts: no decimals.
+fn count_row(f: &mut Formatter<'_>, label: &str, a: u64, b: u64) -> fmt::Result {
+    delta_row_prec(f, label, &Delta::new(Some(a as f64), Some(b as f64)), 0)
+}
+
+fn delta_row_prec(f: &mut Formatter<'_>, label: &str, d: &Delta, prec: usize) -> fmt::Result {
     writeln!(
         f,
         "  {label:<40}{:>12}{:>12}{:>12}{:>9}",
-        opt(d.a, 3),
-        opt(d.b, 3),
-        opt(d.b_minus_a, 3),
+        opt(d.a, prec),
+        opt(d.b, prec),
+        opt(d.b_minus_a, prec),
         d.percent
             .map_or_else(|| "-".into(), |p| format!("{p:+.1}%"))
     )
@@ -198,24 +207,21 @@ impl Display for Comparison {
             "duration (s)",
             &Delta::new(Some(self.a.duration_s), Some(self.b.duration_s)),
         )?;
-        delta_row(
+        count_row(f, "ticks", self.a.ticks, self.b.ticks)?;
+        count_row(
             f,
             "lockstep misses",
-            &Delta::new(
-                Some(self.a.lockstep_misses as f64),
-                Some(self.b.lockstep_misses as f64),
-            ),
+            self.a.lockstep_misses,
+            self.b.lockstep_misses,
         )?;
-        delta_row(
+        count_row(
             f,
             "phase transitions",
-            &Delta::new(
-                Some(self.a.phase_transitions.len() as f64),
-                Some(self.b.phase_transitions.len() as f64),
-            ),
+            self.a.phase_transitions.len() as u64,
+            self.b.phase_transitions.len() as u64,
         )?;
         for (k, v) in &d.fault_ticks {
-            delta_row(f, &format!("fault ticks {k}"), v)?;
+            delta_row_prec(f, &format!("fault ticks {k}"), v, 0)?;
         }
         for (k, v) in &d.effort_nm {
             delta_row(f, &format!("effort J_tm {k} (N m)"), v)?;
