@@ -57,8 +57,10 @@ pub enum Acquired {
     /// This tick's frame.
     Frame(SensorFrame),
     /// No frame arrived in time (the controller's `stale_tick` handles it).
+    #[cfg_attr(not(feature = "board-qemu"), allow(dead_code))]
     Missing,
     /// The source has ended (a finished replay).
+    #[cfg_attr(not(feature = "board-qemu"), allow(dead_code))]
     End,
 }
 
