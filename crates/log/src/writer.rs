@@ -107,13 +107,14 @@ impl LogWriter {
             path: path.to_path_buf(),
             source,
         })?;
-        let mut sink = Sink::new(BufWriter::new(file))?;
+        let mut sink = Sink::new(BufWriter::new(file)).map_err(with_path(path))?;
         sink.writer
             .write_metadata(&mcap::records::Metadata {
                 name: METADATA_NAME.into(),
                 metadata: map,
             })
-            .map_err(mcap_err("writing the run metadata"))?;
+            .map_err(mcap_err("writing the run metadata"))
+            .map_err(with_path(path))?;
         let (tx, rx) = mpsc::sync_channel(QUEUE_CAPACITY);
         let thread = std::thread::Builder::new()
             .name("exo-log".into())
@@ -229,9 +230,25 @@ impl Drop for LogWriter {
 }
 
 fn mcap_err(context: &'static str) -> impl Fn(mcap::McapError) -> LogError {
-    move |source| LogError::Mcap {
-        context: context.into(),
-        source,
+    move |source| {
+        // The MCAP error's text hides the operating system's reason (e.g. "No space left on
+        // device"); put it in the context.
+        let context = match &source {
+            mcap::McapError::Io(e) => format!("{context} ({e})"),
+            _ => context.to_string(),
+        };
+        LogError::Mcap { context, source }
+    }
+}
+
+/// Prefixes the file name, for errors returned to the caller of [`LogWriter::create`].
+fn with_path(path: &Path) -> impl Fn(LogError) -> LogError {
+    move |e| match e {
+        LogError::Mcap { context, source } => LogError::Mcap {
+            context: format!("{}: {context}", path.display()),
+            source,
+        },
+        other => other,
     }
 }
 

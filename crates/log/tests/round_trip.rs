@@ -277,3 +277,58 @@ fn garbage_and_empty_files_are_clear_errors() {
     let e = read(&path).unwrap_err();
     assert!(e.to_string().contains("missing.mcap"), "{e}");
 }
+
+#[test]
+fn a_producer_faster_than_the_disk_loses_nothing() {
+    // 80 000 messages through a 16 384-message queue: the producer has to wait, never drop.
+    let path = tmp("pressure.mcap");
+    let w = LogWriter::create(&path, &meta()).unwrap();
+    for k in 0..20_000u64 {
+        let (s, t, d, x) = exo_log::synthetic::frames(k, false);
+        w.sensor(&s);
+        w.torque(&t);
+        w.diagnostics(&d);
+        w.truth(&x);
+    }
+    let stats = w.finish().unwrap();
+    eprintln!("blocked sends: {}", stats.blocked_sends);
+    assert_eq!(stats.messages.total(), 80_000);
+    let log = read(&path).unwrap();
+    assert_eq!(log.truncated, None);
+    assert_eq!(
+        (
+            log.sensors.len(),
+            log.torques.len(),
+            log.diagnostics.len(),
+            log.truths.len()
+        ),
+        (20_000, 20_000, 20_000, 20_000)
+    );
+    assert!(log.truths.windows(2).all(|w| w[1].tick == w[0].tick + 1));
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_is_reported_by_finish_without_hanging_the_caller() {
+    // /dev/full accepts the open and fails every write with ENOSPC.
+    let w = match LogWriter::create(std::path::Path::new("/dev/full"), &meta()) {
+        Ok(w) => w,
+        // Failing already at creation is just as good: a clear, immediate error.
+        Err(e) => {
+            assert!(
+                e.to_string().contains("/dev/full") || e.to_string().contains("space"),
+                "{e}"
+            );
+            return;
+        }
+    };
+    for k in 0..30_000u64 {
+        w.sensor(&SensorFrame {
+            seq: k,
+            tick: k,
+            ..SensorFrame::default()
+        });
+    }
+    let err = w.finish().unwrap_err();
+    assert!(matches!(err, LogError::WriteFailed { .. }), "{err}");
+}
