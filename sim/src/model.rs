@@ -19,7 +19,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use exo_frames::{JOINTS, Joint, LEGS, Leg};
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 
 /// The simulation step, s (1 kHz, the controller's tick).
 pub const DT: f32 = 0.001;
@@ -262,7 +262,7 @@ impl Model {
         }
 
         let root_pose = Pose::from_translation(Vector::new(spec.pelvis[0], 0.0, spec.pelvis[1]));
-        let mut group_mass: HashMap<&str, MassProperties> = HashMap::new();
+        let mut group_mass: BTreeMap<&str, MassProperties> = BTreeMap::new();
         let mut exo_links: Vec<(&str, Pose, &urdf_rs::Inertial)> = Vec::new();
         for link in &robot.links {
             let (body, p) = body_of(&link.name, &joint_of)?;
@@ -276,7 +276,7 @@ impl Model {
             let mp = mass_properties(&link.inertial).transform_by(&p);
             *group_mass.entry(body).or_default() += mp;
         }
-        let mut bodies: HashMap<&str, RigidBodyHandle> = HashMap::new();
+        let mut bodies: BTreeMap<&str, RigidBodyHandle> = BTreeMap::new();
         for (name, mp) in &group_mass {
             let rb = RigidBodyBuilder::dynamic()
                 .pose(world_pose(name, &joint_of, root_pose))

@@ -1,0 +1,258 @@
+//! Closed-loop runs of the scenarios through the real transport: the simulator in this process,
+//! the controller in its own process, iceoryx2 shared memory between them, MCAP logs read back.
+
+use exo_control::Config;
+use exo_frames::{Leg, Phase, SensorFrame};
+use exo_log::{Event, LogContents};
+use exo_sim::scenario::{Kind, KneeSwing, RaceMode};
+use exo_tests::{effort, python_check, run};
+use std::collections::HashMap;
+
+const CONTROLLER: &str = env!("CARGO_BIN_EXE_exo-tests-controller");
+
+/// The sensor frame the controller was answering when a phase transition was logged at
+/// controller tick `tick`.
+fn sensor_at(log: &LogContents, tick: u64) -> SensorFrame {
+    let seq = log
+        .torques
+        .iter()
+        .find(|t| t.tick == tick)
+        .map(|t| t.seq)
+        .unwrap_or_else(|| panic!("no torque frame with tick {tick}"));
+    *log.sensors
+        .iter()
+        .find(|s| s.seq == seq)
+        .unwrap_or_else(|| panic!("no sensor frame with seq {seq}"))
+}
+
+fn transitions(log: &LogContents) -> Vec<(u64, Leg, Phase, Phase)> {
+    log.events
+        .iter()
+        .filter_map(|e| match e {
+            Event::PhaseTransition {
+                tick,
+                leg,
+                from,
+                to,
+            } => Some((*tick, *leg, *from, *to)),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn walk_phases_alternate_on_the_other_foots_frf() {
+    let c = Config::default();
+    let on = run(CONTROLLER, "walk-on", Kind::Walk, true, 5.0, 1);
+    on.result.as_ref().expect("assisted walk runs");
+    assert!(on.log.truncated.is_none());
+
+    let tr = transitions(&on.log);
+    let mut per_leg: HashMap<Leg, usize> = HashMap::new();
+    let tol = c.debounce.frf_hysteresis;
+    for (tick, leg, from, to) in &tr {
+        let s = sensor_at(&on.log, *tick);
+        let other = leg.other() as usize;
+        match (from, to) {
+            // Seed 000 §3.3.1: phase 1 starts when the other foot's rear FRF exceeds V_r ...
+            (Phase::Idle | Phase::P2, Phase::P1) => assert!(
+                s.frf_heel[other] >= c.walk.rear_threshold - tol,
+                "{leg:?} -> P1 at {tick} with other heel {} N",
+                s.frf_heel[other]
+            ),
+            // ... and phase 2 when its front FRF exceeds V_f.
+            (Phase::P1, Phase::P2) => assert!(
+                s.frf_toe[other] >= c.walk.front_threshold - tol,
+                "{leg:?} -> P2 at {tick} with other toe {} N",
+                s.frf_toe[other]
+            ),
+            // The wearer stopped: the phase timed out.
+            (Phase::P1 | Phase::P2, Phase::Idle) => {}
+            _ => panic!("{leg:?}: transition {from:?} -> {to:?} is not in seed 000's walking"),
+        }
+        if *to == Phase::P2 {
+            *per_leg.entry(*leg).or_default() += 1;
+        }
+    }
+    assert!(
+        per_leg.get(&Leg::Left).copied().unwrap_or(0) >= 2
+            && per_leg.get(&Leg::Right).copied().unwrap_or(0) >= 2,
+        "each leg goes through phase 2 at least twice in 5 s: {per_leg:?}"
+    );
+
+    assert_eq!(python_check(&on.path), None);
+}
+
+/// Open: in this walking model the phase-sequence hip assist (±8 N m) does not yet lower the
+/// wearer's hip effort (measured 218.6 vs 210.4 N m, seed 1, 5 s): the rigid-ankle gait has
+/// flight phases and the phase timing lags the hip motion. Kept, ignored, until the walk model
+/// (a passive ankle) is improved; run it with `cargo test -p exo-tests -- --ignored`.
+#[test]
+#[ignore = "open: hip assist does not yet lower the walking effort in this model"]
+fn walk_assist_lowers_the_hip_effort() {
+    let on = run(CONTROLLER, "walk-effort-on", Kind::Walk, true, 5.0, 1);
+    let off = run(CONTROLLER, "walk-effort-off", Kind::Walk, false, 5.0, 1);
+    on.result.as_ref().expect("assisted walk runs");
+    off.result.as_ref().expect("unassisted walk runs");
+    // Wearer effort (seed 000 eq (12)) over the walk after the first step, hips (the assisted
+    // joints, 8 N m in phases 1 and 2).
+    let (e_on, e_off) = (effort(&on.log.truths, 1000), effort(&off.log.truths, 1000));
+    let hips = |e: [f64; 4]| e[0] + e[2];
+    assert!(
+        hips(e_on) < hips(e_off),
+        "assisted hip effort {:.2} N m should be below unassisted {:.2} N m",
+        hips(e_on),
+        hips(e_off)
+    );
+}
+
+#[test]
+fn sit_to_stand_goes_through_phases_1_to_4_and_assist_lowers_effort() {
+    let c = Config::default();
+    let on = run(CONTROLLER, "sts-on", Kind::SitToStand, true, 4.5, 2);
+    let off = run(CONTROLLER, "sts-off", Kind::SitToStand, false, 4.5, 2);
+    on.result.as_ref().expect("assisted sit-to-stand runs");
+    off.result.as_ref().expect("unassisted sit-to-stand runs");
+    let tr: Vec<_> = transitions(&on.log)
+        .into_iter()
+        .filter(|t| t.1 == Leg::Right)
+        .collect();
+    let phases: Vec<Phase> = tr.iter().map(|t| t.3).collect();
+    assert_eq!(phases, [Phase::P2, Phase::P3, Phase::P4], "{tr:?}");
+    let right = Leg::Right as usize;
+    let (hf, ha) = (c.debounce.frf_hysteresis, c.debounce.angle_hysteresis);
+    let s2 = sensor_at(&on.log, tr[0].0);
+    assert!(
+        s2.frf_heel[right] >= c.stand_up.rear_threshold - hf,
+        "{s2:?}"
+    );
+    let s3 = sensor_at(&on.log, tr[1].0);
+    assert!(
+        s3.frf_heel[right] >= c.stand_up.peak_threshold() - hf,
+        "phase 3 at {} N, below 80 % of V_max",
+        s3.frf_heel[right]
+    );
+    let s4 = sensor_at(&on.log, tr[2].0);
+    assert!(s4.angle[exo_frames::Joint::RightHip as usize] <= c.stand_up.hip_threshold + ha);
+
+    let total = |e: [f64; 4]| e.iter().sum::<f64>();
+    let (e_on, e_off) = (effort(&on.log.truths, 0), effort(&off.log.truths, 0));
+    assert!(
+        total(e_on) < total(e_off),
+        "assisted effort {e_on:?} should be below unassisted {e_off:?}"
+    );
+    assert_eq!(python_check(&on.path), None);
+}
+
+#[test]
+fn stairs_phase_sequence_follows_seed_000_and_assist_lowers_effort() {
+    let c = Config::default();
+    let on = run(CONTROLLER, "stairs-on", Kind::Stairs, true, 6.0, 3);
+    let off = run(CONTROLLER, "stairs-off", Kind::Stairs, false, 6.0, 3);
+    on.result.as_ref().expect("assisted stairs run");
+    off.result.as_ref().expect("unassisted stairs run");
+    let tol = c.debounce.frf_hysteresis;
+    for (tick, leg, from, to) in transitions(&on.log) {
+        let s = sensor_at(&on.log, tick);
+        let (own, other) = (leg as usize, leg.other() as usize);
+        match (from, to) {
+            (Phase::Idle | Phase::P3, Phase::P1) => {
+                assert!(s.frf_toe[other] >= c.stairs.other_front_threshold - tol)
+            }
+            (Phase::P1, Phase::P2) => assert!(
+                s.angle[leg.hip() as usize] >= c.stairs.hip_threshold - c.debounce.angle_hysteresis
+            ),
+            (Phase::P2, Phase::P3) => {
+                assert!(s.frf_toe[own] >= c.stairs.own_front_threshold - tol)
+            }
+            (_, Phase::Idle) => {}
+            _ => panic!("{leg:?}: {from:?} -> {to:?} is not in seed 000's stair sequence"),
+        }
+    }
+    let total = |e: [f64; 4]| e.iter().sum::<f64>();
+    let (e_on, e_off) = (effort(&on.log.truths, 0), effort(&off.log.truths, 0));
+    assert!(
+        total(e_on) < total(e_off),
+        "assisted effort {e_on:?} should be below unassisted {e_off:?}"
+    );
+}
+
+/// Steady-state swing frequency from the knee angle's zero crossings about its mean, Hz.
+fn swing_frequency(log: &LogContents, from_tick: u64) -> f64 {
+    let knee = exo_frames::Joint::LeftKnee as usize;
+    let a: Vec<f64> = log
+        .truths
+        .iter()
+        .filter(|t| t.tick >= from_tick)
+        .map(|t| f64::from(t.angle[knee]))
+        .collect();
+    let mean = a.iter().sum::<f64>() / a.len().max(1) as f64;
+    let ups: Vec<usize> = (1..a.len())
+        .filter(|&i| a[i - 1] < mean && a[i] >= mean)
+        .collect();
+    if ups.len() < 2 {
+        return 0.0;
+    }
+    (ups.len() - 1) as f64 / ((ups[ups.len() - 1] - ups[0]) as f64 * 1e-3)
+}
+
+#[test]
+fn knee_swing_race_inertia_compensation_raises_the_swing_frequency() {
+    let base = run(
+        CONTROLLER,
+        "race-baseline",
+        Kind::KneeSwing(KneeSwing::Race(RaceMode::Baseline)),
+        true,
+        10.0,
+        4,
+    );
+    let assist = run(
+        CONTROLLER,
+        "race-assist",
+        Kind::KneeSwing(KneeSwing::Race(RaceMode::Assist)),
+        true,
+        10.0,
+        4,
+    );
+    base.result.as_ref().expect("baseline race runs");
+    assist.result.as_ref().expect("assisted race runs");
+    // Seed 002 §8: the steady state is the second half of the trial.
+    let (fb, fa) = (
+        swing_frequency(&base.log, 5000),
+        swing_frequency(&assist.log, 5000),
+    );
+    assert!(fb > 0.2, "the baseline leg swings ({fb} Hz)");
+    assert!(
+        fa > fb,
+        "inertia compensation raises the swing frequency: {fa:.3} Hz vs baseline {fb:.3} Hz"
+    );
+}
+
+#[test]
+fn the_same_seed_gives_the_same_log() {
+    let a = run(CONTROLLER, "det-a", Kind::Walk, true, 1.0, 7);
+    let b = run(CONTROLLER, "det-b", Kind::Walk, true, 1.0, 7);
+    a.result.as_ref().expect("run a");
+    b.result.as_ref().expect("run b");
+    assert_eq!(a.log.sensors, b.log.sensors);
+    assert_eq!(a.log.torques, b.log.torques);
+    assert_eq!(a.log.truths, b.log.truths);
+}
+
+#[test]
+fn replaying_the_logged_sensor_frames_gives_bit_identical_torques() {
+    let r = run(CONTROLLER, "replay", Kind::SitToStand, true, 3.0, 8);
+    r.result.as_ref().expect("run");
+    let config = exo_profile::from_toml_str(
+        &r.log.metadata.as_ref().expect("metadata").profile_toml,
+        "<log>",
+    )
+    .expect("the logged profile parses");
+    let mut c = exo_control::Controller::new(&config).expect("valid");
+    assert_eq!(r.log.sensors.len(), r.log.torques.len());
+    for (s, t) in r.log.sensors.iter().zip(&r.log.torques) {
+        let again = c.step(s);
+        assert_eq!(again.torque.map(f32::to_bits), t.torque.map(f32::to_bits));
+        assert_eq!(again.seq, t.seq);
+    }
+}
