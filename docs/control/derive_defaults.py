@@ -38,9 +38,14 @@ AD, BD, _, _, _ = ss.cont2discrete((AC, BC, np.eye(2), np.zeros((2, 1))), DT, "z
 A_LQ = np.block([[AD, np.zeros((2, 1))], [np.array([[DT, 0.0, 1.0]])]])
 B_LQ = np.vstack([BD, [[0.0]]])
 # Bryson-style weights: 5 mrad angle error, 0.5 rad/s velocity error, 0.316 mrad s integral,
-# 20 N m actuator torque (the seed 002 drive's continuous rating).
+# 5 N m actuator torque. The torque weight bounds the velocity gain k[1]: the torque sensor
+# feeds part of the actuator's own torque back into the admittance model within one tick
+# (all of it at high frequency when the sensor sits between drive and arm, seed 002 port S),
+# a loop of gain ~ k[1] dt / I_bar per tick. With 20 N m (k[1] = 73) that loop is unstable for
+# a port-S sensor; 5 N m gives k[1] = 35.5, stable for either sensor placement with margin
+# (docs/control/admittance.md, "Choosing the weights").
 Q_LQ = np.diag([1.0 / 0.005**2, 1.0 / 0.5**2, 1.0e7])
-R_LQ = np.array([[1.0 / 20.0**2]])
+R_LQ = np.array([[1.0 / 5.0**2]])
 P_LQ = sl.solve_discrete_are(A_LQ, B_LQ, Q_LQ, R_LQ)
 K_LQ = np.linalg.solve(R_LQ + B_LQ.T @ P_LQ @ B_LQ, B_LQ.T @ P_LQ @ A_LQ)
 

@@ -288,7 +288,7 @@ impl Default for AdmittanceConfig {
             phi: defaults::ADMITTANCE_PHI,
             gamma: defaults::ADMITTANCE_GAMMA,
             lq_gain: defaults::LQ_GAIN,
-            integral_limit: 5.0e-4,
+            integral_limit: 1.0e-3,
             tracking_limit: 0.2,
             torque_limit: 20.0,
         }

@@ -36,7 +36,7 @@ pub const ADMITTANCE_PHI: [[f32; 3]; 3] =
 pub const ADMITTANCE_GAMMA: [f32; 3] = [1.4285714e-05, 0.028571429, 4.7619046e-09];
 
 /// LQ tracker gain on `[θ − θ_ref, θ̇ − θ̇_ref, ∫(θ − θ_ref)]` (`docs/control/models/lq_knee.toml`).
-pub const LQ_GAIN: [f32; 3] = [4738.9443, 73.31413, 58150.504];
+pub const LQ_GAIN: [f32; 3] = [1433.1572, 35.467747, 15200.922];
 
 /// Observer plant (coupled knee, ZOH at 1 kHz): state transition.
 pub const PLANT_A: [[f32; 2]; 2] = [[0.9999881, 0.0009978253], [-0.02386104, 0.9956497]];
