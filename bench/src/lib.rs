@@ -139,9 +139,8 @@ mod tests {
         let frames = task_cycle(task);
         let mut c = Controller::new(&Config::default()).expect("valid");
         let (mut left, mut right, mut faults) = (BTreeSet::new(), BTreeSet::new(), 0);
-        let mut seq = 0;
-        for f in frames.iter().cycle().take(3 * frames.len()) {
-            seq += 1;
+        for (k, f) in frames.iter().cycle().take(3 * frames.len()).enumerate() {
+            let seq = k as u64 + 1;
             let out = c.step(&SensorFrame { seq, ..*f });
             left.insert(out.phase[0]);
             right.insert(out.phase[1]);
