@@ -72,12 +72,33 @@ pub fn build_board(board: Board, profile: Option<&Path>) -> Result<Built> {
     }
 }
 
-/// Runs cargo for the image and writes `<board>/exo-firmware.{elf,bin,hex}`.
-pub fn build(
+/// Runs clippy (`-D warnings`) on the firmware for one board.
+pub fn clippy(board: Board) -> Result<()> {
+    let files = match board {
+        Board::Qemu => Some(scenario::standard().write(&paths::board_out(board.name()))?),
+        Board::Stm32 => None,
+    };
+    let status = cargo(board, "clippy", None, files.as_ref())?
+        .args(["--", "-D", "warnings"])
+        .status()
+        .context("running cargo clippy for the firmware")?;
+    if !status.success() {
+        bail!(
+            "clippy found problems in the firmware for board {}",
+            board.name()
+        );
+    }
+    Ok(())
+}
+
+/// A cargo command in `firmware/` for one board, with the profile and replay in the
+/// environment its build script reads.
+fn cargo(
     board: Board,
+    subcommand: &str,
     profile: Option<&Path>,
     replay: Option<&scenario::ScenarioFiles>,
-) -> Result<Built> {
+) -> Result<Command> {
     let profile = match profile {
         Some(p) => p.to_path_buf(),
         None => board.default_profile(),
@@ -87,7 +108,12 @@ pub fn build(
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(cargo);
     cmd.current_dir(paths::firmware())
-        .args(["build", "--release", "--no-default-features", "--features"])
+        .args([
+            subcommand,
+            "--release",
+            "--no-default-features",
+            "--features",
+        ])
         .arg(board.feature())
         .arg("--target-dir")
         .arg(paths::firmware_cargo_target())
@@ -104,6 +130,20 @@ pub fn build(
             cmd.env_remove("EXO_REPLAY").env_remove("EXO_EVENTS");
         }
     }
+    Ok(cmd)
+}
+
+/// Runs cargo for the image and writes `<board>/exo-firmware.{elf,bin,hex}`.
+pub fn build(
+    board: Board,
+    profile: Option<&Path>,
+    replay: Option<&scenario::ScenarioFiles>,
+) -> Result<Built> {
+    let mut cmd = cargo(board, "build", profile, replay)?;
+    let profile = std::fs::canonicalize(match profile {
+        Some(p) => p.to_path_buf(),
+        None => board.default_profile(),
+    })?;
     let status = cmd.status().context("running cargo for the firmware")?;
     if !status.success() {
         bail!("firmware build for board {} failed", board.name());

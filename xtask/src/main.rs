@@ -2,6 +2,7 @@
 //!
 //! - `cargo xtask fw build [--board qemu|stm32|all]`: builds the images (release), and writes
 //!   ELF, `.bin` and `.hex` to `target/fw/<board>/`.
+//! - `cargo xtask fw clippy`: clippy `-D warnings` on the firmware, for both boards.
 //! - `cargo xtask fw size`: flash, static RAM and maximum stack of both images; exits non-zero
 //!   when a budget is exceeded.
 //! - `cargo xtask qemu`: the QEMU proof: a recorded scenario of walking, standing up, stairs,
@@ -34,6 +35,7 @@ use std::path::PathBuf;
 const USAGE: &str = "usage:
   cargo xtask fw build [--board qemu|stm32|all] [--profile PATH]
   cargo xtask fw size [--profile PATH]
+  cargo xtask fw clippy
   cargo xtask qemu [--profile PATH]";
 
 /// Parsed command-line options.
@@ -77,6 +79,12 @@ fn run() -> Result<()> {
                     board.name(),
                     built.elf.display()
                 );
+            }
+            Ok(())
+        }
+        ["fw", "clippy"] => {
+            for board in [firmware::Board::Stm32, firmware::Board::Qemu] {
+                firmware::clippy(board)?;
             }
             Ok(())
         }
