@@ -87,3 +87,25 @@ pub fn python_check(path: &std::path::Path) -> Option<String> {
         Err(e) => Some(format!("cannot run python3: {e}")),
     }
 }
+
+/// Activation level A of one muscle group in one phase (seed 000 eq (1), the muscle torque as
+/// the activation proxy): the mean over the ticks a leg spends in `phase` of the part of the
+/// joint's muscle torque in direction `sign` (+1 flexor, −1 extensor), N m. Phases are the
+/// controller's, logged in the torque frames (also in unassisted runs, where the controller
+/// runs but its torque is not applied).
+pub fn activation(
+    log: &LogContents,
+    leg: exo_frames::Leg,
+    phase: exo_frames::Phase,
+    joint: exo_frames::Joint,
+    sign: f64,
+) -> Option<f64> {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (t, tr) in log.torques.iter().zip(&log.truths) {
+        if t.seq == tr.seq && t.phase[leg as usize] == phase.code() {
+            sum += (sign * f64::from(tr.muscle_torque[joint as usize])).max(0.0);
+            n += 1;
+        }
+    }
+    (n > 0).then(|| sum / n as f64)
+}

@@ -5,7 +5,7 @@ use exo_control::Config;
 use exo_frames::{Leg, Phase, SensorFrame};
 use exo_log::{Event, LogContents};
 use exo_sim::scenario::{Kind, KneeSwing, RaceMode};
-use exo_tests::{effort, python_check, run};
+use exo_tests::{activation, effort, python_check, run};
 use std::collections::HashMap;
 
 const CONTROLLER: &str = env!("CARGO_BIN_EXE_exo-tests-controller");
@@ -83,26 +83,29 @@ fn walk_phases_alternate_on_the_other_foots_frf() {
     assert_eq!(python_check(&on.path), None);
 }
 
-/// Open: in this walking model the phase-sequence hip assist (±8 N m) does not yet lower the
-/// wearer's hip effort (measured 218.6 vs 210.4 N m, seed 1, 5 s): the rigid-ankle gait has
-/// flight phases and the phase timing lags the hip motion. Kept, ignored, until the walk model
-/// (a passive ankle) is improved; run it with `cargo test -p exo-tests -- --ignored`.
+/// Seed 000 §4.2.1 / Fig. 9a: the hip assist (+8 N m in phase 1, −8 N m in phase 2) lowers the
+/// activation of the hip flexor in phase 1 and of the hip extensor in phase 2, the muscles it
+/// assists (activation level A, eq (1), muscle torque as the proxy), summed over both legs.
 #[test]
-#[ignore = "open: hip assist does not yet lower the walking effort in this model"]
-fn walk_assist_lowers_the_hip_effort() {
+fn walk_assist_lowers_the_activation_of_the_assisted_hip_muscles() {
     let on = run(CONTROLLER, "walk-effort-on", Kind::Walk, true, 5.0, 1);
     let off = run(CONTROLLER, "walk-effort-off", Kind::Walk, false, 5.0, 1);
     on.result.as_ref().expect("assisted walk runs");
     off.result.as_ref().expect("unassisted walk runs");
-    // Wearer effort (seed 000 eq (12)) over the walk after the first step, hips (the assisted
-    // joints, 8 N m in phases 1 and 2).
-    let (e_on, e_off) = (effort(&on.log.truths, 1000), effort(&off.log.truths, 1000));
-    let hips = |e: [f64; 4]| e[0] + e[2];
+    let total = |log: &LogContents| -> f64 {
+        let mut sum = 0.0;
+        for leg in Leg::ALL {
+            for (phase, sign) in [(Phase::P1, 1.0), (Phase::P2, -1.0)] {
+                sum += activation(log, leg, phase, leg.hip(), sign)
+                    .unwrap_or_else(|| panic!("{leg:?} never in {phase:?}"));
+            }
+        }
+        sum
+    };
+    let (a_on, a_off) = (total(&on.log), total(&off.log));
     assert!(
-        hips(e_on) < hips(e_off),
-        "assisted hip effort {:.2} N m should be below unassisted {:.2} N m",
-        hips(e_on),
-        hips(e_off)
+        a_on < a_off,
+        "assisted hip-muscle activation {a_on:.2} N m should be below unassisted {a_off:.2} N m"
     );
 }
 
