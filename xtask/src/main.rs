@@ -28,6 +28,8 @@ mod size;
 #[path = "../../firmware/src/overrun.rs"]
 #[allow(dead_code)]
 mod overrun;
+#[cfg(test)]
+mod overrun_tests;
 
 use anyhow::{Result, bail};
 use std::path::PathBuf;
