@@ -49,10 +49,12 @@ R_LQ = np.array([[1.0 / 5.0**2]])
 P_LQ = sl.solve_discrete_are(A_LQ, B_LQ, Q_LQ, R_LQ)
 K_LQ = np.linalg.solve(R_LQ + B_LQ.T @ P_LQ @ B_LQ, B_LQ.T @ P_LQ @ A_LQ)
 
-# Kalman observer on the same plant. Process noise: an unknown muscle torque of 5 N m standard
+# Kalman observer on the same plant. Process noise: an unknown (muscle) torque of 1 N m standard
 # deviation entering like u; measurement noise: a 16-bit-per-turn encoder (quantisation
-# variance q^2/12) and, where a velocity sensor exists, 0.01 rad/s.
-SIGMA_TAU = 5.0
+# variance q^2/12) and, where a velocity sensor exists, 0.01 rad/s. 1 N m puts the error poles
+# at |z| = 0.82 (~200 rad/s, 4x the LQ loop) while one encoder count moves the tracker torque by
+# only ~0.26 N m (with 5 N m: 0.86 N m, a buzz at every count flip).
+SIGMA_TAU = 1.0
 Q_KF = BD @ BD.T * SIGMA_TAU**2
 R_ANGLE = (2.0 * np.pi / 65536.0) ** 2 / 12.0
 R_VEL = 0.01**2

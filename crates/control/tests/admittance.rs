@@ -48,10 +48,25 @@ struct Run {
     /// Knee angle minus rest, rad, one per tick.
     angle: Vec<f64>,
     max_admittance_torque: f32,
+    /// Largest tick-to-tick change of the commanded knee torque over the last second, N m.
+    late_torque_step: f32,
     max_filtered_acceleration: f32,
 }
 
+/// Where the torque sensor sits.
+#[derive(Clone, Copy, PartialEq)]
+enum Sensor {
+    /// Between wearer and exoskeleton (our conventions, port P): it reads the leg's reaction.
+    Cuff,
+    /// Between drive and arm (seed 002's port S): it reads the arm's and the leg's reaction.
+    Drive,
+}
+
 fn simulate(mode: Mode) -> Run {
+    simulate_with(mode, Sensor::Cuff)
+}
+
+fn simulate_with(mode: Mode, sensor: Sensor) -> Run {
     let mut controller = match mode {
         Mode::Passive => None,
         Mode::Admittance(ic) => Some(Controller::new(&config(ic)).expect("valid config")),
@@ -63,10 +78,15 @@ fn simulate(mode: Mode) -> Run {
     let mut run = Run {
         angle: Vec::new(),
         max_admittance_torque: 0.0,
+        late_torque_step: 0.0,
         max_filtered_acceleration: 0.0,
     };
     for k in 0..TICKS {
-        let tau_int = -(I_H * acc + B_H * w + K_H * (th - REST));
+        let behind = match sensor {
+            Sensor::Cuff => I_H,
+            Sensor::Drive => I_ARM + I_H,
+        };
+        let tau_int = -(behind * acc + B_H * w + K_H * (th - REST));
         if let Some(c) = controller.as_mut() {
             let knee = ((th / quantum).round() * quantum) as f32;
             let frame = SensorFrame {
@@ -78,7 +98,11 @@ fn simulate(mode: Mode) -> Run {
                 ..SensorFrame::default()
             };
             let out = c.step(&frame);
-            u = f64::from(out.torque[Joint::LeftKnee as usize]);
+            let next = f64::from(out.torque[Joint::LeftKnee as usize]);
+            if k >= TICKS - 1000 {
+                run.late_torque_step = run.late_torque_step.max((next - u).abs() as f32);
+            }
+            u = next;
             let d = c.diagnostics();
             let j = Joint::LeftKnee as usize;
             // With admittance on, the compensator acts through the model input (Fig. 10).
@@ -197,4 +221,35 @@ fn inertia_compensation_raises_the_free_swing_frequency() {
         .iter()
         .fold(0.0f64, |m, x| m.max(x.abs()));
     println!("I_c = -0.24: largest |swing| over the last second {tail:.4} rad");
+}
+
+/// The default LQ weights are chosen so that the loop through the torque sensor (the actuator's
+/// own torque reappears in the model input within a tick) is stable also when the sensor sits
+/// between drive and arm, as in seed 002 (docs/control/admittance.md, "Choosing the weights").
+/// With the sensor there the wearer also feels the arm: Ī + I_arm + I_h at I_c = 0.
+#[test]
+fn admittance_stack_is_stable_with_the_sensor_behind_the_drive() {
+    let baseline = simulate_with(Mode::Admittance(0.0), Sensor::Drive);
+    let assist = simulate_with(Mode::Admittance(-0.125), Sensor::Drive);
+    let (f_baseline, _) = swing_frequencies(&baseline.angle, 2e-3);
+    let (f_assist, _) = swing_frequencies(&assist.angle, 2e-3);
+    println!("sensor at the drive: I_c = 0: {f_baseline:.3} Hz, I_c = -0.125: {f_assist:.3} Hz");
+    let f_model = rigid_damped_frequency(0.035 + I_ARM + I_H);
+    assert!(
+        (f_baseline / f_model - 1.0).abs() < 0.05,
+        "{f_baseline} vs {f_model}"
+    );
+    assert!(f_assist > 1.1 * f_baseline, "{f_assist} vs {f_baseline}");
+    for r in [&baseline, &assist] {
+        let tail = r.angle[TICKS - 500..]
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(tail < 0.02, "swing did not decay: {tail}");
+        // No chatter: an unstable sensor loop shows as a torque alternating every tick.
+        assert!(
+            r.late_torque_step < 0.5,
+            "torque steps {} N m per tick",
+            r.late_torque_step
+        );
+    }
 }

@@ -45,8 +45,8 @@ pub const PLANT_A: [[f32; 2]; 2] = [[0.9999881, 0.0009978253], [-0.02386104, 0.9
 pub const PLANT_B: [f32; 2] = [1.0853807e-06, 0.0021691853];
 
 /// Kalman measurement-update gain, angle measured (`kalman_knee.toml`).
-pub const KALMAN_GAIN_ANGLE: [f32; 2] = [0.5830591, 251.0432];
+pub const KALMAN_GAIN_ANGLE: [f32; 2] = [0.32383776, 63.16106];
 
 /// Kalman measurement-update gain, angle and velocity measured (`kalman_knee_velocity.toml`).
 pub const KALMAN_GAIN_ANGLE_VELOCITY: [[f32; 2]; 2] =
-    [[0.2757609, 0.0004197599], [54.80022, 0.6084616]];
+    [[0.23774844, 0.00029635138], [38.689075, 0.14557473]];
