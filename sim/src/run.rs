@@ -157,8 +157,8 @@ const TORQUE_SENSOR_RANGE: f32 = 150.0;
 /// Low-pass coefficient of the torque sensor model, 50 Hz at 1 kHz.
 const SENSOR_ALPHA: f32 = 0.2391;
 
-/// The stabiliser's force (forward, up) and pitch torque on the trunk.
-fn stabiliser(
+/// The stabiliser's force (forward, up) and pitch torque on the trunk (public for the benches).
+pub fn stabiliser(
     s: &Stabiliser,
     r: &TrunkReference,
     st: &State,
