@@ -184,8 +184,28 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
 
     let fw_config = read(&run.dir, "config.bin")?;
     if fw_config != host.config_bytes {
+        std::fs::write(run.dir.join("config.host.bin"), &host.config_bytes)?;
+        let at = fw_config
+            .iter()
+            .zip(&host.config_bytes)
+            .position(|(a, b)| a != b)
+            .unwrap_or(fw_config.len().min(host.config_bytes.len()));
+        // Name the differing fields: decode the firmware's bytes and diff the Debug forms.
+        let detail = match postcard::from_bytes::<exo_control::Config>(&fw_config) {
+            Ok(fw) => {
+                let (a, b) = (format!("{fw:#?}"), format!("{:#?}", host.config));
+                a.lines()
+                    .zip(b.lines())
+                    .filter(|(x, y)| x != y)
+                    .take(10)
+                    .map(|(x, y)| format!("\n  firmware {}\n  host     {}", x.trim(), y.trim()))
+                    .collect::<String>()
+            }
+            Err(e) => format!(" (the firmware's bytes do not decode on the host: {e})"),
+        };
         bail!(
-            "the firmware's Config differs from the host's: {} vs {} postcard bytes",
+            "the firmware's Config differs from the host's ({} vs {} postcard bytes, first at \
+             byte {at}; was the profile or exo-control changed during the build?){detail}",
             fw_config.len(),
             host.config_bytes.len()
         );
