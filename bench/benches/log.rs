@@ -3,7 +3,8 @@
 //!
 //! The frames are generated before timing, so the numbers are the logger's: enqueue, protobuf
 //! encoding, zstd chunking and file writes (write), or file read, decompression and decoding
-//! (read). Run: `cargo bench -p exo-bench --bench log`.
+//! (read); and the control loop's own cost per tick, queuing four frames
+//! (enqueue_one_tick). Run: `cargo bench -p exo-bench --bench log`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame, TruthFrame};
@@ -59,6 +60,38 @@ fn bench_log(c: &mut Criterion) {
         b.iter(|| exo_log::read(&path).unwrap().sensors.len())
     });
     g.finish();
+
+    // What the control loop pays per tick: queuing its four frames, with the loop's own work
+    // (here a 20 µs spin, not timed) between ticks so the logger keeps up, as in a closed loop.
+    let mut g = c.benchmark_group("log");
+    g.throughput(Throughput::Elements(4));
+    let loop_path = path.with_extension("loop.mcap");
+    let w = LogWriter::create(&loop_path, &RunMetadata::default()).unwrap();
+    let mut k = 0usize;
+    g.bench_function("enqueue_one_tick", |b| {
+        b.iter_custom(|iters| {
+            let mut total = std::time::Duration::ZERO;
+            for _ in 0..iters {
+                let spin = std::time::Instant::now();
+                while spin.elapsed() < std::time::Duration::from_micros(20) {
+                    std::hint::spin_loop();
+                }
+                let (s, t, d, x) = &frames[k % frames.len()];
+                k += 1;
+                let t0 = std::time::Instant::now();
+                w.sensor(s);
+                w.torque(t);
+                w.diagnostics(d);
+                w.truth(x);
+                total += t0.elapsed();
+            }
+            total
+        })
+    });
+    g.finish();
+    let stats = w.finish().unwrap();
+    eprintln!("enqueue bench: {} blocked sends", stats.blocked_sends);
+    let _ = std::fs::remove_file(&loop_path);
     let _ = std::fs::remove_file(&path);
 }
 

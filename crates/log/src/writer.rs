@@ -1,8 +1,10 @@
 //! The log writer: the caller hands frames to a bounded queue and a logger thread encodes them
 //! and writes the MCAP file, so the control loop never waits on the disk.
 //!
-//! Nothing is ever dropped: when the queue is full the caller blocks until the logger catches
-//! up, and each such wait is counted ([`LogStats::blocked_sends`]). The queue holds
+//! Nothing is ever dropped: when the queue is full the caller waits until the logger catches
+//! up, and each such wait is counted ([`LogStats::blocked_sends`]). Both sides poll (the logger
+//! sleeps 1 ms when the queue is empty), so queuing a frame is a lock-free copy with no system
+//! call: a blocking receiver would turn every send into a futex wake-up. The queue holds
 //! [`QUEUE_CAPACITY`] messages, about four seconds of simulated time, far more than the
 //! longest chunk flush measured here (7 ms, DESIGN.md).
 
@@ -19,13 +21,17 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError, SyncSender, TrySendError};
+use std::sync::mpsc::{self, Receiver, SyncSender, TryRecvError, TrySendError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// Messages the queue between the caller and the logger thread holds (≈ 4 s of simulated time
 /// at four frames a tick; about 5 MB).
 pub const QUEUE_CAPACITY: usize = 16 * 1024;
+
+/// How long the logger sleeps when the queue is empty. The queue holds seconds of data, so
+/// this only bounds the logger's wake-ups (≤ 1000 a second), never the caller.
+const POLL_INTERVAL: Duration = Duration::from_millis(1);
 
 /// Uncompressed bytes per MCAP chunk (about 1.3 s of simulated time at ≈ 800 B a tick): the
 /// most a process killed without warning loses of a fast run (a real-time run loses at most
@@ -132,19 +138,29 @@ impl LogWriter {
         })
     }
 
+    /// Queues an item without a system call: the logger polls (see [`POLL_INTERVAL`]), so a
+    /// send never has to wake it. On a full queue the caller sleeps in short steps until the
+    /// logger has made room (polling too, so the two threads never ping-pong wake-ups).
     fn send(&self, item: Item) {
         let Some(tx) = &self.tx else { return };
-        match tx.try_send(item) {
-            Ok(()) => {}
-            Err(TrySendError::Full(item)) => {
-                self.blocked.fetch_add(1, Ordering::Relaxed);
-                if tx.send(item).is_err() {
-                    self.lost.fetch_add(1, Ordering::Relaxed);
+        let mut item = item;
+        let mut counted = false;
+        loop {
+            match tx.try_send(item) {
+                Ok(()) => return,
+                Err(TrySendError::Full(back)) => {
+                    if !counted {
+                        self.blocked.fetch_add(1, Ordering::Relaxed);
+                        counted = true;
+                    }
+                    item = back;
+                    std::thread::sleep(POLL_INTERVAL / 4);
                 }
-            }
-            // Only if the logger thread died (a bug): counted and reported by `finish`.
-            Err(TrySendError::Disconnected(_)) => {
-                self.lost.fetch_add(1, Ordering::Relaxed);
+                // Only if the logger thread died (a bug): counted and reported by `finish`.
+                Err(TrySendError::Disconnected(_)) => {
+                    self.lost.fetch_add(1, Ordering::Relaxed);
+                    return;
+                }
             }
         }
     }
@@ -360,12 +376,18 @@ impl Sink {
         let mut unwritten = 0u64;
         let mut last_flush = Instant::now();
         let mut dirty = false;
+        let mut idle_since: Option<Instant> = None;
         loop {
-            let item = match rx.recv_timeout(FLUSH_INTERVAL) {
+            let item = match rx.try_recv() {
                 Ok(item) => item,
-                Err(RecvTimeoutError::Timeout) => {
-                    // The producer paused: close the chunk so the file is readable up to here.
-                    if dirty && failed.is_none() {
+                Err(TryRecvError::Empty) => {
+                    // Poll rather than block: a blocked receiver would make every send a
+                    // futex wake-up (a system call and a context switch, 4 per tick).
+                    std::thread::sleep(POLL_INTERVAL);
+                    let idle = *idle_since.get_or_insert_with(Instant::now);
+                    if dirty && failed.is_none() && idle.elapsed() >= FLUSH_INTERVAL {
+                        // The producer paused: close the chunk so the file is readable up to
+                        // here.
                         dirty = false;
                         last_flush = Instant::now();
                         if let Err(e) = self.writer.flush() {
@@ -374,8 +396,9 @@ impl Sink {
                     }
                     continue;
                 }
-                Err(RecvTimeoutError::Disconnected) => break,
+                Err(TryRecvError::Disconnected) => break,
             };
+            idle_since = None;
             if failed.is_some() {
                 unwritten += 1;
                 continue;
