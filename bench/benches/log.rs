@@ -9,7 +9,7 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame, TruthFrame};
 use exo_log::{LogWriter, RunMetadata, derive_events};
-use std::path::PathBuf;
+use std::path::Path;
 
 const TICKS: u64 = 60_000;
 
@@ -21,7 +21,7 @@ fn minute() -> Vec<Tick> {
         .collect()
 }
 
-fn write(path: &PathBuf, frames: &[Tick]) -> exo_log::LogStats {
+fn write(path: &Path, frames: &[Tick]) -> exo_log::LogStats {
     let w = LogWriter::create(path, &RunMetadata::default()).unwrap();
     let mut prev: Option<&TorqueFrame> = None;
     for (s, t, d, x) in frames {
