@@ -519,7 +519,7 @@ fn lockstep(
                 };
             }
         }
-        let reference = scenario.reference(t);
+        let reference = scenario.reference_from(t, Some((st.pelvis, st.pitch)));
         let mut muscle = tracking_torque(&scenario.wearer, &reference, &st.angle, &st.velocity);
         if let Some(r) = race.as_mut() {
             let knee = exo_frames::Joint::LeftKnee as usize;

@@ -262,7 +262,17 @@ impl Scenario {
                     });
                 }
                 world.pelvis[1] = HIP_Z - 0.005;
-                (free, 12.0)
+                // A handrail: firmer forward guidance (the feet must land on the treads) and
+                // a fifth of the body weight.
+                (
+                    Stabiliser {
+                        weight_support: 0.2,
+                        kx: 3000.0,
+                        dx: 800.0,
+                        ..free
+                    },
+                    12.0,
+                )
             }
         };
         Scenario {
@@ -277,7 +287,17 @@ impl Scenario {
 
     /// The wearer's reference motion at time `t`, s.
     pub fn reference(&self, t: f32) -> Reference {
-        let angle = |t: f32| self.reference_angle(t);
+        self.reference_from(t, None)
+    }
+
+    /// The reference motion at time `t` given where the trunk actually is (pelvis x, z and
+    /// pitch): on the stairs the wearer places the swinging foot on its tread wherever the body
+    /// is, so the swing leg's angles come from the actual pelvis, the stance leg's from the plan.
+    pub fn reference_from(&self, t: f32, actual: Option<([f32; 2], f32)>) -> Reference {
+        let angle = |t: f32| match (self.kind, actual) {
+            (Kind::Stairs, Some(a)) => stairs_plan(t, &self.stairs.unwrap_or_default(), Some(a)).0,
+            _ => self.reference_angle(t),
+        };
         let h = 1e-3;
         let a = angle(t);
         let (p, m) = (angle(t + h), angle((t - h).max(0.0)));
@@ -311,7 +331,7 @@ impl Scenario {
                 }
             }
             Kind::SitToStand => sit_to_stand(t).0,
-            Kind::Stairs => stairs_reference(t),
+            Kind::Stairs => stairs_plan(t, &self.stairs.unwrap_or_default(), None).0,
         }
     }
 
@@ -350,13 +370,13 @@ impl Scenario {
             }
             Kind::Stairs => {
                 let s = self.stairs.unwrap_or_default();
-                let v = s.step_depth / (0.5 * STAIR_PERIOD);
-                let t0 = 1.0;
+                let (_, x, z) = stairs_plan(t, &s, None);
+                let (_, x2, _) = stairs_plan(t + 0.01, &s, None);
                 TrunkReference {
-                    x: v * (t - t0).max(0.0),
-                    vx: if t > t0 { v } else { 0.0 },
-                    z: HIP_Z,
-                    pitch: 0.1,
+                    x,
+                    vx: (x2 - x) / 0.01,
+                    z,
+                    pitch: STAIR_PITCH,
                 }
             }
         }
@@ -432,24 +452,98 @@ fn sit_to_stand(t: f32) -> ([f32; JOINTS], f32, f32) {
     ([hip, knee, hip, knee], pitch, x)
 }
 
-/// Stair ascent, step over step: hip ≈ 60° and knee ≈ 65° at foot contact, both extend in
-/// stance to lift the body, knee flexes to ≈ 95° in swing.
-fn stairs_reference(t: f32) -> [f32; JOINTS] {
+/// Trunk lean on the stairs, rad.
+const STAIR_PITCH: f32 = 0.1;
+/// Thigh and shank lengths (Winter, Table 4.1, for 1.75 m), m, and the ankle height.
+const THIGH: f32 = 0.4287;
+const SHANK: f32 = 0.4305;
+const ANKLE: f32 = 0.0683;
+
+/// Hip and knee angles that put the ankle at `(dx, dz)` from the hip (dz < 0) with the trunk
+/// at `pitch`: two-link inverse kinematics, knee flexed backward (conventions.md signs).
+fn leg_ik(dx: f32, dz: f32, pitch: f32) -> (f32, f32) {
+    let d = (dx * dx + dz * dz).sqrt().clamp(0.2, THIGH + SHANK - 1e-3);
+    let cos_knee = (THIGH * THIGH + SHANK * SHANK - d * d) / (2.0 * THIGH * SHANK);
+    let knee = PI - cos_knee.clamp(-1.0, 1.0).acos();
+    let cos_a = (THIGH * THIGH + d * d - SHANK * SHANK) / (2.0 * THIGH * d);
+    let thigh = dx.atan2(-dz) + cos_a.clamp(-1.0, 1.0).acos();
+    (thigh + pitch, knee)
+}
+
+/// Stair ascent, step over step, planned in the world and turned into joint angles by inverse
+/// kinematics: each half stride one foot swings up two treads (the first ones one and two)
+/// while the other leg, on its tread, extends and lifts the body; the pelvis goes from above one
+/// tread to above the next. Returns the joint angles and the pelvis's planned (x, z).
+fn stairs_plan(
+    t: f32,
+    s: &StairSpec,
+    actual: Option<([f32; 2], f32)>,
+) -> ([f32; JOINTS], f32, f32) {
     let t0 = 1.0;
-    if t < t0 {
-        return [0.0; JOINTS];
-    }
-    let leg = |phase: f32| -> (f32, f32) {
-        // phase 0: foot contact on the next step
-        let hip = 0.55 + 0.50 * (TAU * phase).cos() * 0.9 + 0.12 * (2.0 * TAU * phase).sin();
-        let knee = 0.15 + 0.95 * bump(phase, 0.0, 0.16) + 0.55 * bump(phase, 0.78, 0.09);
-        (hip.max(0.0), knee)
+    let half = 0.5 * STAIR_PERIOD;
+    // Ankle x on tread i (i = -1 is the floor at the start), and the tread's height.
+    let foot_x = |i: i32| {
+        if i < 0 {
+            0.0
+        } else {
+            STAIR_START + s.step_depth * i as f32 + 0.09
+        }
     };
-    let ramp = smooth(t, t0, t0 + 0.6);
-    let p = ((t - t0) / STAIR_PERIOD).rem_euclid(1.0);
-    let (lh, lk) = leg((p + 0.6).rem_euclid(1.0));
-    let (rh, rk) = leg((p + 0.1).rem_euclid(1.0));
-    [lh * ramp, lk * ramp, rh * ramp, rk * ramp]
+    let top = |i: i32| {
+        if i < 0 {
+            0.0
+        } else {
+            s.step_height * (i + 1) as f32
+        }
+    };
+    let last = s.steps as i32 - 1;
+    // Which tread each foot is on after n half strides: left lands on 0, 2, 4…, right on 1, 3…
+    let tread = |leg: usize, n: i32| -> i32 {
+        let k = if leg == 0 {
+            (n + 1) / 2 * 2 - 2
+        } else {
+            n / 2 * 2 - 1
+        };
+        k.clamp(-1, last)
+    };
+    let u = ((t - t0) / half).max(0.0);
+    let n = u.floor() as i32; // half strides completed
+    let f = u - n as f32; // progress within this one
+    // Pelvis waypoints: after half stride n it stands over the tread the stance foot is on.
+    let pelvis_at = |n: i32| -> (f32, f32) {
+        if n <= 0 {
+            return (0.0, HIP_Z - 0.005);
+        }
+        let stance = if n % 2 == 1 { tread(0, n) } else { tread(1, n) };
+        (foot_x(stance) + 0.02, top(stance) + HIP_Z - 0.03)
+    };
+    let (pa, pb) = (pelvis_at(n), pelvis_at(n + 1));
+    let w = smooth(f, 0.0, 1.0);
+    let (px, pz) = (pa.0 + (pb.0 - pa.0) * w, pa.1 + (pb.1 - pa.1) * w);
+    let mut angles = [0.0; JOINTS];
+    for leg in 0..2 {
+        let swinging = t >= t0 && (n % 2 == 0) == (leg == 0);
+        let (from, to) = (tread(leg, n), tread(leg, n + 1));
+        let (ax, az) = if swinging && to != from {
+            // Swing in the first 60 % of the half stride: up first, then forward.
+            let sw = (f / 0.6).min(1.0);
+            let x = foot_x(from) + (foot_x(to) - foot_x(from)) * smooth(sw, 0.2, 1.0);
+            let z =
+                top(from) + (top(to) - top(from)) * smooth(sw, 0.0, 0.6) + 0.05 * (PI * sw).sin();
+            (x, z)
+        } else {
+            let i = if swinging { to } else { tread(leg, n) };
+            (foot_x(i), top(i))
+        };
+        let (hx, hz, pitch) = match actual {
+            Some((p, pitch)) if swinging => (p[0], p[1], pitch),
+            _ => (px, pz, STAIR_PITCH),
+        };
+        let (hip, knee) = leg_ik(ax - hx, az + ANKLE - hz, pitch);
+        angles[2 * leg] = hip;
+        angles[2 * leg + 1] = knee;
+    }
+    (angles, px, pz)
 }
 
 /// The knee's offset from hanging for the seated swings, rad (flexion positive).

@@ -45,9 +45,9 @@ impl WearerSpec {
     pub fn healthy() -> Self {
         Self {
             strength: [1.0; JOINTS],
-            max_torque: [150.0; JOINTS],
-            kp: [400.0, 400.0, 400.0, 400.0],
-            kd: [20.0, 15.0, 20.0, 15.0],
+            max_torque: [200.0; JOINTS],
+            kp: [800.0, 800.0, 800.0, 800.0],
+            kd: [30.0, 25.0, 30.0, 25.0],
             passive_stiffness: [11.0; JOINTS],
             passive_damping: [2.0; JOINTS],
             passive_rest: [0.0, 0.3, 0.0, 0.3],
@@ -164,7 +164,7 @@ mod tests {
             velocity: [0.0; JOINTS],
         };
         let t = tracking_torque(&spec, &r, &[0.0; JOINTS], &[0.0; JOINTS]);
-        assert_eq!(t[0], 0.2 * 150.0);
-        assert_eq!(t[1], 150.0);
+        assert_eq!(t[0], 0.2 * 200.0);
+        assert_eq!(t[1], 200.0);
     }
 }
