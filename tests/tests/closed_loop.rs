@@ -155,7 +155,14 @@ fn stairs_phase_sequence_follows_seed_000_and_assist_lowers_effort() {
     on.result.as_ref().expect("assisted stairs run");
     off.result.as_ref().expect("unassisted stairs run");
     let tol = c.debounce.frf_hysteresis;
-    for (tick, leg, from, to) in transitions(&on.log) {
+    let tr = transitions(&on.log);
+    for leg in Leg::ALL {
+        assert!(
+            tr.iter().any(|t| t.1 == leg && t.3 == Phase::P3),
+            "the {leg:?} leg lands on a tread (phase 3) at least once: {tr:?}"
+        );
+    }
+    for (tick, leg, from, to) in tr {
         let s = sensor_at(&on.log, tick);
         let (own, other) = (leg as usize, leg.other() as usize);
         match (from, to) {
@@ -174,6 +181,7 @@ fn stairs_phase_sequence_follows_seed_000_and_assist_lowers_effort() {
     }
     let total = |e: [f64; 4]| e.iter().sum::<f64>();
     let (e_on, e_off) = (effort(&on.log.truths, 0), effort(&off.log.truths, 0));
+    eprintln!("effort J_tm on {e_on:?} off {e_off:?}");
     assert!(
         total(e_on) < total(e_off),
         "assisted effort {e_on:?} should be below unassisted {e_off:?}"
@@ -224,6 +232,7 @@ fn knee_swing_race_inertia_compensation_raises_the_swing_frequency() {
         swing_frequency(&base.log, 5000),
         swing_frequency(&assist.log, 5000),
     );
+    eprintln!("race steady-state swing frequency: baseline {fb:.3} Hz, assist {fa:.3} Hz");
     assert!(fb > 0.2, "the baseline leg swings ({fb} Hz)");
     assert!(
         fa > fb,
