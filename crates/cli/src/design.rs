@@ -4,8 +4,11 @@
 
 use anyhow::Context as _;
 use exo_design::butterworth::{lowpass, sos_response};
+use exo_design::calibrate::{SensorSeries, TrialTask};
+use exo_design::csv::Table;
 use exo_design::identify::identify_csv;
 use exo_design::kalman::design_kalman;
+use exo_design::log_input;
 use exo_design::lq::design_lq;
 use exo_design::matrix::{Mat, to_rows};
 use exo_design::model_file::ModelFile;
@@ -24,8 +27,12 @@ pub enum Command {
     /// Least-squares identification of I, D, Mgl, C (seed 000 eq (1)–(8)) from a CSV with
     /// columns t (s), angle (rad), torque (N m).
     Identify {
-        /// CSV file with a header and columns t, angle, torque, uniformly sampled.
+        /// CSV file with a header and columns t, angle, torque, uniformly sampled; or an exo
+        /// MCAP log (sensor angles and commanded torques of `--joint`).
         data: PathBuf,
+        /// Joint to identify from an MCAP log.
+        #[arg(long, default_value = "right_knee")]
+        joint: String,
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
@@ -63,6 +70,35 @@ pub enum Command {
     },
     /// Seed 002 stability analyses: eq (9)/(10), eq (13), Fig. 9 and the α_i threshold.
     Stability(StabilityArgs),
+    /// Per-subject thresholds from an unassisted trial (seed 000 §3.3, §4.1), as a profile.
+    Calibrate {
+        /// An exo MCAP log, or a CSV with columns t, frf_heel_left, frf_toe_left,
+        /// frf_heel_right, frf_toe_right, angle_left_hip, angle_left_knee, angle_right_hip,
+        /// angle_right_knee.
+        log: PathBuf,
+        /// The motion of the trial (default for a log: the task its sensor frames name).
+        #[arg(long, value_enum)]
+        task: Option<TaskArg>,
+        /// Profile to start from (default: the seed defaults).
+        #[arg(long)]
+        base: Option<PathBuf>,
+        /// Where to write the calibrated profile TOML (default: print it).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum TaskArg {
+    /// Level walking (HAL-3 walking and HAL-5 walking support thresholds).
+    Walk,
+    /// Standing up from a chair.
+    StandUp,
+    /// Going up stairs.
+    Stairs,
 }
 
 /// Parameters of `exo design stability` (defaults: seed 002 §7.3).
@@ -80,6 +116,9 @@ pub struct StabilityArgs {
     /// Drive natural frequency ω_n,e, rad/s.
     #[arg(long, default_value_t = 1131.0)]
     omega_ne: f64,
+    /// Cable damping b_c, N m s/rad (the seed neglects it: 0).
+    #[arg(long, default_value_t = 0.0)]
+    b_c: f64,
     /// Inertia compensator cutoff ω_lo, rad/s.
     #[arg(long, default_value_t = 25.1)]
     omega_lo: f64,
@@ -116,13 +155,13 @@ pub struct StabilityArgs {
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
-enum EncoderArg {
+pub enum EncoderArg {
     Motor,
     Output,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
-enum DriveArg {
+pub enum DriveArg {
     Compliant,
     Rigid,
 }
@@ -130,7 +169,7 @@ enum DriveArg {
 /// Runs `exo design …`.
 pub fn run(cmd: Command) -> anyhow::Result<ExitCode> {
     match cmd {
-        Command::Identify { data, json } => identify(&data, json),
+        Command::Identify { data, joint, json } => identify(&data, &joint, json),
         Command::Lq { model, json } => lq(&model, json),
         Command::Kalman { model, json } => kalman(&model, json),
         Command::Filter {
@@ -140,6 +179,13 @@ pub fn run(cmd: Command) -> anyhow::Result<ExitCode> {
             json,
         } => filter(order, cutoff, rate, json),
         Command::Stability(args) => stability(&args),
+        Command::Calibrate {
+            log,
+            task,
+            base,
+            out,
+            json,
+        } => calibrate(&log, task, base.as_deref(), out.as_deref(), json),
     }
 }
 
@@ -160,8 +206,20 @@ fn fmt_matrix(name: &str, m: &Mat) -> String {
     s
 }
 
-fn identify(path: &std::path::Path, json: bool) -> anyhow::Result<ExitCode> {
-    let x = identify_csv(path)?;
+fn identify(path: &std::path::Path, joint: &str, json: bool) -> anyhow::Result<ExitCode> {
+    let x = if log_input::is_mcap(path) {
+        let joint = log_input::parse_joint(joint)?;
+        let (traj, truncated) = log_input::trajectory_from_log(path, joint)?;
+        if let Some(t) = truncated {
+            eprintln!(
+                "exo: warning: {}: {t}; identifying from the readable part",
+                path.display()
+            );
+        }
+        exo_design::identify::identify(&traj)?
+    } else {
+        identify_csv(path)?
+    };
     if json {
         return print_json(&json!({
             "inertia": x.inertia,
@@ -201,12 +259,18 @@ fn lq(path: &std::path::Path, json: bool) -> anyhow::Result<ExitCode> {
     }
     println!("discrete LQ design for {} (u = −k x)", path.display());
     if model.dt.is_some() {
-        println!("  continuous model discretised by zero-order hold, dt = {:?} s", model.dt);
+        println!(
+            "  continuous model discretised by zero-order hold, dt = {:?} s",
+            model.dt
+        );
     }
     print!("{}", fmt_matrix("k", &d.dare.k));
     print!("{}", fmt_matrix("p", &d.dare.p));
     println!("DARE residual (max abs)      {:.3e}", d.dare.residual);
-    println!("closed-loop spectral radius  {:.9}", d.dare.closed_loop_radius);
+    println!(
+        "closed-loop spectral radius  {:.9}",
+        d.dare.closed_loop_radius
+    );
     Ok(ExitCode::SUCCESS)
 }
 
@@ -263,15 +327,22 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
         i_arm: a.i_arm,
         omega_ne: a.omega_ne,
         omega_lo: a.omega_lo,
-        b_c: 0.0,
+        b_c: a.b_c,
         i_h: a.i_h,
         b_h: a.b_h,
         k_h: a.k_h,
     };
     params.validate()?;
-    for (name, v) in [("k_p", a.k_p), ("freq", a.freq), ("ic_fraction", a.ic_fraction)] {
+    for (name, v) in [
+        ("k_p", a.k_p),
+        ("freq", a.freq),
+        ("ic_fraction", a.ic_fraction),
+    ] {
         if !(v.is_finite() && v > 0.0) {
-            anyhow::bail!("--{} must be a positive number, got {v}", name.replace('_', "-"));
+            anyhow::bail!(
+                "--{} must be a positive number, got {v}",
+                name.replace('_', "-")
+            );
         }
     }
     let simple = SimplifiedModel {
@@ -314,6 +385,8 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
             "alpha_threshold": t.alpha,
             "alpha_threshold_ic": t.ic,
             "detailed_radius_at_ic_zero": t.radius_at_zero,
+            "detailed_dominant_pole_at_ic_zero": t.dominant_pole_at_zero,
+            "detailed_dominant_pole_hz": t.dominant_pole_hz,
             "detailed_drive": detailed.drive,
             "detailed_encoder": detailed.encoder,
             "admittance_gain_db_1hz": db,
@@ -343,11 +416,89 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
         "  closed-loop spectral radius at I_c = 0: {:.6} -> {verdict}",
         t.radius_at_zero
     );
+    println!(
+        "  dominant pole at I_c = 0: z = {:.4}{:+.4}i ({:.1} Hz)",
+        t.dominant_pole_at_zero[0], t.dominant_pole_at_zero[1], t.dominant_pole_hz
+    );
     match (t.alpha, t.ic) {
         (Some(alpha), Some(ic)) => println!(
             "  α_i threshold eq (20)           {alpha:>10.4}      (I_c = {ic:.4} kg m²; seed: ≈ 0.53)"
         ),
-        _ => println!("  α_i threshold eq (20)           none (seed: ≈ 0.53); see docs/control/stability.md"),
+        _ => println!(
+            "  α_i threshold eq (20)           none (seed: ≈ 0.53); see docs/control/stability.md"
+        ),
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn calibrate(
+    path: &std::path::Path,
+    task: Option<TaskArg>,
+    base: Option<&std::path::Path>,
+    out: Option<&std::path::Path>,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    let (series, logged_task): (SensorSeries, Option<TrialTask>) = if log_input::is_mcap(path) {
+        let trial = log_input::series_from_log(path)?;
+        if let Some(t) = &trial.truncated {
+            eprintln!(
+                "exo: warning: {}: {t}; calibrating from the readable part",
+                path.display()
+            );
+        }
+        let logged = match trial.task {
+            Some(exo_frames::Task::Walk | exo_frames::Task::WalkSupport) => Some(TrialTask::Walk),
+            Some(exo_frames::Task::StandUp) => Some(TrialTask::StandUp),
+            Some(exo_frames::Task::Stairs) => Some(TrialTask::Stairs),
+            _ => None,
+        };
+        (trial.series, logged)
+    } else {
+        (SensorSeries::from_table(&Table::load(path)?)?, None)
+    };
+    let task = match (task, logged_task) {
+        (Some(TaskArg::Walk), _) => TrialTask::Walk,
+        (Some(TaskArg::StandUp), _) => TrialTask::StandUp,
+        (Some(TaskArg::Stairs), _) => TrialTask::Stairs,
+        (None, Some(t)) => t,
+        (None, None) => anyhow::bail!(
+            "{}: cannot tell which motion the trial shows; pass --task walk|stand-up|stairs",
+            path.display()
+        ),
+    };
+    let base_config = match base {
+        Some(p) => exo_profile::load(p)?,
+        None => exo_control::Config::default(),
+    };
+    let cal = exo_design::calibrate::calibrate(&series, task, &base_config)?;
+    let text = exo_profile::to_toml_string(&cal.config);
+    // Round trip through the one profile reader: what we write must load.
+    exo_profile::from_toml_str(&text, "<calibrated profile>")?;
+    if let Some(out) = out {
+        std::fs::write(out, &text).with_context(|| format!("cannot write {}", out.display()))?;
+    }
+    if json {
+        return print_json(&json!({
+            "task": format!("{task:?}"),
+            "findings": cal.findings,
+            "profile_path": out.map(|p| p.display().to_string()),
+        }));
+    }
+    println!(
+        "calibration of {:?} thresholds from {}",
+        task,
+        path.display()
+    );
+    println!("  {:<40} {:>10} {:>10}  basis", "key", "value", "seed");
+    for f in &cal.findings {
+        println!(
+            "  {:<40} {:>10.3} {:>10.3}  {}",
+            f.key, f.value, f.seed, f.basis
+        );
+    }
+    match out {
+        Some(p) => println!("profile written to {}", p.display()),
+        None => print!("\n{text}"),
     }
     Ok(ExitCode::SUCCESS)
 }

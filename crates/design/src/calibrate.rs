@@ -80,7 +80,10 @@ impl SensorSeries {
         if table.len() < MIN_SAMPLES {
             return Err(DesignError::Data {
                 origin: table.origin.clone(),
-                message: format!("too few rows: {} (need at least {MIN_SAMPLES})", table.len()),
+                message: format!(
+                    "too few rows: {} (need at least {MIN_SAMPLES})",
+                    table.len()
+                ),
             });
         }
         let dt = uniform_step(table.column("t")?, &table.lines, &table.origin)?;
@@ -130,12 +133,7 @@ impl SensorSeries {
             angle: Default::default(),
         };
         for (i, f) in frames.iter().enumerate() {
-            let values = f
-                .frf_heel
-                .iter()
-                .chain(&f.frf_toe)
-                .chain(&f.angle)
-                .copied();
+            let values = f.frf_heel.iter().chain(&f.frf_toe).chain(&f.angle).copied();
             if let Some(v) = values.clone().find(|v| !v.is_finite()) {
                 return Err(err(format!("sensor frame {i} (tick {}) holds {v}", f.tick)));
             }
@@ -181,23 +179,27 @@ pub struct Calibration {
 /// 50 ms; returns each episode's peak. Why a percentile: one spike must not set the scale.
 fn episode_peaks(x: &[f64], dt: f64) -> Vec<f64> {
     let level = 0.1 * percentile(x, 99.5);
-    if !(level > 0.0) {
+    if level.is_nan() || level <= 0.0 {
         return Vec::new();
     }
     let min_len = (0.05 / dt).ceil() as usize;
     let mut peaks = Vec::new();
     let (mut start, mut peak) = (None, f64::NEG_INFINITY);
-    for (i, &v) in x.iter().chain(std::iter::once(&f64::NEG_INFINITY)).enumerate() {
+    for (i, &v) in x
+        .iter()
+        .chain(std::iter::once(&f64::NEG_INFINITY))
+        .enumerate()
+    {
         if v > level {
             if start.is_none() {
                 start = Some(i);
                 peak = v;
             }
             peak = peak.max(v);
-        } else if let Some(s) = start.take() {
-            if i - s >= min_len {
-                peaks.push(peak);
-            }
+        } else if let Some(s) = start.take()
+            && i - s >= min_len
+        {
+            peaks.push(peak);
         }
     }
     peaks
@@ -263,9 +265,18 @@ pub fn calibrate(series: &SensorSeries, task: TrialTask, base: &Config) -> Resul
             let mut heel = [0.0; LEGS];
             for leg in Leg::ALL {
                 let l = leg as usize;
-                toe[l] = median_peak(&series.frf_toe[l], dt, &format!("{} toe FRF", leg.name()), o)?;
-                heel[l] =
-                    median_peak(&series.frf_heel[l], dt, &format!("{} heel FRF", leg.name()), o)?;
+                toe[l] = median_peak(
+                    &series.frf_toe[l],
+                    dt,
+                    &format!("{} toe FRF", leg.name()),
+                    o,
+                )?;
+                heel[l] = median_peak(
+                    &series.frf_heel[l],
+                    dt,
+                    &format!("{} heel FRF", leg.name()),
+                    o,
+                )?;
             }
             let toe_min = toe[0].min(toe[1]);
             let heel_min = heel[0].min(heel[1]);
@@ -328,7 +339,8 @@ pub fn calibrate(series: &SensorSeries, task: TrialTask, base: &Config) -> Resul
             let v_max = rear.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             let standing_hip = median(&hip[n - edge..]);
             let sitting_hip = median(&hip[..edge]);
-            if !(v_max > sitting + 50.0) || !(sitting_hip - standing_hip > 0.3) {
+            let rises = v_max > sitting + 50.0 && sitting_hip - standing_hip > 0.3;
+            if !rises {
                 return Err(DesignError::Data {
                     origin: o.to_owned(),
                     message: format!(
@@ -371,7 +383,12 @@ pub fn calibrate(series: &SensorSeries, task: TrialTask, base: &Config) -> Resul
             let mut hip_peak = [0.0; LEGS];
             for leg in Leg::ALL {
                 let l = leg as usize;
-                toe[l] = median_peak(&series.frf_toe[l], dt, &format!("{} toe FRF", leg.name()), o)?;
+                toe[l] = median_peak(
+                    &series.frf_toe[l],
+                    dt,
+                    &format!("{} toe FRF", leg.name()),
+                    o,
+                )?;
                 hip_peak[l] = median_peak(
                     &series.angle[leg.hip() as usize],
                     dt,

@@ -154,7 +154,9 @@ pub fn uniform_step(t: &[f64], lines: &[usize], origin: &str) -> Result<f64> {
         message,
     };
     if t.len() < 2 {
-        return Err(err("need at least two samples to know the time step".to_owned()));
+        return Err(err(
+            "need at least two samples to know the time step".to_owned()
+        ));
     }
     let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
     for (i, s) in steps.iter().enumerate() {
@@ -210,7 +212,10 @@ mod tests {
             assert!(e.contains(needle), "{text:?}: {e}");
         }
         let t = Table::parse("t,x\n0,1", "f.csv").expect("valid");
-        let e = t.require(&["t", "angle", "torque"]).unwrap_err().to_string();
+        let e = t
+            .require(&["t", "angle", "torque"])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("`angle`, `torque`"), "{e}");
     }
 
@@ -220,8 +225,18 @@ mod tests {
         let ok = [0.0, 0.001, 0.002, 0.003, 0.004, 0.005];
         assert!((uniform_step(&ok, &lines, "f").expect("uniform") - 0.001).abs() < 1e-12);
         let gap = [0.0, 0.001, 0.002, 0.004, 0.005, 0.006];
-        assert!(uniform_step(&gap, &lines, "f").unwrap_err().to_string().contains("line 5"));
+        assert!(
+            uniform_step(&gap, &lines, "f")
+                .unwrap_err()
+                .to_string()
+                .contains("line 5")
+        );
         let back = [0.0, 0.001, 0.0005, 0.002, 0.003, 0.004];
-        assert!(uniform_step(&back, &lines, "f").unwrap_err().to_string().contains("increase"));
+        assert!(
+            uniform_step(&back, &lines, "f")
+                .unwrap_err()
+                .to_string()
+                .contains("increase")
+        );
     }
 }

@@ -166,7 +166,9 @@ pub fn identify(traj: &Trajectory) -> Result<Identified> {
     // the smoothed velocity where it exists and clamp at the edges (those samples are dropped).
     let sign: Vec<f64> = (0..n)
         .map(|i| {
-            let j = i.saturating_sub(half).min(vel_for_sign.len().saturating_sub(1));
+            let j = i
+                .saturating_sub(half)
+                .min(vel_for_sign.len().saturating_sub(1));
             let v = vel_for_sign.get(j).copied().unwrap_or(0.0);
             if v > 0.0 {
                 1.0
@@ -200,7 +202,7 @@ pub fn identify(traj: &Trajectory) -> Result<Identified> {
         "Coulomb (no velocity reversal)",
     ];
     for (i, s) in scale.iter().enumerate() {
-        if !(*s > 1e-12) {
+        if s.is_nan() || *s <= 1e-12 {
             return Err(err(format!(
                 "the data do not excite the {} term: the joint must move",
                 NAMES[i]
@@ -215,10 +217,10 @@ pub fn identify(traj: &Trajectory) -> Result<Identified> {
         atb += p * tau_s[j + 1];
     }
     let eig = ata.symmetric_eigenvalues();
-    let (min, max) = eig
-        .iter()
-        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
-    if !(min > 1e-8 * max) {
+    let (min, max) = eig.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| {
+        (lo.min(*v), hi.max(*v))
+    });
+    if min.is_nan() || min <= 1e-8 * max {
         return Err(err(format!(
             "the excitation does not separate the four parameters (condition number {:.1e}); \
              excite the joint at several frequencies (seed 000: 0.33, 0.67, 1.33 Hz)",

@@ -43,14 +43,14 @@ pub fn design_kalman_matrices(a: &Mat, c: &Mat, q: &Mat, r: &Mat) -> Result<Kalm
     }
     let at = a.transpose();
     let ct = c.transpose();
-    if a.nrows() == a.ncols() {
-        if let Some(mode) = unreachable_unstable_modes(&at, &ct)?.first() {
-            return Err(DesignError::Unstabilisable(format!(
-                "(a, c) is not detectable: the mode λ = {} (|λ| = {:.6} ≥ 1) is not seen by the measurement `c`",
-                fmt_complex(*mode),
-                mode.norm()
-            )));
-        }
+    if a.nrows() == a.ncols()
+        && let Some(mode) = unreachable_unstable_modes(&at, &ct)?.first()
+    {
+        return Err(DesignError::Unstabilisable(format!(
+            "(a, c) is not detectable: the mode λ = {} (|λ| = {:.6} ≥ 1) is not seen by the measurement `c`",
+            fmt_complex(*mode),
+            mode.norm()
+        )));
     }
     let dare = solve_dare_named(&at, &ct, q, r, ["a", "c", "q", "r"])?;
     let p = dare.p;

@@ -19,6 +19,7 @@ pub mod discretize;
 pub mod error;
 pub mod identify;
 pub mod kalman;
+pub mod log_input;
 pub mod lq;
 pub mod matrix;
 pub mod model_file;

@@ -16,7 +16,9 @@ pub fn from_rows(name: &str, rows: &[Vec<f64>]) -> Result<Mat> {
     }
     let m = rows[0].len();
     if m == 0 {
-        return Err(DesignError::Dimension(format!("`{name}` has an empty first row")));
+        return Err(DesignError::Dimension(format!(
+            "`{name}` has an empty first row"
+        )));
     }
     for (i, r) in rows.iter().enumerate() {
         if r.len() != m {
@@ -124,10 +126,7 @@ pub fn eigenvalues(m: &Mat) -> Result<Vec<Complex<f64>>> {
 
 /// Spectral radius (largest eigenvalue modulus) of a square real matrix.
 pub fn spectral_radius(m: &Mat) -> Result<f64> {
-    Ok(eigenvalues(m)?
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max))
+    Ok(eigenvalues(m)?.iter().map(|z| z.norm()).fold(0.0, f64::max))
 }
 
 /// The modes of `a` with modulus ≥ 1 (within 1e-9) that `b` cannot reach (PBH test:

@@ -140,7 +140,9 @@ mod tests {
             ("a = [[1.0]", "m.toml"),
             ("a = []", "no rows"),
         ] {
-            let e = ModelFile::from_toml_str(text, "m.toml").unwrap_err().to_string();
+            let e = ModelFile::from_toml_str(text, "m.toml")
+                .unwrap_err()
+                .to_string();
             assert!(e.contains(needle), "{text}: {e}");
         }
     }

@@ -141,7 +141,7 @@ pub fn solve_dare_named(a: &Mat, b: &Mat, q: &Mat, r: &Mat, names: [&str; 4]) ->
     }
     let k = gain(a, b, r, &p)?;
     let closed_loop_radius = spectral_radius(&(a - b * &k))?;
-    if !(closed_loop_radius < 1.0) {
+    if closed_loop_radius.is_nan() || closed_loop_radius >= 1.0 {
         return Err(DesignError::Unstabilisable(format!(
             "the Riccati solution does not stabilise ({}, {}): closed-loop spectral radius {closed_loop_radius:.6} ≥ 1",
             names[0], names[1]
@@ -221,7 +221,11 @@ mod tests {
             &Mat::from_element(1, 1, r),
         )
         .expect("solvable");
-        assert!((d.p[(0, 0)] - p_exact).abs() < 1e-12, "{} vs {p_exact}", d.p[(0, 0)]);
+        assert!(
+            (d.p[(0, 0)] - p_exact).abs() < 1e-12,
+            "{} vs {p_exact}",
+            d.p[(0, 0)]
+        );
         assert!(d.closed_loop_radius < 1.0);
     }
 

@@ -120,7 +120,11 @@ impl Seed002Parameters {
 
 /// Finds, by bisection on [lo, hi], the boundary between `stable(lo)` and `stable(hi)`, which
 /// must differ. Returns the boundary to a relative width of 1e-10.
-pub fn bisect(mut lo: f64, mut hi: f64, stable: impl Fn(f64) -> crate::Result<bool>) -> crate::Result<f64> {
+pub fn bisect(
+    mut lo: f64,
+    mut hi: f64,
+    stable: impl Fn(f64) -> crate::Result<bool>,
+) -> crate::Result<f64> {
     let s_lo = stable(lo)?;
     let s_hi = stable(hi)?;
     if s_lo == s_hi {

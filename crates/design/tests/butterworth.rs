@@ -14,7 +14,11 @@ fn poles_are_bilinear_images_of_the_prewarped_circle() {
         for z in &f.poles {
             // Inverse bilinear: s = 2 fs (z − 1)/(z + 1); |s| = Ω_c, Re s < 0.
             let s = (z - 1.0) / (z + 1.0) * (2.0 * fs);
-            assert!((s.norm() - wc).abs() < 1e-9 * wc, "order {order}: |s| = {}", s.norm());
+            assert!(
+                (s.norm() - wc).abs() < 1e-9 * wc,
+                "order {order}: |s| = {}",
+                s.norm()
+            );
             assert!(s.re < 0.0 && z.norm() < 1.0);
         }
         // The sections' denominators have exactly those poles.
@@ -37,11 +41,19 @@ fn poles_are_bilinear_images_of_the_prewarped_circle() {
 
 #[test]
 fn gain_is_unity_at_dc_and_minus_3_db_at_cutoff() {
-    for (order, fc, fs) in [(1, 10.0, 1000.0), (2, 25.0, 1000.0), (4, 4.0, 1000.0), (5, 100.0, 400.0)] {
+    for (order, fc, fs) in [
+        (1, 10.0, 1000.0),
+        (2, 25.0, 1000.0),
+        (4, 4.0, 1000.0),
+        (5, 100.0, 400.0),
+    ] {
         let f = lowpass(order, fc, fs).expect("valid");
         assert!((sos_response(&f.sos, 0.0, fs).norm() - 1.0).abs() < 1e-12);
         let db = 20.0 * sos_response(&f.sos, fc, fs).norm().log10();
-        assert!((db + 10.0 * 2.0_f64.log10()).abs() < 1e-9, "order {order}: {db} dB");
+        assert!(
+            (db + 10.0 * 2.0_f64.log10()).abs() < 1e-9,
+            "order {order}: {db} dB"
+        );
         // Monotone roll-off: an octave above the cutoff is at least 6N − 3 dB down (bilinear
         // only helps, it squeezes the stopband towards Nyquist).
         if 2.0 * fc < fs / 2.0 {
@@ -67,12 +79,22 @@ fn layout_matches_scipy_for_the_inertia_compensator_filter() {
             -1.954_001_961_679_803_2,
             0.954_619_251_386_459_3,
         ],
-        [1.0, 2.0, 1.0, 1.0, -1.980_323_859_118_934, 0.980_949_464_188_966_1],
+        [
+            1.0,
+            2.0,
+            1.0,
+            1.0,
+            -1.980_323_859_118_934,
+            0.980_949_464_188_966_1,
+        ],
     ];
     let f = lowpass(4, 4.0, 1000.0).expect("valid");
     for (got, want) in f.sos.iter().zip(want) {
         for (g, w) in got.iter().zip(want) {
-            assert!((g - w).abs() <= 1e-9 * w.abs().max(1e-12) + 1e-18, "{got:?} vs {want:?}");
+            assert!(
+                (g - w).abs() <= 1e-9 * w.abs().max(1e-12) + 1e-18,
+                "{got:?} vs {want:?}"
+            );
         }
     }
     // Odd order: the first section is first order with b2 = a2 = 0.

@@ -20,7 +20,11 @@ fn model(name: &str) -> ModelFile {
 
 fn close(what: &str, got: f64, want: f32) {
     let want = f64::from(want);
-    let tol = if want == 0.0 { 1e-12 } else { 1e-6 * want.abs() };
+    let tol = if want == 0.0 {
+        1e-12
+    } else {
+        1e-6 * want.abs()
+    };
     assert!(
         (got - want).abs() <= tol,
         "{what}: exo-design {got:e}, exo-control default {want:e}"
@@ -35,7 +39,11 @@ fn lq_gain_matches_the_default() {
         CompensationConfig::default().right_knee,
     ] {
         for i in 0..3 {
-            close(&format!("k[{i}]"), d.dare.k[(0, i)], joint.admittance.lq_gain[i]);
+            close(
+                &format!("k[{i}]"),
+                d.dare.k[(0, i)],
+                joint.admittance.lq_gain[i],
+            );
         }
     }
 }
@@ -70,15 +78,28 @@ fn kalman_gains_match_the_defaults() {
 fn filter_sections_match_the_defaults() {
     let c = CompensationConfig::default();
     let f = lowpass(4, 4.0, 1000.0).expect("valid");
-    for (s, (got, want)) in f.sos.iter().zip(c.right_knee.inertia.sos.iter()).enumerate() {
+    for (s, (got, want)) in f
+        .sos
+        .iter()
+        .zip(c.right_knee.inertia.sos.iter())
+        .enumerate()
+    {
         for k in 0..6 {
             close(&format!("inertia sos[{s}][{k}]"), got[k], want[k]);
         }
     }
     let f = lowpass(2, 25.0, 1000.0).expect("valid");
     for k in 0..6 {
-        close(&format!("velocity sos[{k}]"), f.sos[0][k], c.estimator.velocity_sos[k]);
-        close(&format!("acceleration sos[{k}]"), f.sos[0][k], c.estimator.acceleration_sos[k]);
+        close(
+            &format!("velocity sos[{k}]"),
+            f.sos[0][k],
+            c.estimator.velocity_sos[k],
+        );
+        close(
+            &format!("acceleration sos[{k}]"),
+            f.sos[0][k],
+            c.estimator.acceleration_sos[k],
+        );
     }
 }
 

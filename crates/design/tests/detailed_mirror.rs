@@ -2,7 +2,9 @@
 //! `Compensation::step` (f32) and exo-design's f64 mirror side by side in closed loop with the
 //! same simulated joint, and require the same torques (to f32 precision).
 
-use exo_control::compensation::{Compensation, CompensationConfig, CompensationInput, CompensationOutput};
+use exo_control::compensation::{
+    Compensation, CompensationConfig, CompensationInput, CompensationOutput,
+};
 use exo_design::discretize::zoh;
 use exo_design::matrix::Mat;
 use exo_design::stability::Seed002Parameters;
@@ -26,7 +28,13 @@ impl Plant {
         let a = Mat::from_row_slice(2, 2, &[0.0, 1.0, -p.k_h / j, -p.b_h / j]);
         let b = Mat::from_row_slice(2, 2, &[0.0, 0.0, 1.0 / j, 1.0 / j]);
         let (phi, gamma) = zoh(&a, &b, 0.001).expect("valid");
-        Self { phi, gamma, x: [0.0; 2], p, j }
+        Self {
+            phi,
+            gamma,
+            x: [0.0; 2],
+            p,
+            j,
+        }
     }
     fn sensor(&self, u_held: f64, tau_h: f64) -> f64 {
         let [th, w] = self.x;
@@ -36,7 +44,10 @@ impl Plant {
     fn step(&mut self, u: f64, tau_h: f64) {
         let [a, b] = self.x;
         self.x = std::array::from_fn(|r| {
-            self.phi[(r, 0)] * a + self.phi[(r, 1)] * b + self.gamma[(r, 0)] * u + self.gamma[(r, 1)] * tau_h
+            self.phi[(r, 0)] * a
+                + self.phi[(r, 1)] * b
+                + self.gamma[(r, 0)] * u
+                + self.gamma[(r, 1)] * tau_h
         });
     }
 }
@@ -101,7 +112,13 @@ fn mirror_torques_equal_the_runtime_torques() {
         worst = worst.max((u_rt - u_m).abs());
         peak = peak.max(u_m.abs());
     }
-    assert!(peak > 0.1, "the test must exercise the loop (peak torque {peak})");
-    assert!(worst <= 2e-3 * peak, "runtime and mirror differ by {worst} N m (peak {peak} N m)");
+    assert!(
+        peak > 0.1,
+        "the test must exercise the loop (peak torque {peak})"
+    );
+    assert!(
+        worst <= 2e-3 * peak,
+        "runtime and mirror differ by {worst} N m (peak {peak} N m)"
+    );
     eprintln!("peak {peak} N m, worst difference {worst} N m");
 }

@@ -34,7 +34,10 @@ fn quantised_and_noisy_data_recover_table_1_within_5_percent() {
         let e = rel_errors(&x);
         eprintln!("noisy seed {seed}: {x:?} rel err {e:?}");
         for (k, err) in e.iter().enumerate() {
-            assert!(*err < 0.05, "seed {seed} parameter {k}: {x:?}, relative error {err}");
+            assert!(
+                *err < 0.05,
+                "seed {seed} parameter {k}: {x:?}, relative error {err}"
+            );
         }
     }
 }

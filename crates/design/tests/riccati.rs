@@ -23,7 +23,11 @@ fn model(text: &str) -> ModelFile {
 fn lq_residual_is_tiny_and_the_closed_loop_is_stable() {
     let d = design_lq(&model(TRACKER)).expect("designable");
     let scale = max_abs(&d.dare.p);
-    assert!(d.dare.residual < 1e-12 * scale, "{} vs {scale}", d.dare.residual);
+    assert!(
+        d.dare.residual < 1e-12 * scale,
+        "{} vs {scale}",
+        d.dare.residual
+    );
     let acl = &d.a - &d.b * &d.dare.k;
     let rho = spectral_radius(&acl).expect("eig");
     assert!(rho < 1.0 && (rho - d.dare.closed_loop_radius).abs() < 1e-12);
@@ -89,19 +93,40 @@ r = [[7.66e-10]]
 fn bad_models_give_clear_errors() {
     let cases = [
         // dims mismatch
-        ("a = [[1.0, 0.0], [0.0, 1.0]]\nb = [[1.0]]\nq = [[1.0, 0.0], [0.0, 1.0]]\nr = [[1.0]]", "dimension"),
+        (
+            "a = [[1.0, 0.0], [0.0, 1.0]]\nb = [[1.0]]\nq = [[1.0, 0.0], [0.0, 1.0]]\nr = [[1.0]]",
+            "dimension",
+        ),
         // non-symmetric q
-        ("a = [[0.5]]\nb = [[1.0]]\nq = [[1.0, 2.0], [0.0, 1.0]]\nr = [[1.0]]", "dimension"),
-        ("a = [[0.5, 0.0], [0.0, 0.5]]\nb = [[1.0], [1.0]]\nq = [[1.0, 2.0], [0.0, 1.0]]\nr = [[1.0]]", "not symmetric"),
+        (
+            "a = [[0.5]]\nb = [[1.0]]\nq = [[1.0, 2.0], [0.0, 1.0]]\nr = [[1.0]]",
+            "dimension",
+        ),
+        (
+            "a = [[0.5, 0.0], [0.0, 0.5]]\nb = [[1.0], [1.0]]\nq = [[1.0, 2.0], [0.0, 1.0]]\nr = [[1.0]]",
+            "not symmetric",
+        ),
         // indefinite q, non-positive r
-        ("a = [[0.5]]\nb = [[1.0]]\nq = [[-1.0]]\nr = [[1.0]]", "indefinite"),
-        ("a = [[0.5]]\nb = [[1.0]]\nq = [[1.0]]\nr = [[0.0]]", "positive definite"),
+        (
+            "a = [[0.5]]\nb = [[1.0]]\nq = [[-1.0]]\nr = [[1.0]]",
+            "indefinite",
+        ),
+        (
+            "a = [[0.5]]\nb = [[1.0]]\nq = [[1.0]]\nr = [[0.0]]",
+            "positive definite",
+        ),
         // unstabilisable: an unstable mode that b cannot reach
-        ("a = [[1.5, 0.0], [0.0, 0.5]]\nb = [[0.0], [1.0]]\nq = [[1.0, 0.0], [0.0, 1.0]]\nr = [[1.0]]", "not stabilisable"),
+        (
+            "a = [[1.5, 0.0], [0.0, 0.5]]\nb = [[0.0], [1.0]]\nq = [[1.0, 0.0], [0.0, 1.0]]\nr = [[1.0]]",
+            "not stabilisable",
+        ),
         // missing key
         ("a = [[0.5]]\nq = [[1.0]]\nr = [[1.0]]", "missing key `b`"),
         // bad dt
-        ("dt = -1.0\na = [[0.5]]\nb = [[1.0]]\nq = [[1.0]]\nr = [[1.0]]", "dt"),
+        (
+            "dt = -1.0\na = [[0.5]]\nb = [[1.0]]\nq = [[1.0]]\nr = [[1.0]]",
+            "dt",
+        ),
     ];
     for (text, needle) in cases {
         let e = model(text);
@@ -112,7 +137,9 @@ fn bad_models_give_clear_errors() {
     let e = ModelFile::from_toml_str("a = [[nan]]", "m.toml").expect_err("nan");
     assert!(e.to_string().contains("non-finite"), "{e}");
     // Kalman: undetectable unstable mode.
-    let m = model("a = [[1.5, 0.0], [0.0, 0.5]]\nc = [[0.0, 1.0]]\nq = [[1.0, 0.0], [0.0, 1.0]]\nr = [[1.0]]");
+    let m = model(
+        "a = [[1.5, 0.0], [0.0, 0.5]]\nc = [[0.0, 1.0]]\nq = [[1.0, 0.0], [0.0, 1.0]]\nr = [[1.0]]",
+    );
     let err = design_kalman(&m).expect_err("undetectable").to_string();
     assert!(err.contains("not detectable"), "{err}");
 }

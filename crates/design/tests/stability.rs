@@ -17,9 +17,15 @@ fn eq9_min_virtual_inertia_matches_the_closed_loop_poles_for_any_kp() {
     // Eq (10): I_arm + I_h ≫ I_s, so the bound is close to I_m.
     assert!((analytic - p.i_m).abs() / p.i_m < 0.03);
     for k_p in [0.1, 1.0, 10.0] {
-        let m = SimplifiedModel { k_p, ..SimplifiedModel::new(p, 0.0) };
+        let m = SimplifiedModel {
+            k_p,
+            ..SimplifiedModel::new(p, 0.0)
+        };
         let numeric = numeric_min_virtual_inertia(&m).expect("boundary exists");
-        assert!((numeric - analytic).abs() / analytic < 1e-6, "k_p {k_p}: {numeric} vs {analytic}");
+        assert!(
+            (numeric - analytic).abs() / analytic < 1e-6,
+            "k_p {k_p}: {numeric} vs {analytic}"
+        );
     }
 }
 
@@ -28,7 +34,10 @@ fn eq13_ic_bound_matches_the_closed_loop_poles() {
     let p = Seed002Parameters::default();
     assert!((p.ic_lower_bound() + 0.4509).abs() < 1e-12);
     for k_p in [0.3, 1.0, 3.0] {
-        let m = SimplifiedModel { k_p, ..SimplifiedModel::new(p, 0.0) };
+        let m = SimplifiedModel {
+            k_p,
+            ..SimplifiedModel::new(p, 0.0)
+        };
         let numeric = numeric_ic_lower_bound(&m).expect("boundary exists");
         assert!(
             (numeric - p.ic_lower_bound()).abs() < 1e-4,
@@ -36,8 +45,22 @@ fn eq13_ic_bound_matches_the_closed_loop_poles() {
             p.ic_lower_bound()
         );
         // Just inside the bound the loop is stable, just outside it is not.
-        assert!(SimplifiedModel { ic: numeric + 1e-3, ..m }.is_stable().expect("poles"));
-        assert!(!SimplifiedModel { ic: numeric - 1e-3, ..m }.is_stable().expect("poles"));
+        assert!(
+            SimplifiedModel {
+                ic: numeric + 1e-3,
+                ..m
+            }
+            .is_stable()
+            .expect("poles")
+        );
+        assert!(
+            !SimplifiedModel {
+                ic: numeric - 1e-3,
+                ..m
+            }
+            .is_stable()
+            .expect("poles")
+        );
     }
 }
 
@@ -57,7 +80,10 @@ fn the_alpha_threshold_is_a_true_stability_boundary_of_the_detailed_model() {
     // Rigid drive, Ī = 0.1: a configuration where our design is stable at I_c = 0.
     let mut d = DetailedModel::seed_with_our_controller();
     d.drive = Drive::Rigid;
-    d.controller = d.controller.with_admittance_model(0.1, 0.0, 0.0).expect("valid");
+    d.controller = d
+        .controller
+        .with_admittance_model(0.1, 0.0, 0.0)
+        .expect("valid");
     let t = alpha_threshold(&d).expect("analysis runs");
     assert!(t.radius_at_zero < 1.0);
     let ic = t.ic.expect("a boundary below I_c = 0");

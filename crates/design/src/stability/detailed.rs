@@ -78,7 +78,12 @@ impl ControllerDesign {
 
     /// The same controller with another admittance model (seed 002 eq (15)): Φ and Γ are
     /// rediscretised by zero-order hold; the LQ and Kalman gains are kept.
-    pub fn with_admittance_model(&self, inertia: f64, damping: f64, stiffness: f64) -> Result<Self> {
+    pub fn with_admittance_model(
+        &self,
+        inertia: f64,
+        damping: f64,
+        stiffness: f64,
+    ) -> Result<Self> {
         if !(inertia.is_finite() && inertia > 0.0 && damping.is_finite() && stiffness.is_finite()) {
             return Err(DesignError::Parameter(format!(
                 "virtual inertia must be > 0 and damping/stiffness finite, got {inertia}, {damping}, {stiffness}"
@@ -87,7 +92,17 @@ impl ControllerDesign {
         let f = Mat::from_row_slice(
             3,
             3,
-            &[0.0, 1.0, 0.0, -stiffness / inertia, -damping / inertia, 0.0, 1.0, 0.0, 0.0],
+            &[
+                0.0,
+                1.0,
+                0.0,
+                -stiffness / inertia,
+                -damping / inertia,
+                0.0,
+                1.0,
+                0.0,
+                0.0,
+            ],
         );
         let g = Mat::from_row_slice(3, 1, &[0.0, 1.0 / inertia, 0.0]);
         let (phi, gamma) = zoh(&f, &g, self.dt)?;
@@ -231,7 +246,9 @@ impl DetailedModel {
     pub fn closed_loop(&self, ic: f64) -> Result<Mat> {
         self.params.validate()?;
         if !ic.is_finite() {
-            return Err(DesignError::Parameter(format!("I_c must be finite, got {ic}")));
+            return Err(DesignError::Parameter(format!(
+                "I_c must be finite, got {ic}"
+            )));
         }
         let (a, b, tau_row, tau_u, y_idx) = self.plant();
         let (phi, gamma) = zoh(&a, &b, self.controller.dt)?;
@@ -249,8 +266,7 @@ impl DetailedModel {
             let tau_s: f64 = (0..np).map(|i| tau_row[i] * xp[i]).sum::<f64>() + tau_u * u_held;
             let (xc_next, u) = self.controller.step(&zv[np..], y, tau_s, ic);
             for r in 0..np {
-                m[(r, col)] =
-                    (0..np).map(|i| phi[(r, i)] * xp[i]).sum::<f64>() + gamma[(r, 0)] * u;
+                m[(r, col)] = (0..np).map(|i| phi[(r, i)] * xp[i]).sum::<f64>() + gamma[(r, 0)] * u;
             }
             for (r, v) in xc_next.iter().enumerate() {
                 m[(np + r, col)] = *v;
@@ -275,17 +291,34 @@ pub struct AlphaThreshold {
     pub ic: Option<f64>,
     /// Closed-loop spectral radius at I_c = 0 (baseline).
     pub radius_at_zero: f64,
+    /// The closed-loop pole of largest modulus at I_c = 0, z-plane, [re, im].
+    pub dominant_pole_at_zero: [f64; 2],
+    /// Its frequency, Hz (angle of z over 2π dt).
+    pub dominant_pole_hz: f64,
 }
 
 /// Finds where the detailed model loses stability as I_c goes from 0 to negative values.
 pub fn alpha_threshold(model: &DetailedModel) -> Result<AlphaThreshold> {
-    let radius_at_zero = model.radius(0.0)?;
-    if radius_at_zero >= 1.0 {
-        return Ok(AlphaThreshold {
-            alpha: None,
-            ic: None,
-            radius_at_zero,
+    let poles = crate::matrix::eigenvalues(&model.closed_loop(0.0)?)?;
+    let dominant = poles
+        .iter()
+        .copied()
+        .fold(nalgebra::Complex::new(0.0, 0.0), |a, z| {
+            if z.norm() > a.norm() { z } else { a }
         });
+    let radius_at_zero = dominant.norm();
+    let dominant_pole_at_zero = [dominant.re, dominant.im];
+    let dominant_pole_hz =
+        dominant.arg().abs() / (2.0 * std::f64::consts::PI * model.controller.dt);
+    let none = AlphaThreshold {
+        alpha: None,
+        ic: None,
+        radius_at_zero,
+        dominant_pole_at_zero,
+        dominant_pole_hz,
+    };
+    if radius_at_zero >= 1.0 {
+        return Ok(none);
     }
     let p = &model.params;
     let step = 0.005 * (p.i_arm + p.i_h);
@@ -298,14 +331,10 @@ pub fn alpha_threshold(model: &DetailedModel) -> Result<AlphaThreshold> {
             return Ok(AlphaThreshold {
                 alpha: Some(p.alpha_for_ic(boundary)),
                 ic: Some(boundary),
-                radius_at_zero,
+                ..none
             });
         }
         ic = next;
     }
-    Ok(AlphaThreshold {
-        alpha: None,
-        ic: None,
-        radius_at_zero,
-    })
+    Ok(none)
 }

@@ -72,11 +72,10 @@ impl SimplifiedModel {
     pub fn poles(&self) -> Result<Vec<Complex<f64>>> {
         let mut eig = eigenvalues(&self.state_matrix())?;
         let scale = eig.iter().map(|z| z.norm()).fold(0.0, f64::max).max(1.0);
-        let (idx, smallest) = eig
-            .iter()
-            .enumerate()
-            .map(|(i, z)| (i, z.norm()))
-            .fold((0, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
+        let (idx, smallest) = eig.iter().enumerate().map(|(i, z)| (i, z.norm())).fold(
+            (0, f64::INFINITY),
+            |acc, x| if x.1 < acc.1 { x } else { acc },
+        );
         if smallest > 1e-7 * scale {
             return Err(DesignError::NoSolution(format!(
                 "expected the free-motion pole at s = 0, smallest pole has |s| = {smallest:e}"
@@ -99,7 +98,12 @@ impl SimplifiedModel {
         let z = Matrix2::new(s * p.i_s + zc, -zc, -zc, s * p.i_m + zc);
         // 2x2 inverse by hand (nalgebra's needs a real field for the generic path).
         let det = z[(0, 0)] * z[(1, 1)] - z[(0, 1)] * z[(1, 0)];
-        Matrix2::new(z[(1, 1)] / det, -z[(0, 1)] / det, -z[(1, 0)] / det, z[(0, 0)] / det)
+        Matrix2::new(
+            z[(1, 1)] / det,
+            -z[(0, 1)] / det,
+            -z[(1, 0)] / det,
+            z[(0, 0)] / det,
+        )
     }
 
     /// Closed-loop drive admittance at the sensor port, eq (6).
@@ -123,7 +127,9 @@ impl SimplifiedModel {
 pub fn admittance_gain_db(base: &SimplifiedModel, ic: f64, freq_hz: f64) -> f64 {
     let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * freq_hz);
     let with = SimplifiedModel { ic, ..*base }.human_admittance(s).norm();
-    let without = SimplifiedModel { ic: 0.0, ..*base }.human_admittance(s).norm();
+    let without = SimplifiedModel { ic: 0.0, ..*base }
+        .human_admittance(s)
+        .norm();
     20.0 * (with / without).log10()
 }
 
@@ -143,5 +149,7 @@ pub fn numeric_min_virtual_inertia(base: &SimplifiedModel) -> Result<f64> {
 /// Eq (13) found numerically: the most negative I_c with a stable coupled system (Ī as given).
 pub fn numeric_ic_lower_bound(base: &SimplifiedModel) -> Result<f64> {
     let analytic = base.params.ic_lower_bound();
-    super::bisect(analytic * 3.0, 0.0, |ic| SimplifiedModel { ic, ..*base }.is_stable())
+    super::bisect(analytic * 3.0, 0.0, |ic| {
+        SimplifiedModel { ic, ..*base }.is_stable()
+    })
 }

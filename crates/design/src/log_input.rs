@@ -1,0 +1,139 @@
+//! Reading design inputs from exo MCAP logs (through exo-log's reader, the one log format):
+//! the identification trajectory of one joint, and the sensor series of a calibration trial.
+//!
+//! Gaps are errors here, not "tolerated": an identification or a calibration computed across
+//! a lost stretch of data would be silently wrong. A log cut short at its end is fine (the
+//! readable part is used, and the note says so).
+
+use crate::calibrate::SensorSeries;
+use crate::error::{DesignError, Result};
+use crate::identify::Trajectory;
+use exo_frames::{Joint, TorqueFrame};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A log's readable contents, or a design error naming the file.
+fn read(path: &Path) -> Result<exo_log::LogContents> {
+    exo_log::read(path).map_err(|e| DesignError::Data {
+        origin: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// True if the file starts with the MCAP magic bytes (so the CLI can accept both a CSV and a
+/// log for the same argument).
+pub fn is_mcap(path: &Path) -> bool {
+    use std::io::Read as _;
+    let mut magic = [0u8; 8];
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_exact(&mut magic))
+        .map(|()| magic.starts_with(b"\x89MCAP"))
+        .unwrap_or(false)
+}
+
+/// Parses a joint name as written in logs and CSV headers (`right_knee`, …).
+pub fn parse_joint(name: &str) -> Result<Joint> {
+    Joint::ALL
+        .into_iter()
+        .find(|j| j.name() == name)
+        .ok_or_else(|| {
+            DesignError::Parameter(format!(
+                "unknown joint `{name}` (one of: {})",
+                Joint::ALL.map(Joint::name).join(", ")
+            ))
+        })
+}
+
+/// The identification trajectory of `joint`: the sensor angle and the commanded torque of the
+/// torque frame answering the same `seq` (the torque then held over that tick).
+pub fn trajectory_from_log(path: &Path, joint: Joint) -> Result<(Trajectory, Option<String>)> {
+    let contents = read(path)?;
+    let origin = path.display().to_string();
+    let err = |message: String| DesignError::Data {
+        origin: origin.clone(),
+        message,
+    };
+    if contents.sensors.is_empty() || contents.torques.is_empty() {
+        return Err(err(format!(
+            "the log has {} sensor and {} torque frames; identification needs both",
+            contents.sensors.len(),
+            contents.torques.len()
+        )));
+    }
+    let torque: HashMap<u64, &TorqueFrame> = contents.torques.iter().map(|t| (t.seq, t)).collect();
+    let j = joint as usize;
+    let (mut angle, mut tau) = (Vec::new(), Vec::new());
+    let mut last_tick = None;
+    for s in &contents.sensors {
+        let Some(t) = torque.get(&s.seq) else {
+            return Err(err(format!(
+                "sensor frame seq {} (tick {}) has no torque frame",
+                s.seq, s.tick
+            )));
+        };
+        if let Some(prev) = last_tick
+            && s.tick != prev + 1
+        {
+            return Err(err(format!(
+                "sensor tick {} follows tick {prev}: frames are missing",
+                s.tick
+            )));
+        }
+        last_tick = Some(s.tick);
+        let (a, u) = (f64::from(s.angle[j]), f64::from(t.torque[j]));
+        if !(a.is_finite() && u.is_finite()) {
+            return Err(err(format!("tick {}: non-finite angle or torque", s.tick)));
+        }
+        angle.push(a);
+        tau.push(u);
+    }
+    Ok((
+        Trajectory {
+            origin,
+            dt: f64::from(exo_control::DT),
+            angle,
+            torque: tau,
+        },
+        contents.truncated,
+    ))
+}
+
+/// A calibration trial read from a log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoggedTrial {
+    /// The sensor signals.
+    pub series: SensorSeries,
+    /// The task most sensor frames name (`None` if standby or unknown codes dominate).
+    pub task: Option<exo_frames::Task>,
+    /// What could not be read, if the log is truncated or damaged.
+    pub truncated: Option<String>,
+}
+
+/// The sensor series of a calibration trial. The log's run metadata must not say the trial
+/// was assisted: seed 000 §4.1 calibrates on motion "without any power assist".
+pub fn series_from_log(path: &Path) -> Result<LoggedTrial> {
+    let contents = read(path)?;
+    let origin = path.display().to_string();
+    if contents.metadata.as_ref().is_some_and(|m| m.assist) {
+        return Err(DesignError::Data {
+            origin,
+            message: "the log's run metadata says assist = true; calibrate from an unassisted \
+                      trial (seed 000 §4.1)"
+                .to_owned(),
+        });
+    }
+    let series = SensorSeries::from_frames(&contents.sensors, &origin)?;
+    let mut counts = [0usize; 256];
+    for f in &contents.sensors {
+        counts[usize::from(f.task)] += 1;
+    }
+    let task = (0..=255u8)
+        .max_by_key(|c| counts[usize::from(*c)])
+        .and_then(exo_frames::Task::from_code)
+        .filter(|t| *t != exo_frames::Task::Standby);
+    Ok(LoggedTrial {
+        series,
+        task,
+        truncated: contents.truncated,
+    })
+}
