@@ -16,7 +16,9 @@ use exo_design::stability::detailed::{Drive, Encoder};
 use exo_design::stability::simplified::{
     admittance_gain_db, numeric_ic_lower_bound, numeric_min_virtual_inertia,
 };
-use exo_design::stability::{DetailedModel, Seed002Parameters, SimplifiedModel, alpha_threshold};
+use exo_design::stability::{
+    DetailedModel, Seed002Parameters, SensorPort, SimplifiedModel, alpha_threshold,
+};
 use serde_json::json;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -146,6 +148,9 @@ pub struct StabilityArgs {
     /// Detailed model: encoder on the motor (the seed's) or on the output shaft.
     #[arg(long, value_enum, default_value = "motor")]
     encoder: EncoderArg,
+    /// Detailed model: torque sensor at port S (drive|arm, the seed's) or P (arm|wearer, ours).
+    #[arg(long, value_enum, default_value = "s")]
+    port: PortArg,
     /// Detailed model: the seed's compliant cable drive, or a rigid one.
     #[arg(long, value_enum, default_value = "compliant")]
     drive: DriveArg,
@@ -158,6 +163,12 @@ pub struct StabilityArgs {
 pub enum EncoderArg {
     Motor,
     Output,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum PortArg {
+    S,
+    P,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -366,6 +377,10 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
         DriveArg::Compliant => Drive::Compliant,
         DriveArg::Rigid => Drive::Rigid,
     };
+    detailed.port = match a.port {
+        PortArg::S => SensorPort::S,
+        PortArg::P => SensorPort::P,
+    };
     if let Some(ib) = a.virtual_inertia {
         detailed.controller = detailed.controller.with_admittance_model(ib, 0.0, 0.0)?;
     }
@@ -389,6 +404,7 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
             "detailed_dominant_pole_hz": t.dominant_pole_hz,
             "detailed_drive": detailed.drive,
             "detailed_encoder": detailed.encoder,
+            "detailed_port": detailed.port,
             "admittance_gain_db_1hz": db,
             "admittance_gain_freq_hz": a.freq,
             "admittance_gain_ic": ic_fig9,
@@ -409,8 +425,8 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
         a.freq, ic_fig9, db
     );
     println!(
-        "detailed model (Fig. 10, our controller, {:?} drive, {:?} encoder):",
-        detailed.drive, detailed.encoder
+        "detailed model (Fig. 10, our controller, {:?} drive, {:?} encoder, sensor at port {:?}):",
+        detailed.drive, detailed.encoder, detailed.port
     );
     println!(
         "  closed-loop spectral radius at I_c = 0: {:.6} -> {verdict}",

@@ -21,7 +21,7 @@
 pub mod detailed;
 pub mod simplified;
 
-pub use detailed::{DetailedModel, alpha_threshold};
+pub use detailed::{DetailedModel, SensorPort, alpha_threshold};
 pub use simplified::SimplifiedModel;
 
 /// Seed 002 §7.3 parameters of the physical exoskeleton and the human limb.

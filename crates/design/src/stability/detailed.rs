@@ -55,6 +55,8 @@ pub struct ControllerDesign {
     pub gamma: [f64; 3],
     /// LQ gain.
     pub k: [f64; 3],
+    /// The admittance model's virtual inertia Ī, kg m².
+    pub virtual_inertia: f64,
     /// Inertia compensator low-pass sections.
     pub sos: Vec<[f64; 6]>,
 }
@@ -72,6 +74,7 @@ impl ControllerDesign {
             phi: c.admittance.phi.map(|r| r.map(f)),
             gamma: c.admittance.gamma.map(f),
             k: c.admittance.lq_gain.map(f),
+            virtual_inertia: f(c.admittance.inertia),
             sos: c.inertia.sos.iter().map(|s| s.map(f)).collect(),
         }
     }
@@ -109,6 +112,7 @@ impl ControllerDesign {
         Ok(Self {
             phi: std::array::from_fn(|i| std::array::from_fn(|j| phi[(i, j)])),
             gamma: std::array::from_fn(|i| gamma[(i, 0)]),
+            virtual_inertia: inertia,
             ..self.clone()
         })
     }
@@ -162,6 +166,18 @@ impl ControllerDesign {
     }
 }
 
+/// Where the torque sensor that drives the admittance model sits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SensorPort {
+    /// Port S, between the drive output and the arm (seed 002 Fig. 5, 10): the arm's inertia
+    /// is outside the loop, and eq (20) reads I_c = (α_i − 1) I_h − I_arm.
+    S,
+    /// Port P, between the arm and the wearer (our `interaction_torque`, the cuff): the arm is
+    /// inside the loop, and eq (20) becomes I_c = (α_i − 1) I_h − Ī (docs/control/admittance.md).
+    P,
+}
+
 /// How the drive's output is modelled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -184,6 +200,8 @@ pub struct DetailedModel {
     pub encoder: Encoder,
     /// Compliant (the seed's) or rigid drive.
     pub drive: Drive,
+    /// Where the admittance model's torque sensor sits.
+    pub port: SensorPort,
 }
 
 impl DetailedModel {
@@ -194,6 +212,7 @@ impl DetailedModel {
             controller: ControllerDesign::from_control_defaults(),
             encoder: Encoder::Motor,
             drive: Drive::Compliant,
+            port: SensorPort::S,
         }
     }
 
@@ -208,8 +227,16 @@ impl DetailedModel {
             let i_l = p.i_arm + p.i_h;
             let a = Mat::from_row_slice(2, 2, &[0.0, 1.0, -p.k_h / j, -p.b_h / j]);
             let b = Mat::from_row_slice(2, 1, &[0.0, 1.0 / j]);
-            let tau = vec![-i_l * (-p.k_h / j) - p.k_h, -i_l * (-p.b_h / j) - p.b_h];
-            return (a, b, tau, -i_l / j, 0);
+            // At port P only the leg's reaction is measured: τ_p = −I_h ẇ − b_h w − k_h θ.
+            let i_meas = match self.port {
+                SensorPort::S => i_l,
+                SensorPort::P => p.i_h,
+            };
+            let tau = vec![
+                -i_meas * (-p.k_h / j) - p.k_h,
+                -i_meas * (-p.b_h / j) - p.b_h,
+            ];
+            return (a, b, tau, -i_meas / j, 0);
         }
         let k_c = p.k_c();
         let j_l = p.i_s + p.i_arm + p.i_h;
@@ -234,7 +261,14 @@ impl DetailedModel {
         b[(1, 0)] = 1.0 / p.i_m;
         // τ_s = I_s ẇ_s − k_c (θ_m − θ_s) − b_c (w_m − w_s)
         let spring = [k_c, p.b_c, -k_c, -p.b_c];
-        let tau_s = (0..4).map(|c| p.i_s * acc[c] - spring[c]).collect();
+        let leg = [0.0, 0.0, p.k_h, p.b_h];
+        let tau_s = (0..4)
+            .map(|c| match self.port {
+                SensorPort::S => p.i_s * acc[c] - spring[c],
+                // τ_p = −I_h ẇ_s − b_h w_s − k_h θ_s
+                SensorPort::P => -p.i_h * acc[c] - leg[c],
+            })
+            .collect();
         let y_idx = match self.encoder {
             Encoder::Motor => 0,
             Encoder::Output => 2,
@@ -273,6 +307,15 @@ impl DetailedModel {
             }
         }
         Ok(m)
+    }
+
+    /// α_i of eq (20) for a compensator gain, with the inertia that is outside the loop at
+    /// this sensor port (I_arm at S, Ī at P).
+    pub fn alpha_for_ic(&self, ic: f64) -> f64 {
+        match self.port {
+            SensorPort::S => self.params.alpha_for_ic(ic),
+            SensorPort::P => 1.0 + (ic + self.controller.virtual_inertia) / self.params.i_h,
+        }
     }
 
     /// Spectral radius of the closed loop for `ic`.
@@ -329,7 +372,7 @@ pub fn alpha_threshold(model: &DetailedModel) -> Result<AlphaThreshold> {
         if model.radius(next)? >= 1.0 {
             let boundary = bisect(next, ic, |x| Ok(model.radius(x)? < 1.0))?;
             return Ok(AlphaThreshold {
-                alpha: Some(p.alpha_for_ic(boundary)),
+                alpha: Some(model.alpha_for_ic(boundary)),
                 ic: Some(boundary),
                 ..none
             });
