@@ -161,10 +161,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let ticks = (duration * 1000.0).round() as u64;
     let bar = progress_bar(ticks);
     let result = exo_sim::run::run(&opts, |k, _| {
-        if let Some(b) = &bar {
-            if k % 100 == 0 {
-                b.set_position(k);
-            }
+        if let Some(b) = bar.as_ref().filter(|_| k % 100 == 0) {
+            b.set_position(k);
         }
     });
     if let Some(b) = &bar {
