@@ -53,3 +53,20 @@ fn a_controller_killed_mid_run_ends_the_run_with_an_error_and_a_readable_log() {
     );
     assert_eq!(exo_tests::python_check(&path), None);
 }
+
+#[test]
+fn two_runs_at_once_do_not_interfere_and_a_crashed_runs_leftovers_do_not_block() {
+    // Runs after (or beside) the killed one above: each run has its own service names, and node
+    // creation cleans up the dead controller's node.
+    let a = std::thread::spawn(|| {
+        exo_tests::run(CONTROLLER, "concurrent-a", Kind::SitToStand, true, 1.0, 5)
+    });
+    let b = exo_tests::run(CONTROLLER, "concurrent-b", Kind::SitToStand, true, 1.0, 5);
+    let a = a.join().expect("thread");
+    a.result.as_ref().expect("run a");
+    b.result.as_ref().expect("run b");
+    assert_eq!(a.log.sensors.len(), 1000);
+    // Same seed, same log, even side by side.
+    assert_eq!(a.log.torques, b.log.torques);
+    assert_eq!(a.log.truths, b.log.truths);
+}
