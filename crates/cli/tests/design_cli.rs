@@ -51,10 +51,24 @@ fn models() -> PathBuf {
 
 /// Seed 000 eq (1) with Table 1 values under a position excitation at 0.33, 0.67, 1.33 Hz.
 fn trial(seconds: f64) -> (Vec<f64>, Vec<f64>) {
+    trial_at(seconds, 0.0)
+}
+
+/// The trial with the torque taken `torque_delay` s after each angle sample (an MCAP torque
+/// frame is held over its tick, so its value belongs to the middle of the tick).
+fn trial_at(seconds: f64, torque_delay: f64) -> (Vec<f64>, Vec<f64>) {
     let n = (seconds * 1000.0) as usize;
     let (mut ang, mut tor) = (Vec::new(), Vec::new());
     for k in 0..n {
-        let t = k as f64 * 0.001;
+        let t0 = k as f64 * 0.001;
+        let angle_at = |t: f64| {
+            [(0.33, 0.35, 0.0), (0.67, 0.25, 1.0), (1.33, 0.12, 2.0)]
+                .iter()
+                .map(|(f, amp, ph)| amp * (2.0 * PI * f * t + ph).sin())
+                .sum::<f64>()
+        };
+        ang.push(angle_at(t0));
+        let t = t0 + torque_delay;
         let (mut th, mut w, mut a) = (0.0, 0.0, 0.0);
         for (f, amp, ph) in [(0.33, 0.35, 0.0), (0.67, 0.25, 1.0), (1.33, 0.12, 2.0)] {
             let om = 2.0 * PI * f;
@@ -62,7 +76,6 @@ fn trial(seconds: f64) -> (Vec<f64>, Vec<f64>) {
             w += amp * om * (om * t + ph).cos();
             a -= amp * om * om * (om * t + ph).sin();
         }
-        ang.push(th);
         tor.push(0.17 * a + 3.13 * w + 3.31 * th.sin() + 0.57 * w.signum());
     }
     (ang, tor)
@@ -142,7 +155,7 @@ fn identify_recovers_table_1_from_csv_and_rejects_bad_csv() {
 
 #[test]
 fn identify_reads_an_mcap_log_of_the_selected_joint() {
-    let (ang, tor) = trial(20.0);
+    let (ang, tor) = trial_at(20.0, 0.0005);
     let path = tmp("ident.mcap");
     let w = exo_log::LogWriter::create(&path, &exo_log::RunMetadata::default()).expect("create");
     let j = Joint::RightKnee as usize;
@@ -171,7 +184,7 @@ fn identify_reads_an_mcap_log_of_the_selected_joint() {
         "right_knee",
         "--json",
     ]);
-    check_table1(&v, 0.02);
+    check_table1(&v, 0.005);
     // The left knee never moved: a clear error, not a number.
     fails_with(
         &[

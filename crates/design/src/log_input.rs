@@ -45,7 +45,8 @@ pub fn parse_joint(name: &str) -> Result<Joint> {
 }
 
 /// The identification trajectory of `joint`: the sensor angle and the commanded torque of the
-/// torque frame answering the same `seq` (the torque then held over that tick).
+/// torque frame answering the same `seq` (held over that tick, so centred on the sample instant
+/// as described below).
 pub fn trajectory_from_log(path: &Path, joint: Joint) -> Result<(Trajectory, Option<String>)> {
     let contents = read(path)?;
     let origin = path.display().to_string();
@@ -86,6 +87,14 @@ pub fn trajectory_from_log(path: &Path, joint: Joint) -> Result<(Trajectory, Opt
         }
         angle.push(a);
         tau.push(u);
+    }
+    // Torque frame k is held over tick k, [t_k, t_k+1); the torque acting around the sample
+    // instant t_k is the mean of the two held values on either side of it. Without this the
+    // torque leads the angle by half a tick and the inertia comes out ~1 % high at 1.33 Hz
+    // (crates/design/tests/identify.rs measures both).
+    let held = tau.clone();
+    for k in 1..tau.len() {
+        tau[k] = 0.5 * (held[k - 1] + held[k]);
     }
     Ok((
         Trajectory {

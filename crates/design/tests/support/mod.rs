@@ -75,3 +75,64 @@ pub fn trial_csv(t: &[f64], ang: &[f64], tor: &[f64]) -> String {
     }
     s
 }
+
+/// A forward simulation of eq (1) with Table 1 values: the joint is driven by a 1 kHz servo
+/// (inverse-dynamics feed-forward of the sinusoidal reference plus PD, held over each tick,
+/// as a real controller commands it), and eq (1) is integrated by RK4 at 10 kHz, Coulomb
+/// friction with the exact sign of the simulated velocity. Returns (t, angle, commanded torque)
+/// at 1 kHz, quantised and noisy if `noisy`.
+pub fn integrated_trial(seconds: f64, noisy: bool, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let [i, d, g, c] = TABLE1;
+    let comps = [(0.33, 0.35, 0.0), (0.67, 0.25, 1.0), (1.33, 0.12, 2.0)];
+    let reference = |t: f64| {
+        let (mut th, mut w, mut a) = (0.0, 0.0, 0.0);
+        for (f, amp, ph) in comps {
+            let om = 2.0 * PI * f;
+            th += amp * (om * t + ph).sin();
+            w += amp * om * (om * t + ph).cos();
+            a -= amp * om * om * (om * t + ph).sin();
+        }
+        (th, w, a)
+    };
+    let accel = |th: f64, w: f64, tau: f64| (tau - d * w - g * th.sin() - c * w.signum()) / i;
+    let mut rng = Rng::new(seed);
+    let q = 2.0 * PI / 65536.0;
+    let n = (seconds * 1000.0).round() as usize;
+    let (r0, w0, _) = reference(0.0);
+    let (mut th, mut w) = (r0, w0);
+    let (mut t_out, mut a_out, mut u_out) = (Vec::new(), Vec::new(), Vec::new());
+    let h = 1e-4;
+    for k in 0..n {
+        let tk = k as f64 * 0.001;
+        let measured = if noisy { (th / q).round() * q } else { th };
+        let (rt, rw, ra) = reference(tk);
+        let tau = i * ra
+            + d * rw
+            + g * rt.sin()
+            + c * rw.signum()
+            + 200.0 * (rt - measured)
+            + 5.0 * (rw - w);
+        t_out.push(tk);
+        a_out.push(measured);
+        u_out.push(if noisy {
+            tau + 0.05 * rng.normal()
+        } else {
+            tau
+        });
+        for _ in 0..10 {
+            let k1 = (w, accel(th, w, tau));
+            let k2 = (
+                w + 0.5 * h * k1.1,
+                accel(th + 0.5 * h * k1.0, w + 0.5 * h * k1.1, tau),
+            );
+            let k3 = (
+                w + 0.5 * h * k2.1,
+                accel(th + 0.5 * h * k2.0, w + 0.5 * h * k2.1, tau),
+            );
+            let k4 = (w + h * k3.1, accel(th + h * k3.0, w + h * k3.1, tau));
+            th += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+            w += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+        }
+    }
+    (t_out, a_out, u_out)
+}
