@@ -387,3 +387,50 @@ fn calibrate_writes_a_loadable_profile_and_refuses_assisted_logs() {
         "assist = true",
     );
 }
+
+#[test]
+fn calibrate_reads_an_unassisted_mcap_log_and_takes_the_task_from_it() {
+    let bump = |t: f64, c: f64, w: f64, p: f64| {
+        if (t - c).abs() < w {
+            p * 0.5 * (1.0 + (PI * (t - c) / w).cos())
+        } else {
+            0.0
+        }
+    };
+    let path = tmp("walk.mcap");
+    let meta = exo_log::RunMetadata {
+        scenario: "walk".into(),
+        assist: false,
+        ..exo_log::RunMetadata::default()
+    };
+    let w = exo_log::LogWriter::create(&path, &meta).expect("create");
+    for k in 0..10_000u64 {
+        let t = k as f64 * 0.001;
+        let mut s = SensorFrame {
+            seq: k,
+            tick: k,
+            task: exo_frames::Task::Walk as u8,
+            ..SensorFrame::default()
+        };
+        for leg in 0..2 {
+            let ph = (t / 1.1 + 0.5 * leg as f64).fract() * 1.1;
+            s.frf_heel[leg] = bump(ph, 0.15, 0.15, 720.0) as f32;
+            s.frf_toe[leg] = bump(ph, 0.45, 0.2, 800.0) as f32;
+        }
+        w.sensor(&s);
+    }
+    w.finish().expect("finish");
+    let out = tmp("from_log.toml");
+    let v = ok_json(&[
+        "design",
+        "calibrate",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(v["task"].as_str(), Some("Walk"));
+    let profile = exo_profile::load(&out).expect("loads");
+    assert!((profile.walk.rear_threshold - 180.0).abs() < 1.0);
+    assert!((profile.walk.front_threshold - 640.0).abs() < 1.0);
+}
