@@ -53,7 +53,7 @@ K_LQ = np.linalg.solve(R_LQ + B_LQ.T @ P_LQ @ B_LQ, B_LQ.T @ P_LQ @ A_LQ)
 # deviation entering like u; measurement noise: a 16-bit-per-turn encoder (quantisation
 # variance q^2/12) and, where a velocity sensor exists, 0.01 rad/s. 1 N m puts the error poles
 # at |z| = 0.82 (~200 rad/s, 4x the LQ loop) while one encoder count moves the tracker torque by
-# only ~0.26 N m (with 5 N m: 0.86 N m, a buzz at every count flip).
+# only ~0.26 N m (with 5 N m: 0.94 N m, a buzz at every count flip).
 SIGMA_TAU = 1.0
 Q_KF = BD @ BD.T * SIGMA_TAU**2
 R_ANGLE = (2.0 * np.pi / 65536.0) ** 2 / 12.0
