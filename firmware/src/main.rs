@@ -85,7 +85,8 @@ unsafe fn NonMaskableInt() {
 }
 
 #[panic_handler]
-fn panic(_info: &core::panic::PanicInfo) -> ! {
+fn panic(info: &core::panic::PanicInfo) -> ! {
     board::Active::emergency_zero_torque();
+    board::Active::panic_report(info);
     board::Active::halt(board::HaltReason::Panic)
 }

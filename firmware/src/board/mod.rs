@@ -163,6 +163,9 @@ pub trait Board: SensorSource + MotorDrivers + Watchdog + Telemetry + Sized {
         Self::halt(reason)
     }
 
+    /// Reports a panic's message (after zero torque was commanded, before [`Board::halt`]).
+    fn panic_report(_info: &core::panic::PanicInfo) {}
+
     /// Reports `reason` and stops (QEMU: exits with failure; STM32: logs and waits for the
     /// watchdog reset). Callers command zero torque first.
     fn halt(reason: HaltReason) -> !;

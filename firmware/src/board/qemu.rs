@@ -326,6 +326,13 @@ impl Board for QemuBoard {
         }
     }
 
+    fn panic_report(info: &core::panic::PanicInfo) {
+        // The location only: formatting the message could pull in float formatting (~20 KiB).
+        if let Some(l) = info.location() {
+            hprintln!("exo-fw panic at {}:{}", l.file(), l.line());
+        }
+    }
+
     fn halt(reason: HaltReason) -> ! {
         hprintln!("exo-fw halt reason={}", reason.name());
         debug::exit(debug::EXIT_FAILURE);

@@ -324,6 +324,10 @@ impl Board for Discovery {
         Self::halt(HaltReason::Boot)
     }
 
+    // No `panic_report`: reading the `PanicInfo` keeps the panic messages' formatting code
+    // (float formatting among it, +24 KiB of flash) alive. The halt log names the panic; the
+    // location is found from the probe-rs backtrace.
+
     fn halt(reason: HaltReason) -> ! {
         defmt::error!("exo-fw halt: {}", reason);
         // Spin until the IWDG (if running) resets the chip into a fresh, torque-off boot.
