@@ -259,8 +259,14 @@ fn step_joint<K: JointKind>(
     out.acceleration_filtered[j] = filtered;
     let tau_ic = if c.inertia.enabled { tau_ic } else { 0.0 };
 
-    // 4. virtual impedance (seed 000 eq (10)); a knee needs its hip angle for the gravity term
-    let impedance = match (c.impedance.enabled, hip_angle) {
+    // 4. virtual impedance (seed 000 eq (10)); with a hip coupling the gravity term needs the
+    //    same leg's hip angle, and without a valid one the term is not computed this tick
+    let hip = if c.impedance.gravity_hip_coupling == 0.0 {
+        Some(0.0)
+    } else {
+        hip_angle
+    };
+    let impedance = match (c.impedance.enabled, hip) {
         (true, Some(hip)) if enabled => {
             let (v, a) = pick(
                 c.impedance.source,
@@ -269,11 +275,6 @@ fn step_joint<K: JointKind>(
                 x[1],
                 observer_acceleration,
             );
-            let hip = if c.impedance.gravity_hip_coupling == 0.0 {
-                0.0
-            } else {
-                hip
-            };
             finite_or_zero(impedance::impedance_torque(&c.impedance, angle, hip, v, a))
         }
         _ => 0.0,
