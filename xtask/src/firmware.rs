@@ -158,6 +158,8 @@ pub fn build(
     std::fs::copy(&built_elf, &elf).with_context(|| format!("copying {}", built_elf.display()))?;
     let data = std::fs::read(&elf)?;
     let img = image::load_image(&data)?;
+    image::check_vector_table(&img)
+        .with_context(|| format!("the {} image is not bootable", board.name()))?;
     std::fs::write(out.join("exo-firmware.bin"), &img.bytes)?;
     std::fs::write(out.join("exo-firmware.hex"), image::intel_hex(&img))?;
     Ok(Built { elf, profile })

@@ -55,6 +55,31 @@ pub fn load_image(data: &[u8]) -> Result<FlashImage> {
     })
 }
 
+/// Checks the image starts with a Cortex-M vector table: the initial stack pointer in RAM
+/// (word-aligned) and the reset vector at the entry point, with the Thumb bit.
+pub fn check_vector_table(img: &FlashImage) -> Result<()> {
+    let word = |i: usize| {
+        img.bytes
+            .get(i * 4..i * 4 + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    let (Some(sp), Some(reset)) = (word(0), word(1)) else {
+        bail!("the image is too short for a vector table");
+    };
+    if !(RAM_BASE as u32..RAM_BASE as u32 + 0x0100_0000).contains(&sp.wrapping_sub(1))
+        || sp % 8 != 0
+    {
+        bail!("the initial stack pointer {sp:#010x} is not the top of RAM");
+    }
+    if reset & 1 == 0 || reset & !1 != img.entry & !1 {
+        bail!(
+            "the reset vector {reset:#010x} is not the ELF entry {:#010x} in Thumb mode",
+            img.entry
+        );
+    }
+    Ok(())
+}
+
 /// Intel HEX of the image: extended linear address records, 16-byte data records, the start
 /// address and the end-of-file record.
 pub fn intel_hex(img: &FlashImage) -> String {
@@ -129,6 +154,22 @@ pub fn sizes(data: &[u8]) -> Result<Sizes> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_vector_table_needs_ram_stack_and_thumb_reset() {
+        let mut bytes = vec![0u8; 64];
+        bytes[..4].copy_from_slice(&0x2002_0000u32.to_le_bytes());
+        bytes[4..8].copy_from_slice(&0x0800_0101u32.to_le_bytes());
+        let img = FlashImage {
+            base: 0x0800_0000,
+            bytes,
+            entry: 0x0800_0100,
+        };
+        assert!(check_vector_table(&img).is_ok());
+        let mut bad = img;
+        bad.bytes[4] = 0x00; // ARM-mode reset vector
+        assert!(check_vector_table(&bad).is_err());
+    }
 
     #[test]
     fn intel_hex_records_have_valid_checksums_and_addresses() {
