@@ -158,9 +158,10 @@ impl SensorSource for Discovery {
 }
 
 /// PWM duty for a torque: 50 % ± 40 % of full scale, clamped to the 10–90 % set-value range.
+/// A non-finite torque (the controller's envelope never sends one) commands zero, 50 %.
 fn duty_for(torque: f32, max_duty: u16) -> u16 {
+    let torque = if torque.is_finite() { torque } else { 0.0 };
     let fraction = (0.5 + 0.4 * torque / DRIVER_FULL_SCALE).clamp(0.1, 0.9);
-    // NaN cannot reach here (the controller's envelope), but would clamp to 0.1 → as u16 = 0.
     (fraction * f32::from(max_duty)) as u16
 }
 
