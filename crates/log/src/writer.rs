@@ -35,7 +35,7 @@ const POLL_INTERVAL: Duration = Duration::from_millis(1);
 
 /// Uncompressed bytes per MCAP chunk (about 1.3 s of simulated time at ≈ 800 B a tick): the
 /// most a process killed without warning loses of a fast run (a real-time run loses at most
-/// [`FLUSH_INTERVAL`]).
+/// one second, when the logger closes the chunk anyway).
 pub const CHUNK_SIZE: u64 = 1 << 20;
 
 /// The logger closes the current chunk at least this often (wall clock), so a process killed
