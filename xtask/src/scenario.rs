@@ -1,8 +1,9 @@
 //! The recorded scenario of the QEMU proof, generated deterministically.
 //!
-//! About 29,500 ticks (29.5 s) of sensor frames that drive every state machine of the controller
-//! through its transitions with the seed 000 thresholds (walking 640 / 180 N, standing up
-//! 60 N / 350 N / 0.1 rad, stairs 160 N / 0.9 rad / 160 N), hit the safety envelope (NaN and
+//! 46,300 ticks (46.3 s) of sensor frames that drive every state machine of the controller
+//! through its transitions with the seed thresholds (walking 640 / 180 N, standing up
+//! 60 N / 350 N / 0.1 rad, stairs 160 N / 0.9 rad / 160 N, walking support α = β = 50 N and
+//! T_wait = 5 s), hit the safety envelope (NaN and
 //! negative readings, an unknown task code, a refused task switch, repeated and skipped
 //! sequence numbers), swing the knees in standby for the joint-level compensation, and mark
 //! ticks at which the firmware provokes overruns. Each segment lists what the host run must
@@ -364,6 +365,31 @@ fn stairs(t: usize) -> Pose {
     p
 }
 
+/// Intention-based walking support at local tick `t` (seed 001): 2.4 s per step, legs
+/// alternating (left first). The moving foot unloads below β = 50 N (toe-off → swing), stays in
+/// the air through the 0.9 s swing span while hip and knee swing, and reloads above α = 50 N
+/// (heel-on → support); the other foot stays loaded.
+fn walk_support(t: usize) -> Pose {
+    let step = t / 2400;
+    let s = (t % 2400) as f32;
+    let moving = if step.is_multiple_of(2) {
+        Leg::Left
+    } else {
+        Leg::Right
+    };
+    let mut p = Pose::standing();
+    let m = moving as usize;
+    let load = pwl(
+        s,
+        &[(0.0, 300.0), (100.0, 0.0), (1000.0, 0.0), (1100.0, 300.0)],
+    );
+    p.heel[m] = load;
+    p.toe[m] = load;
+    p.angle[moving.hip() as usize] = pwl(s, &[(100.0, 0.05), (550.0, 0.5), (1000.0, 0.05)]);
+    p.angle[moving.knee() as usize] = pwl(s, &[(100.0, 0.05), (550.0, 1.0), (1000.0, 0.05)]);
+    p
+}
+
 /// Seated, knees swinging at 0.67 Hz (a seed 000 identification frequency) with the wearer's
 /// interaction torque leading the motion; knee velocities measured.
 fn knee_swing(t: usize) -> Pose {
@@ -535,11 +561,40 @@ pub fn standard() -> Scenario {
             ..Expect::default()
         },
     );
+    // Intention-based walking support (seed 001): four steps, then both feet down until T_wait
+    // (5 s) returns both legs to standing.
+    b.segment(
+        "walk_support",
+        9900,
+        code(Task::WalkSupport),
+        |t| match t {
+            0..300 => Pose::lerp(&stairs(7199), &Pose::standing(), t as f32 / 300.0),
+            _ => walk_support(t - 300),
+        },
+        &[],
+        Expect {
+            task: Some(Task::WalkSupport),
+            phases: both(&[Standing, Swing, Landing, Support]),
+            ..Expect::default()
+        },
+    );
+    b.segment(
+        "walk_support_stop",
+        5600,
+        code(Task::WalkSupport),
+        |_| Pose::standing(),
+        &[],
+        Expect {
+            task: Some(Task::WalkSupport),
+            phases: both(&[Standing]),
+            ..Expect::default()
+        },
+    );
     b.segment(
         "sit_again",
         1200,
         code(Task::Standby),
-        |t| Pose::lerp(&stairs(7199), &Pose::seated(), t as f32 / 1000.0),
+        |t| Pose::lerp(&Pose::standing(), &Pose::seated(), t as f32 / 1000.0),
         &[],
         Expect::default(),
     );
