@@ -36,7 +36,9 @@ fn load(path: &std::path::Path) -> anyhow::Result<Review> {
             path.display()
         );
     }
-    Ok(review::review(&log))
+    let mut r = review::review(&log);
+    r.file = Some(path.display().to_string());
+    Ok(r)
 }
 
 /// Runs `exo review`.
@@ -62,6 +64,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             } else {
                 println!("A = {}", args.files[0].display());
                 println!("B = {}", args.files[1].display());
+                println!();
                 print!("{c}");
             }
         }

@@ -35,6 +35,7 @@ fn review_json_of_one_file() {
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["ticks"], 3000);
+    assert!(v["file"].as_str().unwrap().ends_with("one.mcap"));
     assert_eq!(v["lockstep_misses"], 1);
     assert_eq!(v["faults"]["torque_limited"]["ticks"], 30);
     assert_eq!(v["phase_transitions"][0]["tick"], 400);

@@ -104,6 +104,9 @@ pub struct Sources {
 /// Everything `exo review` reports about one log.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Review {
+    /// The log file, when the caller knows it ([`review`] leaves it `None`; `exo review` sets
+    /// it).
+    pub file: Option<String>,
     /// Scenario from the run metadata.
     pub scenario: Option<String>,
     /// Assistance from the run metadata.
@@ -243,6 +246,7 @@ pub fn review(log: &LogContents) -> Review {
     let activation_nm = activation(log, &series);
     let meta = log.metadata.as_ref();
     Review {
+        file: None,
         scenario: meta.map(|m| m.scenario.clone()),
         assist: meta.map(|m| m.assist),
         seed: meta.map(|m| m.seed),

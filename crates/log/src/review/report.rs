@@ -28,6 +28,9 @@ fn title(r: &Review) -> String {
 
 impl Display for Review {
     fn fmt(&self, f: &mut Formatter<'_>) -> fmt::Result {
+        if let Some(file) = &self.file {
+            writeln!(f, "file: {file}")?;
+        }
         writeln!(f, "run: {}", title(self))?;
         match (self.first_tick, self.last_tick) {
             (Some(a), Some(b)) => writeln!(
