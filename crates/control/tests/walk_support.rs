@@ -255,3 +255,69 @@ fn phase_changes_do_not_step_the_pd_torque() {
     // Standing, swing, landing and support were all visited.
     assert_eq!(phases.len(), 4);
 }
+
+/// Swings `leg` from standing (the other foot loaded), then lands it with only `heel` or only
+/// the toe above α: conditions (1)–(4), each ending the landing on the debounce-th tick.
+fn land_on(leg: Leg, heel: bool) {
+    let mut rig = Rig::default_config();
+    let i = leg as usize;
+    let with = |own: (f32, f32)| {
+        let mut heels = [100.0; 2];
+        let mut toes = [300.0; 2];
+        heels[i] = own.0;
+        toes[i] = own.1;
+        frame(Task::WalkSupport, [0.0; 4], heels, toes)
+    };
+    rig.run(100, &with((100.0, 300.0)));
+    let off = until_change(&mut rig, &with((0.0, 0.0)), leg, Phase::Standing, 100);
+    let landing = until_change(&mut rig, &with((0.0, 0.0)), leg, Phase::Swing, 2000);
+    assert_eq!(landing, off + SWING);
+    let contact = if heel { (51.0, 0.0) } else { (0.0, 51.0) };
+    let first = rig.tick() + 1;
+    let on = until_change(&mut rig, &with(contact), leg, Phase::Landing, 100);
+    assert_eq!(on, first + DEBOUNCE - 1, "{leg:?} heel={heel}");
+    assert_eq!(rig.diag().phase[i], Phase::Support.code());
+}
+
+#[test]
+fn condition_1_right_heel_on() {
+    land_on(Leg::Right, true);
+}
+
+#[test]
+fn condition_2_right_toe_on() {
+    land_on(Leg::Right, false);
+}
+
+#[test]
+fn condition_3_left_heel_on() {
+    land_on(Leg::Left, true);
+}
+
+#[test]
+fn condition_4_left_toe_on() {
+    land_on(Leg::Left, false);
+}
+
+#[test]
+fn conditions_6_and_8_need_the_heel_unloaded_too() {
+    let mut rig = Rig::default_config();
+    rig.run(100, &f((100.0, 300.0), (100.0, 300.0)));
+    // Toes below β but heels still loaded: no toe-off on either side.
+    let out = rig.run(500, &f((100.0, 10.0), (100.0, 10.0)));
+    assert_eq!(out.phase, [Phase::Standing.code(); 2]);
+    // The left heel unloads as well, the right foot carries weight: (7) ∧ (8), left swing.
+    let first = rig.tick() + 1;
+    let off = until_change(
+        &mut rig,
+        &f((10.0, 10.0), (100.0, 10.0)),
+        Leg::Left,
+        Phase::Standing,
+        100,
+    );
+    assert_eq!(off, first + DEBOUNCE - 1);
+    assert_eq!(
+        rig.diag().phase,
+        [Phase::Swing.code(), Phase::Support.code()]
+    );
+}
