@@ -5,7 +5,10 @@
 //! chunk whose CRC or compression fails. Both are common enough in the field that a reader which
 //! gives up on the whole file would lose hours of data, so this one reads record by record,
 //! skips a damaged chunk whose framing is intact, stops at the first record it cannot frame, and
-//! reports all of it in [`LogContents::truncated`].
+//! reports all of it in [`LogContents::truncated`]. Chunks are decompressed here with the
+//! output bounded by the chunk header (at most 256 MiB), so damaged lengths cannot make the
+//! reader allocate without limit, and a panic inside the MCAP library on damaged input is
+//! caught and reported like any other damage.
 
 use crate::error::LogError;
 use crate::event::Event;
@@ -94,12 +97,18 @@ pub fn read_bytes(buf: &[u8]) -> Result<LogContents, LogError> {
     let records =
         mcap::read::LinearReader::new_with_options(buf, mcap::read::Options::IgnoreEndMagic.into())
             .map_err(|e| unreadable(&format!("not a readable MCAP file: {e}")))?;
-    for record in records {
-        match record {
-            Ok(Record::Chunk { header, data }) => read_chunk(&mut st, header, &data),
-            Ok(Record::Footer(_)) => st.footer = true,
-            Ok(r) => handle(&mut st, r),
-            Err(e) => {
+    let mut records = records;
+    loop {
+        let Ok(next) = guarded_next(&mut records) else {
+            st.problems.push(panicked(st.messages));
+            break;
+        };
+        match next {
+            None => break,
+            Some(Ok(Record::Chunk { header, data })) => read_chunk(&mut st, header, &data),
+            Some(Ok(Record::Footer(_))) => st.footer = true,
+            Some(Ok(r)) => handle(&mut st, r),
+            Some(Err(e)) => {
                 st.problems.push(format!(
                     "the file ends in the middle of a record or is damaged after {} messages \
                      (last log time {:.3} s): {e}; everything before was read",
@@ -141,31 +150,92 @@ fn unreadable(reason: &str) -> LogError {
     }
 }
 
+/// The next item, or `Err` if the MCAP library panicked on damaged input. Damage is expected
+/// input here: the reader must end with what it has, not take the program down. (The bounds
+/// checks above make this a backstop, not the rule.)
+fn guarded_next<I: Iterator>(it: &mut I) -> Result<Option<I::Item>, ()> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| it.next())).map_err(drop)
+}
+
+fn panicked(messages: u64) -> String {
+    format!(
+        "the MCAP library failed on a damaged record after {messages} messages; reading stopped \
+         there"
+    )
+}
+
+/// Largest uncompressed chunk accepted (exo writes 1 MiB chunks; other writers use a few MiB).
+/// A damaged header claiming more is not believed, so it cannot trigger a huge allocation.
+const MAX_CHUNK_BYTES: u64 = 256 << 20;
+
 fn read_chunk(st: &mut State, header: mcap::records::ChunkHeader, data: &[u8]) {
-    let start = header.message_start_time;
-    let reader = match mcap::read::ChunkReader::new(header, data) {
-        Ok(r) => r,
-        Err(e) => {
-            st.problems.push(format!(
-                "a chunk starting at log time {:.3} s cannot be read ({e}); its messages were skipped",
-                start as f64 * 1e-9
-            ));
-            return;
-        }
-    };
-    for record in reader {
-        match record {
-            Ok(r) => handle(st, r),
-            Err(e) => {
-                st.problems.push(format!(
-                    "a chunk starting at log time {:.3} s is damaged ({e}); its messages from \
-                     there on were skipped",
-                    start as f64 * 1e-9
-                ));
-                return;
+    let at = header.message_start_time as f64 * 1e-9;
+    match decompress_chunk(&header, data) {
+        Ok(records) => {
+            // `sans_magic` bounds every record length by the decompressed buffer.
+            let mut it = mcap::read::LinearReader::sans_magic(&records);
+            loop {
+                let Ok(next) = guarded_next(&mut it) else {
+                    st.problems.push(panicked(st.messages));
+                    return;
+                };
+                match next {
+                    None => return,
+                    Some(Ok(r)) => handle(st, r),
+                    Some(Err(e)) => {
+                        st.problems.push(format!(
+                            "a chunk starting at log time {at:.3} s is damaged ({e}); its \
+                             messages from there on were skipped"
+                        ));
+                        return;
+                    }
+                }
             }
         }
+        Err(why) => st.problems.push(format!(
+            "a chunk starting at log time {at:.3} s cannot be read ({why}); its messages were \
+             skipped"
+        )),
     }
+}
+
+/// The chunk's records, decompressed with the output bounded by the header's
+/// `uncompressed_size`, and checked against its CRC.
+fn decompress_chunk(header: &mcap::records::ChunkHeader, data: &[u8]) -> Result<Vec<u8>, String> {
+    let size = header.uncompressed_size;
+    if size > MAX_CHUNK_BYTES {
+        return Err(format!("its header claims {size} bytes uncompressed"));
+    }
+    let size = size as usize;
+    let out = match header.compression.as_str() {
+        "" => data.to_vec(),
+        "zstd" => zstd::bulk::decompress(data, size).map_err(|e| format!("zstd: {e}"))?,
+        "lz4" => {
+            use std::io::Read;
+            let mut out = Vec::with_capacity(size);
+            lz4::Decoder::new(data)
+                .and_then(|d| d.take(size as u64 + 1).read_to_end(&mut out))
+                .map_err(|e| format!("lz4: {e}"))?;
+            out
+        }
+        other => return Err(format!("unsupported compression {other:?}")),
+    };
+    if out.len() != size {
+        return Err(format!(
+            "{} bytes decompressed where the header says {size}",
+            out.len()
+        ));
+    }
+    if header.uncompressed_crc != 0 {
+        let crc = crc32fast::hash(&out);
+        if crc != header.uncompressed_crc {
+            return Err(format!(
+                "CRC {crc:#010x} where the header says {:#010x}",
+                header.uncompressed_crc
+            ));
+        }
+    }
+    Ok(out)
 }
 
 fn handle(st: &mut State, record: Record<'_>) {

@@ -332,3 +332,30 @@ fn a_full_disk_is_reported_by_finish_without_hanging_the_caller() {
     let err = w.finish().unwrap_err();
     assert!(matches!(err, LogError::WriteFailed { .. }), "{err}");
 }
+
+#[test]
+fn random_damage_never_panics_the_reader() {
+    let path = tmp("fuzz.mcap");
+    exo_log::synthetic::write(&path, 1500, false).unwrap();
+    let clean = std::fs::read(&path).unwrap();
+    let mut rng = Lcg(99);
+    for round in 0..500 {
+        let mut bytes = clean.clone();
+        // Flip 1..8 bytes anywhere, sometimes in the header and record framing.
+        for _ in 0..1 + rng.next() % 8 {
+            let at = (rng.next() % bytes.len() as u64) as usize;
+            bytes[at] = (rng.next() >> 56) as u8;
+        }
+        if round % 3 == 0 {
+            let keep = (rng.next() % bytes.len() as u64) as usize;
+            bytes.truncate(keep);
+        }
+        // Ok or a clear error; a panic fails the test.
+        match read_bytes(&bytes) {
+            Ok(log) => {
+                let _ = exo_log::review::review(&log);
+            }
+            Err(e) => assert!(!e.to_string().is_empty()),
+        }
+    }
+}
