@@ -68,6 +68,19 @@ fn python_mcap_reads_a_written_log_completely() {
     assert_eq!(v["ok"], true);
     assert_eq!(v["summary"], true);
     assert_eq!(v["messages"]["/truth"], 2500);
+    // With google.protobuf installed (CI: pip install protobuf), every message was also decoded
+    // through the descriptor embedded in the file, as Foxglove decodes it.
+    let protobuf = Command::new("python3")
+        .args(["-c", "import google.protobuf"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if protobuf {
+        assert_eq!(v["protobuf_decoded"], stats.messages.total());
+    } else {
+        eprintln!(
+            "note: google.protobuf not installed; schemas checked by the script's own parser"
+        );
+    }
 }
 
 #[test]
