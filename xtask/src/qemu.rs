@@ -117,9 +117,9 @@ pub fn run_image(elf: &Path, dir: &Path) -> Result<QemuRun> {
     })
 }
 
-/// Provokes `fault` (`hang` or `hardfault`) at tick `at` and checks the image stops the way it
-/// must: the frames before match the host, then a zero-torque all-safe frame is the last thing
-/// commanded, the halt names `reason`, and QEMU exits with failure.
+/// Provokes `fault` (`hang`, `hardfault` or `panic`) at tick `at` and checks the image stops
+/// the way it must: the frames before match the host, then a zero-torque all-safe frame is the
+/// last thing commanded, the halt names `reason`, and QEMU exits with failure.
 fn fault_test(
     elf: &Path,
     dir: &Path,
@@ -257,8 +257,8 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
     print!("{table}");
     std::fs::write(out.join("cost.txt"), &table)?;
 
-    // The same image, made to hang (the watchdog must stop it) and to fault (the HardFault
-    // handler must): both command zero torque first.
+    // The same image, made to hang (the watchdog must stop it), to fault (the HardFault
+    // handler must) and to panic (the panic handler must): each commands zero torque first.
     fault_test(
         &built.elf,
         &out.join("hang"),
@@ -273,6 +273,14 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
         "hardfault",
         1500,
         "hard_fault",
+        &host,
+    )?;
+    fault_test(
+        &built.elf,
+        &out.join("panic"),
+        "panic",
+        2000,
+        "panic",
         &host,
     )?;
     Ok(())

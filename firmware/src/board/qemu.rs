@@ -38,14 +38,16 @@ const EVENT_MISSING: u32 = 2;
 const OVERRUN_BURN_LOOPS: u32 = 750_000;
 
 /// A fault provoked on purpose, chosen on QEMU's command line
-/// (`-semihosting-config …,arg=fault=hang@N` or `arg=fault=hardfault@N`), to prove the
-/// watchdog and the fault handler under QEMU with the very image of the main proof.
+/// (`-semihosting-config …,arg=fault=hang@N`, `hardfault@N` or `panic@N`), to prove the
+/// watchdog and the fault and panic handlers under QEMU with the very image of the main proof.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum TestFault {
     /// Spin with the tick never ending: the watchdog must fire.
     Hang(u64),
     /// Execute a permanently undefined instruction: HardFault.
     HardFault(u64),
+    /// Panic.
+    Panic(u64),
 }
 
 /// Semihosting file of the torque frames; kept where the fault handlers can reach it.
@@ -148,7 +150,7 @@ fn command_line(buf: &mut [u8]) -> &[u8] {
     &buf[..len]
 }
 
-/// Finds `fault=hang@N` or `fault=hardfault@N` among the words of the command line.
+/// Finds `fault=hang@N`, `fault=hardfault@N` or `fault=panic@N` among the command line's words.
 fn parse_test_fault(cmdline: &[u8]) -> Option<TestFault> {
     cmdline.split(|b| *b == b' ').find_map(|word| {
         let rest = word.strip_prefix(b"fault=")?;
@@ -163,6 +165,7 @@ fn parse_test_fault(cmdline: &[u8]) -> Option<TestFault> {
         match &rest[..at] {
             b"hang" => Some(TestFault::Hang(n)),
             b"hardfault" => Some(TestFault::HardFault(n)),
+            b"panic" => Some(TestFault::Panic(n)),
             _ => None,
         }
     })
@@ -308,6 +311,7 @@ impl Board for QemuBoard {
                 cortex_m::asm::nop();
             },
             Some(TestFault::HardFault(at)) if at == tick => cortex_m::asm::udf(),
+            Some(TestFault::Panic(at)) if at == tick => panic!("test panic"),
             _ => {}
         }
     }
