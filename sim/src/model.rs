@@ -23,6 +23,8 @@ use std::collections::{BTreeMap, HashMap};
 
 /// The simulation step, s (1 kHz, the controller's tick).
 pub const DT: f32 = 0.001;
+/// Solver iterations per step.
+pub const SOLVER_ITERATIONS: usize = 2;
 /// Gravity, m/s².
 pub const G: f32 = 9.81;
 
@@ -202,6 +204,9 @@ impl Model {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -G);
         world.integration_parameters.dt = DT;
+        // Two solver iterations instead of rapier's four: at dt = 1 ms the contacts and joint
+        // limits converge well with two, and the step costs half (89 → 41 µs, bench/physics).
+        world.integration_parameters.num_solver_iterations = SOLVER_ITERATIONS;
 
         // Which links are children of which joints.
         let joint_of: HashMap<&str, &urdf_rs::Joint> = robot
