@@ -412,6 +412,31 @@ mod tests {
     }
 
     #[test]
+    fn frames_travel_under_stable_type_names() {
+        use iceoryx2::prelude::ZeroCopySend;
+        // SAFETY: `type_name` only returns the static string set by `#[type_name]`; it is
+        // unsafe because a wrong name would let mismatched types share a service, which is what
+        // this test guards against.
+        let names = unsafe {
+            [
+                SensorFrame::type_name(),
+                TorqueFrame::type_name(),
+                DiagnosticsFrame::type_name(),
+                exo_frames::TruthFrame::type_name(),
+            ]
+        };
+        assert_eq!(
+            names,
+            [
+                "exo::SensorFrame",
+                "exo::TorqueFrame",
+                "exo::DiagnosticsFrame",
+                "exo::TruthFrame"
+            ]
+        );
+    }
+
+    #[test]
     fn a_pair_of_ports_exchanges_frames_in_one_process() {
         let run = new_run_id();
         let sim = SimPorts::create(&run).expect("create");
