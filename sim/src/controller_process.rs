@@ -84,7 +84,7 @@ fn run(args: &Args) -> Result<ExitCode> {
             report(&seq);
             return Ok(ExitCode::SUCCESS);
         }
-        let Some(Some(frame)) = frame else {
+        let Some(Some(mut frame)) = frame else {
             eprintln!(
                 "exo-controller: no sensor frame from the simulator for {timeout:?} \
                  (last seq {:?}): the simulator is gone or hung; exiting",
@@ -94,6 +94,11 @@ fn run(args: &Args) -> Result<ExitCode> {
             return Ok(ExitCode::from(EXIT_PEER_GONE));
         };
         first = false;
+        // Behind (realtime, a busy machine): answer only the newest frame; the skipped ones
+        // show as a sequence gap. In lockstep there is never more than one frame waiting.
+        while let Some(newer) = ports.try_sensor()? {
+            frame = newer;
+        }
         match seq.check(frame.seq) {
             SeqStatus::InOrder | SeqStatus::Gap { .. } => {
                 let torque = controller.step(&frame);
