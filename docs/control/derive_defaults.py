@@ -37,24 +37,34 @@ AD, BD, _, _, _ = ss.cont2discrete((AC, BC, np.eye(2), np.zeros((2, 1))), DT, "z
 # z_{k+1} = z_k + dt (theta_k - theta_ref,k) (the runtime's rectangular integral).
 A_LQ = np.block([[AD, np.zeros((2, 1))], [np.array([[DT, 0.0, 1.0]])]])
 B_LQ = np.vstack([BD, [[0.0]]])
-# Bryson-style weights: 5 mrad angle error, 0.5 rad/s velocity error, 0.316 mrad s integral,
-# 5 N m actuator torque. The torque weight bounds the velocity gain k[1]: the torque sensor
-# feeds part of the actuator's own torque back into the admittance model within one tick
-# (all of it at high frequency when the sensor sits between drive and arm, seed 002 port S),
-# a loop of gain ~ k[1] dt / I_bar per tick. With 20 N m (k[1] = 73) that loop is unstable for
-# a port-S sensor; 5 N m gives k[1] = 35.5, stable for either sensor placement with margin
-# (docs/control/admittance.md, "Choosing the weights").
-Q_LQ = np.diag([1.0 / 0.005**2, 1.0 / 0.5**2, 1.0e7])
-R_LQ = np.array([[1.0 / 5.0**2]])
+# Bryson-style weights: 50 mrad angle error, 0.5 rad/s velocity error, a 1e5 integral weight
+# (3.2 mrad s), 1 N m actuator torque. What bounds them is the seed's compliant cable drive
+# (seed 002 §7.3: omega_ne = 1131 rad/s, undamped, motor-side encoder): above the cable
+# resonance (~141 Hz with arm and leg attached) the motor is a free I_m = 0.0059 kg m^2 inertia,
+# and a 1 kHz velocity loop on it is stable only for k[1] dt / I_m well below 1, i.e.
+# k[1] < ~9 N m s/rad (the detailed model of docs/control/stability.md finds none stable above
+# k[1] = 10). These weights give k = [64, 6.2, 314]: tracker poles at -4.9 +- 7.8j and -8 rad/s
+# (~1.5 Hz), the drive-resonance mode at |z| = 0.85 in the detailed model (margin), and the
+# torque-sensor loop (share * k[1] * dt / I_bar per tick) far from its limit for either sensor
+# placement. The former design (5 mrad, 0.5 rad/s, 1e7, 5 N m: k = [1433, 35.5, 15201], tuned
+# on the rigid plant alone) was unstable on that drive at every I_c (docs/control/admittance.md).
+Q_LQ = np.diag([1.0 / 0.05**2, 1.0 / 0.5**2, 1.0e5])
+R_LQ = np.array([[1.0 / 1.0**2]])
 P_LQ = sl.solve_discrete_are(A_LQ, B_LQ, Q_LQ, R_LQ)
 K_LQ = np.linalg.solve(R_LQ + B_LQ.T @ P_LQ @ B_LQ, B_LQ.T @ P_LQ @ A_LQ)
 
-# Kalman observer on the same plant. Process noise: an unknown (muscle) torque of 1 N m standard
+# Kalman observer on the same plant. Process noise: an unknown torque of 100 N m standard
 # deviation entering like u; measurement noise: a 16-bit-per-turn encoder (quantisation
-# variance q^2/12) and, where a velocity sensor exists, 0.01 rad/s. 1 N m puts the error poles
-# at |z| = 0.82 (~200 rad/s, 4x the LQ loop) while one encoder count moves the tracker torque by
-# only ~0.26 N m (with 5 N m: 0.94 N m, a buzz at every count flip).
-SIGMA_TAU = 1.0
+# variance q^2/12) and, where a velocity sensor exists, 0.01 rad/s. The large process noise is
+# the point: the rigid design model is wrong at the drive resonance (the motor moves against the
+# cable, not with the 0.46 kg m^2 load), so the observer must follow the encoder nearly
+# dead-beat (L = [0.97, 1364], error poles |z| = 0.17) instead of trusting that model; with
+# 1 N m (L = [0.32, 63], error poles ~200 rad/s) the observer's phase lag at 140-190 Hz turns
+# the velocity feedback into negative damping of the undamped cable mode (spectral radius 1.2-2
+# for every tracker weight tried). Cost: one encoder count flip moves the torque by
+# k[0] L[0] q + k[1] L[1] q = 0.82 N m (16-bit per output turn; the seed's motor encoder,
+# reflected through the reduction, is much finer).
+SIGMA_TAU = 100.0
 Q_KF = BD @ BD.T * SIGMA_TAU**2
 R_ANGLE = (2.0 * np.pi / 65536.0) ** 2 / 12.0
 R_VEL = 0.01**2

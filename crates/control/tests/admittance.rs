@@ -223,9 +223,8 @@ fn inertia_compensation_raises_the_free_swing_frequency() {
     println!("I_c = -0.24: largest |swing| over the last second {tail:.4} rad");
 }
 
-/// The default LQ weights are chosen so that the loop through the torque sensor (the actuator's
-/// own torque reappears in the model input within a tick) is stable also when the sensor sits
-/// between drive and arm, as in seed 002 (docs/control/admittance.md, "Choosing the weights").
+/// The loop through the torque sensor (the actuator's own torque reappears in the model input
+/// within a tick) must be stable also when the sensor sits between drive and arm, as in seed 002 (docs/control/admittance.md, "Choosing the weights").
 /// With the sensor there the wearer also feels the arm: Ī + I_arm + I_h at I_c = 0.
 #[test]
 fn admittance_stack_is_stable_with_the_sensor_behind_the_drive() {
@@ -245,9 +244,12 @@ fn admittance_stack_is_stable_with_the_sensor_behind_the_drive() {
             .iter()
             .fold(0.0f64, |m, x| m.max(x.abs()));
         assert!(tail < 0.02, "swing did not decay: {tail}");
-        // No chatter: an unstable sensor loop shows as a torque alternating every tick.
+        // No chatter: an unstable sensor loop grows into a torque alternating every tick up to
+        // the 20 N m clamp. What remains is the encoder: with the compliant-drive gains one
+        // count flip moves the torque by k[0] L[0] q + k[1] L[1] q = 0.82 N m
+        // (docs/control/admittance.md, "Choosing the weights").
         assert!(
-            r.late_torque_step < 0.5,
+            r.late_torque_step < 1.5,
             "torque steps {} N m per tick",
             r.late_torque_step
         );

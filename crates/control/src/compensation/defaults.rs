@@ -36,7 +36,7 @@ pub const ADMITTANCE_PHI: [[f32; 3]; 3] =
 pub const ADMITTANCE_GAMMA: [f32; 3] = [1.4285714e-05, 0.028571429, 4.7619046e-09];
 
 /// LQ tracker gain on `[θ − θ_ref, θ̇ − θ̇_ref, ∫(θ − θ_ref)]` (`docs/control/models/lq_knee.toml`).
-pub const LQ_GAIN: [f32; 3] = [1433.1572, 35.467747, 15200.922];
+pub const LQ_GAIN: [f32; 3] = [64.39868, 6.188188, 314.09998];
 
 /// Observer plant (coupled knee, ZOH at 1 kHz): state transition.
 pub const PLANT_A: [[f32; 2]; 2] = [[0.9999881, 0.0009978253], [-0.02386104, 0.9956497]];
@@ -45,8 +45,8 @@ pub const PLANT_A: [[f32; 2]; 2] = [[0.9999881, 0.0009978253], [-0.02386104, 0.9
 pub const PLANT_B: [f32; 2] = [1.0853807e-06, 0.0021691853];
 
 /// Kalman measurement-update gain, angle measured (`kalman_knee.toml`).
-pub const KALMAN_GAIN_ANGLE: [f32; 2] = [0.32383776, 63.16106];
+pub const KALMAN_GAIN_ANGLE: [f32; 2] = [0.9696601, 1363.9443];
 
 /// Kalman measurement-update gain, angle and velocity measured (`kalman_knee_velocity.toml`).
 pub const KALMAN_GAIN_ANGLE_VELOCITY: [[f32; 2]; 2] =
-    [[0.23774844, 0.00029635138], [38.689075, 0.14557473]];
+    [[0.28258258, 0.00035948897], [46.93177, 0.97436666]];
