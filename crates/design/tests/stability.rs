@@ -7,7 +7,9 @@ use exo_design::stability::detailed::{Drive, Encoder};
 use exo_design::stability::simplified::{
     admittance_gain_db, numeric_ic_lower_bound, numeric_min_virtual_inertia,
 };
-use exo_design::stability::{DetailedModel, Seed002Parameters, SimplifiedModel, alpha_threshold};
+use exo_design::stability::{
+    DetailedModel, Seed002Parameters, SensorPort, SimplifiedModel, alpha_threshold,
+};
 
 #[test]
 fn eq9_min_virtual_inertia_matches_the_closed_loop_poles_for_any_kp() {
@@ -91,6 +93,31 @@ fn the_alpha_threshold_is_a_true_stability_boundary_of_the_detailed_model() {
     assert!(d.radius(ic - 1e-3).expect("radius") > 1.0);
     let alpha = t.alpha.expect("alpha");
     assert!((d.params.ic_for_alpha(alpha) - ic).abs() < 1e-12);
+}
+
+/// Issue 3: the default design (docs/control/derive_defaults.py) is stable on the seed's own
+/// compliant cable drive with its motor encoder, and the α_i threshold exists at both sensor
+/// ports. The figures are ours (stability.md explains why they differ from the seed's 0.53).
+#[test]
+fn default_design_is_stable_on_the_seed_compliant_drive_with_a_finite_alpha() {
+    for (port, alpha_expected) in [(SensorPort::S, 0.257), (SensorPort::P, 0.141)] {
+        let d = DetailedModel {
+            port,
+            ..DetailedModel::seed_with_our_controller()
+        };
+        let t = alpha_threshold(&d).expect("analysis runs");
+        assert!(t.radius_at_zero < 1.0, "{port:?}: {t:?}");
+        // The slowest pole at I_c = 0 is the leg's own swing (< 1 Hz), not the drive resonance.
+        assert!(t.dominant_pole_hz < 2.0, "{port:?}: {t:?}");
+        let ic = t.ic.expect("a boundary below I_c = 0");
+        assert!(d.radius(ic + 1e-3).expect("radius") < 1.0);
+        assert!(d.radius(ic - 1e-3).expect("radius") > 1.0);
+        let alpha = t.alpha.expect("alpha");
+        assert!(
+            (alpha - alpha_expected).abs() < 0.005,
+            "{port:?}: α_i = {alpha}"
+        );
+    }
 }
 
 #[test]
