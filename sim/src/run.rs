@@ -523,11 +523,7 @@ fn lockstep(
         let mut muscle = tracking_torque(&scenario.wearer, &reference, &st.angle, &st.velocity);
         if let Some(r) = race.as_mut() {
             let knee = exo_frames::Joint::LeftKnee as usize;
-            muscle[knee] = r.torque(
-                DT,
-                st.angle[knee] - reference.angle[knee],
-                st.velocity[knee],
-            );
+            muscle[knee] = r.torque(DT, st.velocity[knee]);
         }
         let passive = passive_torque(&scenario.wearer, &st.angle);
         let mut total = [0.0f32; JOINTS];

@@ -196,13 +196,19 @@ impl Scenario {
         let mut stair_spec = None;
         let (stabiliser, duration) = match kind {
             Kind::KneeSwing(v) => {
-                // Seated high enough for the foot to hang free; thighs horizontal on the seat.
+                // Seated high enough for the foot to hang free; thighs horizontal on the seat,
+                // whose front edge is 0.28 m behind the knee so that the shank can swing back
+                // past hanging without touching it (seed 002's subjects sit on a high seat).
                 world.pelvis = [0.0, 0.75];
                 world.angles = [FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, FRAC_PI_2];
                 world.blocks.push(Block {
-                    center: [0.05, 0.35],
-                    half: [0.25, 0.35],
+                    center: [-0.05, 0.35],
+                    half: [0.20, 0.35],
                 });
+                // Seed 002 §7.3's k_h is the hanging shank's gravity, already in the model.
+                for knee in [1, 3] {
+                    wearer.passive_stiffness[knee] = 0.0;
+                }
                 if let KneeSwing::Race(RaceMode::Uncoupled) = v {
                     world.exo_attached = false;
                 }

@@ -9,13 +9,19 @@
 //! motion needs and the exoskeleton does not give, the muscles give. So an assist torque in the
 //! direction the motion needs lowers the muscle torque (seed 000 §4: the activation level of
 //! the assisted muscles drops), and an assist in the wrong direction raises it. The passive
-//! joint stiffness and damping of seed 002 §7.3 (k_h = 11 N m/rad, b_h = 2 N m s/rad at the
-//! knee) act besides the muscles: the damping inside the multibody joint, the stiffness here.
+//! joint damping of seed 002 §7.3 (b_h = 2 N m s/rad) acts inside the multibody joint; a
+//! passive spring (11 N m/rad, relaxed near standing) stands in for the tissues across each
+//! joint in the upright tasks. Seated with the shank hanging (the knee-swing scenarios), seed
+//! 002's limb stiffness k_h = 11 N m/rad is the shank pendulum's gravitational stiffness (with
+//! I_h = 0.26 kg m² it gives the pendulum's ≈ 1 Hz), which the multibody model already produces
+//! from the segment masses, so those scenarios take the knee spring out (scenario.rs): kept, it
+//! counts gravity twice and, relaxed at 0.3 rad of flexion, holds the seated knee 0.68 rad above
+//! hanging.
 //!
-//! For the race of seed 002 §8 the wearer is instead a self-excited oscillator: the muscle
-//! torque is negative damping `τ_m = b_m(t) θ̇` whose gain adapts until the RMS angular velocity
-//! reaches the race target, so the swing frequency is the natural frequency of the leg with
-//! the exoskeleton, which inertia compensation raises (seed 002 §9).
+//! For the race of seed 002 §8 the wearer is instead a self-excited oscillator: a bounded
+//! muscle torque in phase with the knee's velocity, its amplitude adapted until the RMS angular
+//! velocity reaches the race target, so the swing frequency is the natural frequency of the leg
+//! with the exoskeleton, which inertia compensation raises (seed 002 §9).
 
 use exo_frames::JOINTS;
 
@@ -30,7 +36,7 @@ pub struct WearerSpec {
     pub kp: [f32; JOINTS],
     /// Derivative gain, N m s/rad.
     pub kd: [f32; JOINTS],
-    /// Passive joint stiffness, N m/rad (seed 002 §7.3: k_h = 11 at the knee).
+    /// Passive joint stiffness, N m/rad.
     pub passive_stiffness: [f32; JOINTS],
     /// Passive joint damping, N m s/rad (seed 002 §7.3: b_h = 2 at the knee).
     pub passive_damping: [f32; JOINTS],
@@ -91,20 +97,30 @@ pub fn passive_torque(spec: &WearerSpec, angle: &[f32; JOINTS]) -> [f32; JOINTS]
     t
 }
 
-/// The race wearer of seed 002 §8 for one knee: negative damping with an adaptive gain that
-/// drives the RMS angular velocity (seed 002 eq (23)) to the target.
+/// The race wearer of seed 002 §8 for one knee: a self-excited swing whose drive torque is in
+/// phase with the knee's velocity, `τ_m = a(t) · tanh(θ̇ / v_s)`, with the amplitude `a` adapted
+/// until the RMS angular velocity (seed 002 eq (23)) reaches the race target.
+///
+/// Why this form: a bounded torque in phase with velocity makes the leg oscillate where its
+/// velocity is in phase with the torque, i.e. at the natural frequency of the limb with whatever
+/// is coupled to it (the exoskeleton's rendered inertia, the inertia compensator), and the
+/// wearer only sets how hard to push. So the swing frequency is what the coupled physics gives
+/// (seed 002 §8: the subject chooses frequency and amplitude freely, the exoskeleton's dynamics
+/// decide which combination is easiest), not a frequency we prescribe. A bounded amplitude keeps
+/// the swing away from the knee's stops (an unbounded negative damping grows until the leg hits
+/// full extension, and the impacts then set the frequency).
 #[derive(Clone, Debug)]
 pub struct RaceSwinger {
     /// Target RMS angular velocity Ω_ref, rad/s.
     pub target: f32,
-    gain: f32,
+    amplitude: f32,
     /// Running mean of θ̇² over about one swing period (the wearer's own sense of speed).
     mean_square: f32,
-    /// Gain adaptation rate, (N m s/rad) per (rad/s) per s.
+    /// Amplitude adaptation rate, (N m) per (rad/s) per s.
     rate: f32,
-    /// Largest negative damping the wearer produces, N m s/rad.
-    max_gain: f32,
-    /// Torque limit, N m.
+    /// Velocity at which the drive is saturated, rad/s.
+    velocity_scale: f32,
+    /// Largest drive amplitude, N m.
     max_torque: f32,
 }
 
@@ -113,27 +129,28 @@ impl RaceSwinger {
     pub fn new(target: f32) -> Self {
         Self {
             target,
-            gain: 5.0,
+            amplitude: 2.0,
             mean_square: 0.0,
-            rate: 4.0,
-            max_gain: 15.0,
-            max_torque: 40.0,
+            rate: 2.0,
+            velocity_scale: 0.2,
+            max_torque: 30.0,
         }
     }
 
-    /// Muscle torque for this tick from the knee's angle offset and velocity. The small
-    /// position kick at rest starts the swing.
-    pub fn torque(&mut self, dt: f32, offset: f32, velocity: f32) -> f32 {
+    /// Muscle torque for this tick from the knee's velocity. At rest the wearer starts the
+    /// swing by flexing the knee.
+    pub fn torque(&mut self, dt: f32, velocity: f32) -> f32 {
         let tau = 1.0; // s, averaging time of the wearer's speed estimate
         self.mean_square += (velocity * velocity - self.mean_square) * (dt / tau);
         let rms = self.mean_square.max(0.0).sqrt();
-        self.gain = (self.gain + self.rate * (self.target - rms) * dt).clamp(0.0, self.max_gain);
-        let kick = if rms < 0.05 {
-            -5.0 * offset.signum() - 2.0
+        self.amplitude =
+            (self.amplitude + self.rate * (self.target - rms) * dt).clamp(0.0, self.max_torque);
+        let drive = if velocity.abs() < 1e-3 && rms < 0.05 {
+            1.0
         } else {
-            0.0
+            (velocity / self.velocity_scale).tanh()
         };
-        (self.gain * velocity + kick).clamp(-self.max_torque, self.max_torque)
+        self.amplitude * drive
     }
 }
 

@@ -207,44 +207,43 @@ fn swing_frequency(log: &LogContents, from_tick: u64) -> f64 {
     (ups.len() - 1) as f64 / ((ups[ups.len() - 1] - ups[0]) as f64 * 1e-3)
 }
 
-/// Seed 002 §9. Open: the result is not robust yet. With the controller's default admittance
-/// design the seated knee is held about 0.65 rad above hanging, and the oscillating race wearer
-/// (wearer.rs) interacts with the admittance model so strongly that the steady-state frequency
-/// depends on the noise seed and the solver settings (seed 4 with four solver iterations gave
-/// 0.64 Hz baseline vs 1.18 Hz assist; seed 0 gives 0.63 vs 0.47 Hz). Ignored until the race
-/// wearer or the knee's admittance tuning is settled; `cargo test -p exo-tests -- --ignored`.
+/// Seed 002 §8–9: in the race the wearer pushes in phase with the knee's velocity, so the leg
+/// swings at the natural frequency of whatever is coupled to it. The exoskeleton's rendered
+/// inertia (BASELINE, admittance with `I_c = 0`) lowers the steady-state frequency below the
+/// UNCOUPLED leg's; emulated inertia compensation (ASSIST, `I_c < 0`) raises it above BASELINE.
+/// Several noise seeds, each condition from the same start.
 #[test]
-#[ignore = "open: race frequency not yet robust to seed and solver settings"]
 fn knee_swing_race_inertia_compensation_raises_the_swing_frequency() {
-    let base = run(
-        CONTROLLER,
-        "race-baseline",
-        Kind::KneeSwing(KneeSwing::Race(RaceMode::Baseline)),
-        true,
-        10.0,
-        4,
-    );
-    let assist = run(
-        CONTROLLER,
-        "race-assist",
-        Kind::KneeSwing(KneeSwing::Race(RaceMode::Assist)),
-        true,
-        10.0,
-        4,
-    );
-    base.result.as_ref().expect("baseline race runs");
-    assist.result.as_ref().expect("assisted race runs");
-    // Seed 002 §8: the steady state is the second half of the trial.
-    let (fb, fa) = (
-        swing_frequency(&base.log, 5000),
-        swing_frequency(&assist.log, 5000),
-    );
-    eprintln!("race steady-state swing frequency: baseline {fb:.3} Hz, assist {fa:.3} Hz");
-    assert!(fb > 0.2, "the baseline leg swings ({fb} Hz)");
-    assert!(
-        fa > fb,
-        "inertia compensation raises the swing frequency: {fa:.3} Hz vs baseline {fb:.3} Hz"
-    );
+    let race = |mode, name: &str, seed| {
+        let r = run(
+            CONTROLLER,
+            name,
+            Kind::KneeSwing(KneeSwing::Race(mode)),
+            true,
+            10.0,
+            seed,
+        );
+        r.result.as_ref().expect("race runs");
+        // Seed 002 §8: the steady state is the second half of the trial.
+        swing_frequency(&r.log, 5000)
+    };
+    for seed in 1..=3 {
+        let fu = race(RaceMode::Uncoupled, "race-uncoupled", seed);
+        let fb = race(RaceMode::Baseline, "race-baseline", seed);
+        let fa = race(RaceMode::Assist, "race-assist", seed);
+        eprintln!(
+            "seed {seed}: race steady-state swing frequency uncoupled {fu:.3} Hz, baseline {fb:.3} Hz, assist {fa:.3} Hz"
+        );
+        assert!(fb > 0.2, "seed {seed}: the baseline leg swings ({fb} Hz)");
+        assert!(
+            fb < fu,
+            "seed {seed}: the exoskeleton's inertia lowers the swing frequency: baseline {fb:.3} Hz vs uncoupled {fu:.3} Hz"
+        );
+        assert!(
+            fa > fb,
+            "seed {seed}: inertia compensation raises the swing frequency: {fa:.3} Hz vs baseline {fb:.3} Hz"
+        );
+    }
 }
 
 #[test]
