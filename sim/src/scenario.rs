@@ -196,14 +196,16 @@ impl Scenario {
         let mut stair_spec = None;
         let (stabiliser, duration) = match kind {
             Kind::KneeSwing(v) => {
-                // Seated high enough for the foot to hang free; thighs horizontal on the seat,
-                // whose front edge is 0.28 m behind the knee so that the shank can swing back
-                // past hanging without touching it (seed 002's subjects sit on a high seat).
+                // Seated high enough for the foot to hang free, thighs horizontal (the
+                // stabiliser holds the pelvis), on a seat that ends 0.12 m behind the hips, so
+                // that the heel clears it when the shank swings back past hanging: with the
+                // edge under the thigh the heel struck it every swing (at 0.42 rad of flexion
+                // with the edge 0.28 m behind the knee, 0.77 rad at 0.41 m) and set the swing.
                 world.pelvis = [0.0, 0.75];
                 world.angles = [FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, FRAC_PI_2];
                 world.blocks.push(Block {
-                    center: [-0.05, 0.35],
-                    half: [0.20, 0.35],
+                    center: [-0.31, 0.35],
+                    half: [0.19, 0.35],
                 });
                 // Seed 002 §7.3's k_h is the hanging shank's gravity, already in the model.
                 for knee in [1, 3] {
