@@ -1,11 +1,12 @@
 //! The scenarios: for each task the world, the initial posture, the wearer's reference motion,
 //! the stabiliser's share of the body weight, and the task code sent to the controller.
 //!
-//! Reference trajectories are smooth periodic or piecewise-cosine curves shaped after normal
-//! adult kinematics (walking: hip +25° at heel strike to −10° at push-off, knee stance bump
-//! 15° and swing peak 60°; sit-to-stand: trunk lean then simultaneous hip and knee extension;
-//! stair ascent: hip about 60° and knee about 65° at foot contact, knee 95° in swing). Signs
-//! follow docs/conventions.md.
+//! The walk and the stairs are planned in the world (foot placement, a pelvis path, two-link
+//! inverse kinematics), so that both legs agree with the ground in double support. The other
+//! references are smooth periodic or piecewise-cosine curves shaped after normal adult
+//! kinematics (walking support: hip +25° at heel strike to −10° at push-off, knee stance bump
+//! 15° and swing peak 60°; sit-to-stand: trunk lean then simultaneous hip and knee extension).
+//! Signs follow docs/conventions.md.
 
 use crate::model::{Block, WorldSpec};
 use crate::wearer::{Reference, WearerSpec};
@@ -231,9 +232,8 @@ impl Scenario {
                 )
             }
             Kind::Walk => {
-                let r = walk_reference(0.0, WALK_PERIOD, 0.0);
-                world.angles = r.angle;
-                world.pelvis[1] = stance_height(&r.angle);
+                world.angles = walk_plan(0.0);
+                world.pelvis[1] = WALK_PELVIS_Z;
                 (free, 20.0)
             }
             Kind::WalkSupport => {
@@ -323,7 +323,7 @@ impl Scenario {
                 let knee = FRAC_PI_2 + knee_swing_offset(v, t);
                 [FRAC_PI_2, knee, FRAC_PI_2, FRAC_PI_2]
             }
-            Kind::Walk => walk_reference(t, WALK_PERIOD, 0.0).angle,
+            Kind::Walk => walk_plan(t),
             Kind::WalkSupport => {
                 // Stand still, shift weight, then walk slowly (patients' gait is slow).
                 let start = 2.0;
@@ -403,13 +403,6 @@ pub const SUPPORT_SPEED: f32 = 0.4;
 pub const STAIR_PERIOD: f32 = 2.2;
 /// Where the first riser stands, m ahead of the start.
 pub const STAIR_START: f32 = 0.30;
-
-/// Height of the hip above the floor with a leg in posture `a` standing on its foot.
-fn stance_height(a: &[f32; JOINTS]) -> f32 {
-    let (thigh, shank) = (0.4287, 0.4305);
-    let h = |hip: f32, knee: f32| thigh * hip.cos() + shank * (hip - knee).cos() + 0.0683;
-    h(a[0], a[1]).max(h(a[2], a[3]))
-}
 
 /// Periodic bump centred at phase `c` with width `w` (both in cycles).
 fn bump(phase: f32, c: f32, w: f32) -> f32 {
@@ -552,6 +545,93 @@ fn stairs_plan(
         angles[2 * leg + 1] = knee;
     }
     (angles, px, pz)
+}
+
+/// Pelvis height of the planned walk, m (legs slightly flexed so both reach the floor in
+/// double support).
+const WALK_PELVIS_Z: f32 = 0.87;
+/// Share of the gait cycle a foot is on the floor (normal walking: 60 %).
+const WALK_STANCE: f32 = 0.6;
+/// How far ahead of the pelvis the heel lands, m.
+const WALK_HEEL_AHEAD: f32 = 0.22;
+/// Swing-foot clearance, m.
+const WALK_CLEARANCE: f32 = 0.08;
+/// The foot's contact spheres relative to the ankle (URDF `*_heel`, `*_toe`): forward offsets,
+/// the common height offset, the radius.
+const HEEL_X: f32 = -0.0665;
+const TOE_X: f32 = 0.1995;
+const SPHERE_Z: f32 = -0.0483;
+const SPHERE_R: f32 = 0.02;
+
+/// Ankle position of a stance foot whose heel sphere landed at `heel_x`, with the shank (and,
+/// the ankle being rigid, the foot) pitched by `beta` (> 0: ankle behind the knee, toe down):
+/// the foot rocks on the heel sphere before foot-flat and on the toe sphere after.
+fn rocker_ankle(heel_x: f32, beta: f32) -> (f32, f32) {
+    let (sb, cb) = beta.sin_cos();
+    let (cx, pivot_x) = if beta < 0.0 {
+        (HEEL_X, heel_x)
+    } else {
+        (TOE_X, heel_x + TOE_X - HEEL_X)
+    };
+    let ox = cb * cx + sb * SPHERE_Z;
+    let oz = -sb * cx + cb * SPHERE_Z;
+    (pivot_x - ox, SPHERE_R - oz)
+}
+
+/// Hip and knee angles of a stance leg (pelvis at `(px, pz)`, trunk at `pitch`) whose heel
+/// landed at `heel_x`: inverse kinematics to the rocker's ankle, which depends on the shank's
+/// pitch, so a few fixed-point iterations.
+fn stance_leg(px: f32, pz: f32, pitch: f32, heel_x: f32) -> (f32, f32) {
+    let mut beta = 0.0;
+    let mut out = (0.0, 0.0);
+    for _ in 0..6 {
+        let (ax, az) = rocker_ankle(heel_x, beta);
+        out = leg_ik(ax - px, az - pz, pitch);
+        // Shank angle from the vertical, ankle forward positive: thigh − knee.
+        beta = -(out.0 - pitch - out.1);
+    }
+    out
+}
+
+/// Level walking planned in the world, the way the stairs are: the pelvis moves at
+/// [`WALK_SPEED`] at constant height; each foot lands [`WALK_HEEL_AHEAD`] ahead of the pelvis,
+/// stays on the floor for [`WALK_STANCE`] of the cycle rocking heel-to-toe (rigid ankle), and
+/// swings to its next landing; joint angles by inverse kinematics, so both legs agree with the
+/// floor in double support. Left heel strike at t = 0, right half a cycle later.
+fn walk_plan(t: f32) -> [f32; JOINTS] {
+    let period = WALK_PERIOD;
+    let pelvis = |t: f32| WALK_SPEED * t;
+    let heel_at = |strike: f32| pelvis(strike) + WALK_HEEL_AHEAD;
+    let mut angles = [0.0; JOINTS];
+    for leg in 0..2 {
+        let p = (t / period + 0.5 * leg as f32).rem_euclid(1.0);
+        let (hip, knee) = if p < WALK_STANCE {
+            stance_leg(pelvis(t), WALK_PELVIS_Z, 0.0, heel_at(t - p * period))
+        } else {
+            let lift = t - (p - WALK_STANCE) * period;
+            let land = t + (1.0 - p) * period;
+            let heel_lift = heel_at(lift - WALK_STANCE * period);
+            let (h0, k0) = stance_leg(pelvis(lift), WALK_PELVIS_Z, 0.0, heel_lift);
+            let a0 = ankle_of(pelvis(lift), WALK_PELVIS_Z, h0, k0);
+            let (h1, k1) = stance_leg(pelvis(land), WALK_PELVIS_Z, 0.0, heel_at(land));
+            let a1 = ankle_of(pelvis(land), WALK_PELVIS_Z, h1, k1);
+            let sw = (p - WALK_STANCE) / (1.0 - WALK_STANCE);
+            let x = a0.0 + (a1.0 - a0.0) * smooth(sw, 0.0, 1.0);
+            let z = a0.1 + (a1.1 - a0.1) * sw + WALK_CLEARANCE * (PI * sw).sin();
+            leg_ik(x - pelvis(t), z - WALK_PELVIS_Z, 0.0)
+        };
+        angles[2 * leg] = hip;
+        angles[2 * leg + 1] = knee;
+    }
+    angles
+}
+
+/// Ankle position of a leg at `(hip, knee)` with the pelvis at `(px, pz)`, trunk upright.
+fn ankle_of(px: f32, pz: f32, hip: f32, knee: f32) -> (f32, f32) {
+    (
+        px + THIGH * hip.sin() + SHANK * (hip - knee).sin(),
+        pz - THIGH * hip.cos() - SHANK * (hip - knee).cos(),
+    )
 }
 
 /// The knee's offset from hanging for the seated swings, rad (flexion positive).

@@ -85,11 +85,12 @@ fn walk_phases_alternate_on_the_other_foots_frf() {
 
 /// Seed 000 §4.2.1 / Fig. 9a: the hip assist (+8 N m in phase 1, −8 N m in phase 2) lowers the
 /// activation of the hip flexor in phase 1 and of the hip extensor in phase 2, the muscles it
-/// assists (activation level A, eq (1), muscle torque as the proxy), summed over both legs.
+/// assists (activation level A, eq (1), muscle torque as the proxy), summed over both legs; and
+/// the wearer's total effort J_τm (eq (12)) after the first step is lower than unassisted.
 #[test]
-fn walk_assist_lowers_the_activation_of_the_assisted_hip_muscles() {
-    let on = run(CONTROLLER, "walk-effort-on", Kind::Walk, true, 5.0, 1);
-    let off = run(CONTROLLER, "walk-effort-off", Kind::Walk, false, 5.0, 1);
+fn walk_assist_lowers_the_activation_of_the_assisted_hip_muscles_and_the_effort() {
+    let on = run(CONTROLLER, "walk-effort-on", Kind::Walk, true, 10.0, 1);
+    let off = run(CONTROLLER, "walk-effort-off", Kind::Walk, false, 10.0, 1);
     on.result.as_ref().expect("assisted walk runs");
     off.result.as_ref().expect("unassisted walk runs");
     let total = |log: &LogContents| -> f64 {
@@ -106,6 +107,13 @@ fn walk_assist_lowers_the_activation_of_the_assisted_hip_muscles() {
     assert!(
         a_on < a_off,
         "assisted hip-muscle activation {a_on:.2} N m should be below unassisted {a_off:.2} N m"
+    );
+    let sum = |e: [f64; 4]| e.iter().sum::<f64>();
+    let (e_on, e_off) = (effort(&on.log.truths, 1000), effort(&off.log.truths, 1000));
+    eprintln!("walk effort J_tm on {e_on:.1?} off {e_off:.1?}");
+    assert!(
+        sum(e_on) < sum(e_off),
+        "assisted walk effort {e_on:.1?} should be below unassisted {e_off:.1?}"
     );
 }
 
