@@ -371,6 +371,7 @@ fn lockstep(
     };
     let dof_i = exo_inertia(scenario.world.exo_attached);
     let mut acc = [0.0f32; JOINTS];
+    let mut sensed = [0.0f32; JOINTS];
 
     for k in 0..ticks {
         let t = k as f32 * DT;
@@ -392,11 +393,9 @@ fn lockstep(
         }
 
         let st = model.state();
-        // The torque sensor's bandwidth: a first-order low-pass at 50 Hz on the acceleration
-        // term (contact impacts would otherwise show as kN m spikes no real sensor passes).
+        // Joint acceleration by backward difference of the physics velocity.
         for j in 0..JOINTS {
-            let raw = (st.velocity[j] - prev_velocity[j]) / DT;
-            acc[j] += (raw - acc[j]) * SENSOR_ALPHA;
+            acc[j] = (st.velocity[j] - prev_velocity[j]) / DT;
         }
         prev_velocity = st.velocity;
 
@@ -421,7 +420,11 @@ fn lockstep(
                 - last_applied[j];
             sensor.angle[j] = st.angle[j] + noise.gauss(NOISE[0]);
             sensor.velocity[j] = st.velocity[j] + noise.gauss(NOISE[1]);
-            sensor.interaction_torque[j] = (interaction + noise.gauss(NOISE[2]))
+            // The sensor's bandwidth: a first-order low-pass at 50 Hz on the whole torque it
+            // transmits (contact impacts would otherwise show as kN m spikes no real sensor
+            // passes), so the actuator's share is delayed exactly as the inertial one is.
+            sensed[j] += (interaction - sensed[j]) * SENSOR_ALPHA;
+            sensor.interaction_torque[j] = (sensed[j] + noise.gauss(NOISE[2]))
                 .clamp(-TORQUE_SENSOR_RANGE, TORQUE_SENSOR_RANGE);
         }
         for leg in 0..LEGS {
