@@ -206,103 +206,99 @@ pub(crate) mod codec {
         }
     }
 
-    /// `uint64`.
-    pub(crate) mod uint64 {
-        use super::*;
-        pub(crate) const TYPE: i32 = ty::UINT64;
-        pub(crate) const REPEATED: bool = false;
-        pub(crate) const fn len(_: &u64) -> usize {
-            1
-        }
-        pub(crate) fn encode(v: &u64, field: u32, out: &mut Vec<u8>) {
-            put_tag(out, field, WT_VARINT);
-            put_varint(out, *v);
-        }
-        pub(crate) fn merge(
-            v: &mut u64,
-            _count: &mut usize,
-            wt: u8,
-            r: &mut Reader<'_>,
-            name: &'static str,
-        ) -> Result<(), DecodeError> {
-            if wt != WT_VARINT {
-                return Err(wire(name, wt, "varint"));
-            }
-            *v = r.varint()?;
-            Ok(())
-        }
-        pub(crate) fn check(_: &u64, _: usize, _: &'static str) -> Result<(), DecodeError> {
-            Ok(())
-        }
+    /// A value that does not fit the frame's field is corrupt, never silently truncated.
+    fn narrow<T: TryFrom<u64>>(x: u64, field: &'static str) -> Result<T, DecodeError> {
+        T::try_from(x).map_err(|_| DecodeError::OutOfRange { field, value: x })
     }
 
-    /// `uint32`.
-    pub(crate) mod uint32 {
-        use super::*;
-        pub(crate) const TYPE: i32 = ty::UINT32;
-        pub(crate) const REPEATED: bool = false;
-        pub(crate) const fn len(_: &u32) -> usize {
-            1
-        }
-        pub(crate) fn encode(v: &u32, field: u32, out: &mut Vec<u8>) {
-            put_tag(out, field, WT_VARINT);
-            put_varint(out, u64::from(*v));
-        }
-        pub(crate) fn merge(
-            v: &mut u32,
-            _count: &mut usize,
-            wt: u8,
-            r: &mut Reader<'_>,
-            name: &'static str,
-        ) -> Result<(), DecodeError> {
-            if wt != WT_VARINT {
-                return Err(wire(name, wt, "varint"));
+    /// A scalar integer carried as a protobuf varint (`uint64`, `uint32`, or a `u8` code,
+    /// which has the same wire form as an enum).
+    macro_rules! varint_scalar {
+        ($(#[$doc:meta])* $name:ident, $t:ty, $proto:ident) => {
+            $(#[$doc])*
+            pub(crate) mod $name {
+                use super::*;
+                pub(crate) const TYPE: i32 = ty::$proto;
+                pub(crate) const REPEATED: bool = false;
+                pub(crate) const fn len(_: &$t) -> usize {
+                    1
+                }
+                pub(crate) fn encode(v: &$t, field: u32, out: &mut Vec<u8>) {
+                    put_tag(out, field, WT_VARINT);
+                    put_varint(out, u64::from(*v));
+                }
+                pub(crate) fn merge(
+                    v: &mut $t,
+                    _count: &mut usize,
+                    wt: u8,
+                    r: &mut Reader<'_>,
+                    name: &'static str,
+                ) -> Result<(), DecodeError> {
+                    if wt != WT_VARINT {
+                        return Err(wire(name, wt, "varint"));
+                    }
+                    *v = narrow(r.varint()?, name)?;
+                    Ok(())
+                }
+                pub(crate) fn check(_: &$t, _: usize, _: &'static str) -> Result<(), DecodeError> {
+                    Ok(())
+                }
             }
-            let x = r.varint()?;
-            *v = u32::try_from(x).map_err(|_| DecodeError::OutOfRange {
-                field: name,
-                value: x,
-            })?;
-            Ok(())
-        }
-        pub(crate) fn check(_: &u32, _: usize, _: &'static str) -> Result<(), DecodeError> {
-            Ok(())
-        }
+        };
     }
 
-    /// A `u8` code as `uint32` (or an enum, which has the same wire form).
-    pub(crate) mod code {
-        use super::*;
-        pub(crate) const TYPE: i32 = ty::UINT32;
-        pub(crate) const REPEATED: bool = false;
-        pub(crate) const fn len(_: &u8) -> usize {
-            1
-        }
-        pub(crate) fn encode(v: &u8, field: u32, out: &mut Vec<u8>) {
-            put_tag(out, field, WT_VARINT);
-            put_varint(out, u64::from(*v));
-        }
-        pub(crate) fn merge(
-            v: &mut u8,
-            _count: &mut usize,
-            wt: u8,
-            r: &mut Reader<'_>,
-            name: &'static str,
-        ) -> Result<(), DecodeError> {
-            if wt != WT_VARINT {
-                return Err(wire(name, wt, "varint"));
+    /// A fixed-size integer array carried as a packed `repeated uint32` (or repeated enum).
+    macro_rules! varint_array {
+        ($(#[$doc:meta])* $name:ident, $t:ty) => {
+            $(#[$doc])*
+            pub(crate) mod $name {
+                use super::*;
+                pub(crate) const TYPE: i32 = ty::UINT32;
+                pub(crate) const REPEATED: bool = true;
+                pub(crate) const fn len<const N: usize>(_: &[$t; N]) -> usize {
+                    N
+                }
+                pub(crate) fn encode<const N: usize>(v: &[$t; N], field: u32, out: &mut Vec<u8>) {
+                    put_packed(out, field, v.iter().map(|&x| u64::from(x)));
+                }
+                pub(crate) fn merge<const N: usize>(
+                    v: &mut [$t; N],
+                    count: &mut usize,
+                    wt: u8,
+                    r: &mut Reader<'_>,
+                    name: &'static str,
+                ) -> Result<(), DecodeError> {
+                    merge_varints(count, wt, r, name, |i, x| {
+                        let x: $t = narrow(x, name)?;
+                        if let Some(slot) = v.get_mut(i) {
+                            *slot = x;
+                        }
+                        Ok(())
+                    })
+                }
+                pub(crate) fn check<const N: usize>(
+                    _: &[$t; N],
+                    count: usize,
+                    name: &'static str,
+                ) -> Result<(), DecodeError> {
+                    check_len(name, count, N)
+                }
             }
-            let x = r.varint()?;
-            *v = u8::try_from(x).map_err(|_| DecodeError::OutOfRange {
-                field: name,
-                value: x,
-            })?;
-            Ok(())
-        }
-        pub(crate) fn check(_: &u8, _: usize, _: &'static str) -> Result<(), DecodeError> {
-            Ok(())
-        }
+        };
     }
+
+    varint_scalar!(
+        /// `uint64`.
+        uint64, u64, UINT64
+    );
+    varint_scalar!(
+        /// `uint32`.
+        uint32, u32, UINT32
+    );
+    varint_scalar!(
+        /// A `u8` code as `uint32` (or an enum, which has the same wire form).
+        code, u8, UINT32
+    );
 
     /// `bool`.
     pub(crate) mod boolean {
@@ -481,81 +477,14 @@ pub(crate) mod codec {
         }
     }
 
-    /// `repeated uint32` (packed) for a `[u32; N]`.
-    pub(crate) mod uint32s {
-        use super::*;
-        pub(crate) const TYPE: i32 = ty::UINT32;
-        pub(crate) const REPEATED: bool = true;
-        pub(crate) const fn len<const N: usize>(_: &[u32; N]) -> usize {
-            N
-        }
-        pub(crate) fn encode<const N: usize>(v: &[u32; N], field: u32, out: &mut Vec<u8>) {
-            put_packed(out, field, v.iter().map(|&x| u64::from(x)));
-        }
-        pub(crate) fn merge<const N: usize>(
-            v: &mut [u32; N],
-            count: &mut usize,
-            wt: u8,
-            r: &mut Reader<'_>,
-            name: &'static str,
-        ) -> Result<(), DecodeError> {
-            merge_varints(count, wt, r, name, |i, x| {
-                let x = u32::try_from(x).map_err(|_| DecodeError::OutOfRange {
-                    field: name,
-                    value: x,
-                })?;
-                if let Some(slot) = v.get_mut(i) {
-                    *slot = x;
-                }
-                Ok(())
-            })
-        }
-        pub(crate) fn check<const N: usize>(
-            _: &[u32; N],
-            count: usize,
-            name: &'static str,
-        ) -> Result<(), DecodeError> {
-            check_len(name, count, N)
-        }
-    }
-
-    /// `repeated uint32` (packed, or a repeated enum) for a `[u8; N]` of codes.
-    pub(crate) mod codes {
-        use super::*;
-        pub(crate) const TYPE: i32 = ty::UINT32;
-        pub(crate) const REPEATED: bool = true;
-        pub(crate) const fn len<const N: usize>(_: &[u8; N]) -> usize {
-            N
-        }
-        pub(crate) fn encode<const N: usize>(v: &[u8; N], field: u32, out: &mut Vec<u8>) {
-            put_packed(out, field, v.iter().map(|&x| u64::from(x)));
-        }
-        pub(crate) fn merge<const N: usize>(
-            v: &mut [u8; N],
-            count: &mut usize,
-            wt: u8,
-            r: &mut Reader<'_>,
-            name: &'static str,
-        ) -> Result<(), DecodeError> {
-            merge_varints(count, wt, r, name, |i, x| {
-                let x = u8::try_from(x).map_err(|_| DecodeError::OutOfRange {
-                    field: name,
-                    value: x,
-                })?;
-                if let Some(slot) = v.get_mut(i) {
-                    *slot = x;
-                }
-                Ok(())
-            })
-        }
-        pub(crate) fn check<const N: usize>(
-            _: &[u8; N],
-            count: usize,
-            name: &'static str,
-        ) -> Result<(), DecodeError> {
-            check_len(name, count, N)
-        }
-    }
+    varint_array!(
+        /// `repeated uint32` (packed) for a `[u32; N]`.
+        uint32s, u32
+    );
+    varint_array!(
+        /// `repeated uint32` (packed, or a repeated enum) for a `[u8; N]` of codes.
+        codes, u8
+    );
 
     /// `bytes` for a reserved `[u8; N]`: written only when not all zero (it is zero by
     /// contract), so a normal frame pays nothing for it, and read back bit-exact either way.
