@@ -40,6 +40,9 @@ fn transitions(log: &LogContents) -> Vec<(u64, Leg, Phase, Phase)> {
         .collect()
 }
 
+/// Longest phase 2 of a walking leg, ticks (1 ms): phase 2 lasts ≈ 0.8 s of the 1.1 s cycle.
+const P2_MAX_TICKS: u64 = 1300;
+
 #[test]
 fn walk_phases_alternate_on_the_other_foots_frf() {
     let c = Config::default();
@@ -79,6 +82,39 @@ fn walk_phases_alternate_on_the_other_foots_frf() {
             && per_leg.get(&Leg::Right).copied().unwrap_or(0) >= 2,
         "each leg goes through phase 2 at least twice in 5 s: {per_leg:?}"
     );
+
+    // Every step is detected: a missed heel strike of the other foot leaves a leg in phase 2
+    // for a second gait cycle (≈ 2 s, the cycle being 1.1 s) or times it out to idle.
+    let end = on.log.sensors.last().map_or(0, |s| s.tick);
+    for leg in Leg::ALL {
+        let mut entered: Option<u64> = None;
+        for (tick, l, from, to) in &tr {
+            if *l != leg {
+                continue;
+            }
+            if *from == Phase::P2
+                && let Some(t0) = entered.take()
+            {
+                assert!(
+                    tick - t0 < P2_MAX_TICKS,
+                    "{leg:?} stayed in phase 2 from tick {t0} to {tick}: a step was missed"
+                );
+            }
+            if *to == Phase::P2 {
+                entered = Some(*tick);
+            }
+            assert!(
+                *to != Phase::Idle,
+                "{leg:?} timed out to idle at tick {tick}: {tr:?}"
+            );
+        }
+        if let Some(t0) = entered {
+            assert!(
+                end.saturating_sub(t0) < P2_MAX_TICKS,
+                "{leg:?} in phase 2 from tick {t0} to the end ({end})"
+            );
+        }
+    }
 
     assert_eq!(python_check(&on.path), None);
 }
