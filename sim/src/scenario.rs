@@ -619,9 +619,10 @@ fn walk_plan(t: f32) -> [f32; JOINTS] {
             let x = a0.0 + (a1.0 - a0.0) * smooth(sw, 0.0, 1.0);
             // The foot arrives at the floor with zero vertical velocity (both terms have zero
             // slope at the ends of the swing), as a human heel does. With a `sin(π sw)`
-            // clearance it came down at ≈ 0.6 m/s: the rigid heel sphere bounced off the floor
-            // after ≈ 20–40 ms at 100–190 N and the foot went on to its toe, so the other leg's
-            // 2 -> 1 transition (heel FRF > 180 N, seed 000 §3.3.1) missed every other step.
+            // clearance the plan still moved it down at ≈ 0.6 m/s at contact: the heel sphere
+            // touched for only ≈ 20–40 ms at 100–190 N before the foot went on to its toe, so
+            // the other leg's 2 -> 1 transition (heel FRF > 180 N, seed 000 §3.3.1) missed
+            // every other step.
             let lift_then_lower = WALK_CLEARANCE * (PI * sw).sin().powi(2);
             let z = a0.1 + (a1.1 - a0.1) * smooth(sw, 0.0, 1.0) + lift_then_lower;
             leg_ik(x - pelvis(t), z - WALK_PELVIS_Z, 0.0)
