@@ -69,22 +69,23 @@ pub fn effort(truths: &[TruthFrame], from_tick: u64) -> [f64; JOINTS] {
     sum.map(|s| s / n.max(1) as f64)
 }
 
-/// Checks the MCAP file with Python's `mcap` package (tests/python/check_mcap.py). Returns the
-/// script's complaint if it failed, `None` if it passed.
+/// Checks the MCAP file with Python's `mcap` package (tests/python/check_mcap.py), in the
+/// project's on-demand Python environment (`exo-pyenv`). Returns the script's complaint if it
+/// failed, `None` if it passed.
 pub fn python_check(path: &std::path::Path) -> Option<String> {
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("python/check_mcap.py");
-    let out = std::process::Command::new("python3")
-        .arg(&script)
-        .arg(path)
-        .output();
-    match out {
+    let env = match exo_pyenv::get() {
+        Ok(env) => env,
+        Err(e) => return Some(e.to_string()),
+    };
+    match env.command().arg(&script).arg(path).output() {
         Ok(o) if o.status.success() => None,
         Ok(o) => Some(format!(
             "check_mcap.py failed ({}): {}",
             o.status,
             String::from_utf8_lossy(&o.stderr)
         )),
-        Err(e) => Some(format!("cannot run python3: {e}")),
+        Err(e) => Some(format!("cannot run {}: {e}", env.python().display())),
     }
 }
 
