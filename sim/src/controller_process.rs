@@ -59,7 +59,7 @@ fn run(args: &Args) -> Result<ExitCode> {
         None => Config::default(),
     };
     let mut controller = Controller::new(&config)
-        .map_err(|e| anyhow::anyhow!("the profile's configuration is invalid: {e:?}"))?;
+        .map_err(|e| anyhow::anyhow!("the profile's configuration is invalid: {e}"))?;
     let ports = ControllerPorts::open(&args.run_id, Duration::from_millis(args.startup_timeout_ms))
         .context("connecting to the simulator")?;
 

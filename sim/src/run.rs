@@ -182,7 +182,7 @@ pub fn run(opts: &Options, mut on_tick: impl FnMut(u64, u64)) -> Result<Summary>
     let config = scenario_config(scenario.kind, opts.assist, &opts.config);
     config
         .validate()
-        .map_err(|e| anyhow!("the controller configuration is invalid: {e:?}"))?;
+        .map_err(|e| anyhow!("the controller configuration is invalid: {e}"))?;
     let profile_toml = exo_profile::to_toml_string(&config);
     let ticks = (opts.duration.max(0.0) / DT).round() as u64;
 

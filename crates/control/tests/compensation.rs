@@ -6,14 +6,19 @@ use exo_control::compensation::biquad::{self, Biquad, Cascade};
 use exo_control::compensation::impedance::impedance_torque;
 use exo_control::compensation::observer::KalmanObserver;
 use exo_control::compensation::{
-    AdmittanceConfig, Compensation, CompensationConfig, CompensationConfigError as E,
-    CompensationInput, CompensationOutput, EstimateSource, KneeImpedanceConfig, ObserverConfig,
-    defaults,
+    AdmittanceConfig, Compensation, CompensationConfig, CompensationInput, CompensationOutput,
+    EstimateSource, KneeImpedanceConfig, ObserverConfig, defaults,
 };
+use exo_control::config::{ConfigErrorKind as E, TorqueSensorLocation};
 use exo_control::frames::{JOINTS, Joint};
 use proptest::prelude::*;
 
 const RATE: f32 = 1000.0;
+
+/// The rule a compensation configuration breaks, if any (torque sensor at the cuff).
+fn rule(c: &CompensationConfig) -> Result<(), E> {
+    c.validate(TorqueSensorLocation::Cuff).map_err(|e| e.kind)
+}
 
 fn cascade_magnitude(sos: &[[f32; 6]], f: f32) -> f32 {
     sos.iter().map(|s| biquad::magnitude(s, f, RATE)).product()
@@ -147,7 +152,7 @@ fn zero_order_hold_matches_a_fine_step_simulation() {
     };
     let mut cfg = CompensationConfig::default();
     cfg.left_knee.admittance = c;
-    assert_eq!(cfg.validate(), Err(E::AdmittanceDiscretisationMismatch));
+    assert_eq!(rule(&cfg), Err(E::AdmittanceDiscretisationMismatch));
     let fine = |q0: [f64; 3], tau: f64| {
         let (i, b, k) = (0.05, -0.3, 4.0);
         let mut q = q0;
@@ -178,7 +183,7 @@ fn zero_order_hold_matches_a_fine_step_simulation() {
     let g = fine([0.0; 3], 1.0);
     c.gamma = g.map(|v| v as f32);
     cfg.left_knee.admittance = c;
-    assert_eq!(cfg.validate(), Ok(()));
+    assert_eq!(rule(&cfg), Ok(()));
     check(&c);
 }
 
@@ -292,7 +297,7 @@ fn lq_closed_loop_poles_are_inside_the_unit_circle() {
     // The validation rule that guards the same property rejects a sign-flipped gain.
     let mut cfg = CompensationConfig::default();
     cfg.right_knee.admittance.lq_gain = [-k[0] as f32, -k[1] as f32, -k[2] as f32];
-    assert_eq!(cfg.validate(), Err(E::TrackerUnstable));
+    assert_eq!(rule(&cfg), Err(E::TrackerUnstable));
 }
 
 #[test]
@@ -376,11 +381,11 @@ fn difference_estimator_recovers_ramp_velocity_and_passes_measured_velocity() {
 #[test]
 fn every_validation_rule_has_its_own_error() {
     let ok = CompensationConfig::default();
-    assert_eq!(ok.validate(), Ok(()));
+    assert_eq!(rule(&ok), Ok(()));
     let knee = |f: &dyn Fn(&mut CompensationConfig)| {
         let mut c = ok;
         f(&mut c);
-        c.validate()
+        rule(&c)
     };
     type Case<'a> = (&'a dyn Fn(&mut CompensationConfig), E);
     let cases: [Case; 16] = [
@@ -456,11 +461,6 @@ fn every_validation_rule_has_its_own_error() {
         knee(&|c| c.left_knee.impedance.virtual_inertia = -0.020),
         Ok(())
     );
-    // Every error has a distinct name.
-    let mut names: Vec<&str> = cases.iter().map(|(_, e)| e.name()).collect();
-    names.sort_unstable();
-    names.dedup();
-    assert_eq!(names.len(), 13);
 }
 
 #[test]
@@ -529,7 +529,7 @@ fn assert_finite(out: &CompensationOutput) {
 #[test]
 fn invalid_or_disabled_joint_gives_zero_torque_terms() {
     let cfg = all_on();
-    assert_eq!(cfg.validate(), Ok(()));
+    assert_eq!(rule(&cfg), Ok(()));
     let mut comp = Compensation::new(&cfg);
     let mut out = CompensationOutput::default();
     let mut input = CompensationInput {

@@ -1,7 +1,8 @@
 //! `Config::validate`: the seed defaults are valid, and each rule has a test that breaks it
-//! and expects its own `ConfigError` variant. A bad config never builds a controller.
+//! and expects its own `ConfigErrorKind`, the field it names, and a message that names it. A bad config never builds a controller.
 
-use exo_control::{Config, ConfigError, Controller};
+use exo_control::config::ConfigErrorKind;
+use exo_control::{Config, Controller};
 
 #[test]
 fn the_seed_defaults_are_valid_and_are_the_seed_values() {
@@ -38,149 +39,250 @@ fn the_seed_defaults_are_valid_and_are_the_seed_values() {
     assert_eq!(p.swing_gains.k_hat, [0.10; 4]);
 }
 
-/// Defines one test: mutate a default config, expect `error` from validate and from new.
+/// Defines one test: mutate a default config, expect the rule `kind` broken at `field` from
+/// validate and from new, and a message that names the field.
 macro_rules! rule {
-    ($name:ident, $error:expr, |$c:ident| $mutate:expr) => {
+    ($name:ident, $kind:ident, $field:literal, |$c:ident| $mutate:expr) => {
         #[test]
         fn $name() {
             let mut $c = Config::default();
             $mutate;
-            assert_eq!($c.validate(), Err($error));
-            assert_eq!(Controller::new(&$c).err(), Some($error));
+            let e = $c.validate().expect_err("the rule is broken");
+            assert_eq!(e.kind, ConfigErrorKind::$kind, "{e}");
+            assert_eq!(e.field.to_string(), $field, "{e}");
+            assert!(e.to_string().starts_with($field), "{e}");
+            assert_eq!(Controller::new(&$c).err().map(|e| e.kind), Some(e.kind));
         }
     };
 }
 
-rule!(nan_is_rejected, ConfigError::NotFinite, |c| c
+rule!(nan_is_rejected, NotFinite, "walk.hip_assist", |c| c
     .walk
     .hip_assist =
     f32::NAN);
-rule!(infinity_is_rejected, ConfigError::NotFinite, |c| c
+rule!(infinity_is_rejected, NotFinite, "gait.knee[3]", |c| c
     .gait
     .knee[3] =
     f32::INFINITY);
 rule!(
     sensor_limits_inverted,
-    ConfigError::SensorLimitsInverted,
+    SensorLimitsInverted,
+    "sensors.frf_max",
     |c| c.sensors.frf_max = -10.0
 );
-rule!(debounce_zero, ConfigError::DebounceZero, |c| c
+rule!(debounce_zero, DebounceZero, "debounce.ticks", |c| c
     .debounce
-    .ticks = 0);
-rule!(hysteresis_negative, ConfigError::HysteresisNegative, |c| {
-    c.debounce.frf_hysteresis = -1.0
-});
-rule!(ramp_zero, ConfigError::RampZero, |c| c.ramp.assist_ticks =
+    .ticks =
+    0);
+rule!(
+    hysteresis_negative,
+    HysteresisOutOfRange,
+    "debounce.frf_hysteresis",
+    |c| c.debounce.frf_hysteresis = -1.0
+);
+rule!(
+    hysteresis_too_wide,
+    HysteresisOutOfRange,
+    "debounce.angle_hysteresis",
+    |c| c.debounce.angle_hysteresis = 0.5
+);
+rule!(ramp_zero, RampZero, "ramp.assist_ticks", |c| c
+    .ramp
+    .assist_ticks =
     0);
 rule!(
     walk_threshold_beyond_sensor,
-    ConfigError::FrfThresholdOutOfRange,
+    FrfThresholdOutOfRange,
+    "walk.front_threshold",
     |c| c.walk.front_threshold = 2500.0
 );
 rule!(
     walk_threshold_not_positive,
-    ConfigError::FrfThresholdOutOfRange,
+    FrfThresholdOutOfRange,
+    "walk.rear_threshold",
     |c| c.walk.rear_threshold = 0.0
 );
-rule!(assist_negative, ConfigError::AssistNegative, |c| c
+rule!(
+    stairs_threshold_names_which,
+    FrfThresholdOutOfRange,
+    "stairs.own_front_threshold",
+    |c| c.stairs.own_front_threshold = -3.0
+);
+rule!(assist_negative, AssistNegative, "walk.hip_assist", |c| c
     .walk
     .hip_assist =
     -8.0);
-rule!(assist_above_limit, ConfigError::AssistAboveLimit, |c| c
-    .stairs
-    .push_knee_assist =
-    45.0);
-rule!(timeout_zero, ConfigError::TimeoutZero, |c| c
-    .stairs
-    .phase_timeout_ticks =
-    0);
+rule!(
+    assist_above_limit,
+    AssistAboveLimit,
+    "stairs.push_knee_assist",
+    |c| c.stairs.push_knee_assist = 45.0
+);
+rule!(
+    assist_absurd_is_refused_by_the_limit,
+    AssistAboveLimit,
+    "stand_up.knee_assist",
+    |c| c.stand_up.knee_assist = 1e29
+);
+rule!(
+    timeout_zero,
+    TimeoutOutOfRange,
+    "stairs.phase_timeout_ticks",
+    |c| c.stairs.phase_timeout_ticks = 0
+);
+rule!(
+    timeout_beyond_the_longest_assist,
+    TimeoutOutOfRange,
+    "walk.phase_timeout_ticks",
+    |c| c.walk.phase_timeout_ticks = 60_000
+);
 rule!(
     stand_up_thresholds_out_of_order,
-    ConfigError::StandUpThresholdsOutOfOrder,
+    StandUpThresholdsOutOfOrder,
+    "stand_up.rear_threshold",
     |c| c.stand_up.rear_threshold = 400.0
 );
 rule!(
     stand_up_ratio_out_of_range,
-    ConfigError::StandUpRatioOutOfRange,
+    StandUpRatioOutOfRange,
+    "stand_up.v_max_ratio",
     |c| c.stand_up.v_max_ratio = 1.2
 );
 rule!(
     hip_threshold_out_of_range,
-    ConfigError::AngleThresholdOutOfRange,
+    AngleThresholdOutOfRange,
+    "stairs.hip_threshold",
     |c| c.stairs.hip_threshold = 2.5
 );
 rule!(
     support_thresholds_out_of_order,
-    ConfigError::SupportThresholdsOutOfOrder,
+    SupportThresholdsOutOfOrder,
+    "walk_support.beta_toe[1]",
     |c| c.walk_support.beta_toe[1] = 80.0
 );
 rule!(
     support_duration_zero,
-    ConfigError::SupportDurationZero,
+    SupportDurationZero,
+    "walk_support.swing_ticks",
     |c| c.walk_support.swing_ticks = 0
 );
 rule!(
     wait_shorter_than_swing,
-    ConfigError::WaitShorterThanSwing,
+    WaitShorterThanSwing,
+    "walk_support.t_wait_ticks",
     |c| c.walk_support.t_wait_ticks = 800
 );
-rule!(gain_negative, ConfigError::GainNegative, |c| c
-    .walk_support
-    .landing_gains
-    .k_hat[2] =
-    -0.1);
+rule!(
+    gain_negative,
+    GainOutOfRange,
+    "walk_support.landing_gains.k_hat[2]",
+    |c| c.walk_support.landing_gains.k_hat[2] = -0.1
+);
+rule!(
+    gain_absurd,
+    GainOutOfRange,
+    "walk_support.swing_gains.k[0]",
+    |c| c.walk_support.swing_gains.k[0] = 1e9
+);
 rule!(
     reference_gain_not_positive,
-    ConfigError::ReferenceGainNotPositive,
+    ReferenceGainNotPositive,
+    "walk_support.c[0]",
     |c| c.walk_support.c[0] = 0.0
 );
-rule!(posture_out_of_range, ConfigError::PostureOutOfRange, |c| {
-    c.walk_support.support_posture[1] = -0.5
-});
+rule!(
+    posture_out_of_range,
+    PostureOutOfRange,
+    "walk_support.support_posture[1]",
+    |c| c.walk_support.support_posture[1] = -0.5
+);
 rule!(
     gait_table_out_of_range,
-    ConfigError::GaitTableOutOfRange,
+    GaitTableOutOfRange,
+    "gait.hip[5]",
     |c| c.gait.hip[5] = 2.1
 );
 rule!(
     gait_table_scaled_out_of_range,
-    ConfigError::GaitTableOutOfRange,
-    |c| c.walk_support.c[1] = 3.0
+    GaitTableOutOfRange,
+    "gait.knee[0]",
+    |c| c.walk_support.c[1] = 30.0
 );
 rule!(
     swing_segment_invalid,
-    ConfigError::SwingSegmentInvalid,
+    SwingSegmentInvalid,
+    "gait.swing_start",
     |c| c.gait.swing_start = 1.0
 );
 rule!(
     torque_limit_not_positive,
-    ConfigError::TorqueLimitNotPositive,
+    TorqueLimitOutOfRange,
+    "safety.torque_limit[3]",
     |c| c.safety.torque_limit[3] = 0.0
 );
 rule!(
+    torque_limit_absurd,
+    TorqueLimitOutOfRange,
+    "safety.torque_limit[0]",
+    |c| c.safety.torque_limit[0] = 1e30
+);
+rule!(
     rate_limit_not_positive,
-    ConfigError::RateLimitNotPositive,
+    RateLimitOutOfRange,
+    "safety.rate_limit[0]",
     |c| c.safety.rate_limit[0] = -1.0
 );
 rule!(
+    rate_limit_absurd,
+    RateLimitOutOfRange,
+    "safety.rate_limit[2]",
+    |c| c.safety.rate_limit[2] = 1e30
+);
+rule!(
     angle_limits_inverted,
-    ConfigError::AngleLimitsInverted,
+    AngleLimitsInverted,
+    "safety.angle_max[2]",
     |c| c.safety.angle_min[2] = 2.1
 );
 rule!(
     angle_limits_outside_mechanical,
-    ConfigError::AngleLimitsOutsideMechanical,
+    AngleLimitsOutsideMechanical,
+    "safety.angle_max[1]",
     |c| c.safety.angle_max[1] = 2.5
 );
 rule!(
     fade_band_out_of_range,
-    ConfigError::FadeBandOutOfRange,
+    FadeBandOutOfRange,
+    "safety.fade_band",
     |c| c.safety.fade_band = 2.0
 );
-rule!(stale_ticks_zero, ConfigError::StaleTicksZero, |c| c
-    .safety
-    .stale_ticks =
-    0);
-rule!(recovery_frames_zero, ConfigError::RecoveryFramesZero, |c| {
-    c.safety.recovery_frames = 0
-});
+rule!(
+    stale_ticks_zero,
+    StaleTicksOutOfRange,
+    "safety.stale_ticks",
+    |c| c.safety.stale_ticks = 0
+);
+rule!(
+    stale_ticks_too_long,
+    StaleTicksOutOfRange,
+    "safety.stale_ticks",
+    |c| c.safety.stale_ticks = 1000
+);
+rule!(
+    recovery_frames_zero,
+    RecoveryFramesZero,
+    "safety.recovery_frames",
+    |c| c.safety.recovery_frames = 0
+);
+rule!(
+    body_mass_out_of_range,
+    BodyMassOutOfRange,
+    "wearer.body_mass",
+    |c| c.wearer.body_mass = 5.0
+);
+rule!(
+    compensation_field_is_named,
+    InertiaGainOutOfRange,
+    "compensation.right_knee.inertia.gain",
+    |c| c.compensation.right_knee.inertia.gain = 0.2
+);

@@ -18,12 +18,12 @@ impl Noise {
     }
 }
 
-/// Counts right-leg phase changes over 10 s of noise around 180 N (rear) and 640 N (front)
+/// Counts right-leg phase changes over 9.5 s of noise around 180 N (rear) and 640 N (front)
 /// on the left foot, after one clean step into phase 1.
 fn transitions(config: &Config, amplitude: f32) -> usize {
     let mut config = *config;
     // Longer than the noise, so the walking timeout does not count as a transition.
-    config.walk.phase_timeout_ticks = 20_000;
+    config.walk.phase_timeout_ticks = exo_control::config::MAX_ASSIST_TICKS;
     let mut rig = Rig::new(&config);
     let f = |heel: f32, toe: f32| frame(Task::Walk, [0.0; 4], [heel, 300.0], [toe, 300.0]);
     rig.run(10, &f(0.0, 0.0));
@@ -32,7 +32,7 @@ fn transitions(config: &Config, amplitude: f32) -> usize {
     let mut noise = Noise(0x1234_5678);
     let mut last = rig.diag().phase[1];
     let mut count = 0;
-    for _ in 0..10_000 {
+    for _ in 0..9_500 {
         let heel = 180.0 + noise.next(amplitude);
         let toe = 640.0 + noise.next(amplitude);
         let out = rig.step(&f(heel, toe));

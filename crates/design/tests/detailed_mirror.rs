@@ -80,7 +80,9 @@ fn mirror_torques_equal_the_runtime_torques() {
         j.inertia.enabled = true;
         j.inertia.gain = ic as f32;
     }
-    config.validate().expect("valid config");
+    config
+        .validate(exo_control::config::TorqueSensorLocation::DriveSide)
+        .expect("valid config");
     let mut runtime = Compensation::new(&config);
     let mut out = CompensationOutput::default();
     let knee = Joint::RightKnee as usize;

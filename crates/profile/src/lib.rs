@@ -1,6 +1,10 @@
 //! Subject profiles: a TOML file holding a controller [`Config`] (any section or field left
-//! out keeps its seed default). The host controller, the simulator, `exo design calibrate` and
+//! out keeps its default). The host controller, the simulator, `exo design calibrate` and
 //! the firmware build all read and write profiles through this crate, so there is one format.
+//!
+//! The defaults a profile leaves out are those of its wearer: a profile that gives
+//! `wearer.body_mass` starts from [`Config::for_body_mass`] (the load-level FRF thresholds
+//! scaled to that body weight), and the fields it gives explicitly override those.
 
 use exo_control::{Config, ConfigError};
 use std::path::{Path, PathBuf};
@@ -25,7 +29,7 @@ pub enum ProfileError {
         message: String,
     },
     /// The values parse but are out of range or inconsistent.
-    #[error("profile {origin} has a bad value: {error:?}")]
+    #[error("profile {origin}: {error}")]
     Invalid {
         /// Where the text came from.
         origin: String,
@@ -36,15 +40,44 @@ pub enum ProfileError {
 
 /// Parses and validates a profile from TOML text; `origin` names it in errors.
 pub fn from_toml_str(text: &str, origin: &str) -> Result<Config, ProfileError> {
-    let config: Config = toml::from_str(text).map_err(|e| ProfileError::Parse {
+    let parse_error = |message: String| ProfileError::Parse {
         origin: origin.to_owned(),
-        message: e.to_string(),
-    })?;
+        message,
+    };
+    let given: toml::Table = toml::from_str(text).map_err(|e| parse_error(e.to_string()))?;
+    // The defaults of this wearer, then what the profile gives on top of them.
+    let body_mass = given
+        .get("wearer")
+        .and_then(|w| w.get("body_mass"))
+        .and_then(|m| m.as_float().or_else(|| m.as_integer().map(|i| i as f64)));
+    let base = match body_mass {
+        Some(m) => Config::for_body_mass(m as f32),
+        None => Config::default(),
+    };
+    let mut merged = toml::Table::try_from(base).map_err(|e| parse_error(e.to_string()))?;
+    overlay(&mut merged, given);
+    let config: Config = merged
+        .try_into()
+        .map_err(|e: toml::de::Error| parse_error(e.to_string()))?;
     config.validate().map_err(|error| ProfileError::Invalid {
         origin: origin.to_owned(),
         error,
     })?;
     Ok(config)
+}
+
+/// Writes every key of `over` into `base`, recursing into tables, so a profile that gives one
+/// field of a section keeps the base's other fields. Keys `base` does not have are kept too,
+/// so that deserialising reports them as unknown fields.
+fn overlay(base: &mut toml::Table, over: toml::Table) {
+    for (key, value) in over {
+        match (base.get_mut(&key), value) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => overlay(b, o),
+            (_, value) => {
+                base.insert(key, value);
+            }
+        }
+    }
 }
 
 /// Reads, parses and validates a profile file.
@@ -79,6 +112,41 @@ mod tests {
             from_toml_str("", "<empty>").expect("valid"),
             Config::default()
         );
+    }
+
+    #[test]
+    fn a_body_mass_scales_the_thresholds_the_profile_leaves_out() {
+        let c = from_toml_str(
+            "[wearer]\nbody_mass = 52.5\n[walk]\nrear_threshold = 150.0\n",
+            "light.toml",
+        )
+        .expect("valid");
+        // 640 N for the 70 kg reference subject is 0.93 body weight; so it is for 52.5 kg.
+        assert!((c.walk.front_threshold - 480.0).abs() < 1e-3);
+        assert_eq!(c.walk.rear_threshold, 150.0, "given explicitly");
+        assert!((c.stand_up.rear_threshold - 45.0).abs() < 1e-3);
+        assert!((c.stairs.own_front_threshold - 120.0).abs() < 1e-3);
+        assert_eq!(
+            c.walk_support.alpha_heel, [50.0; 2],
+            "contact thresholds do not scale"
+        );
+    }
+
+    #[test]
+    fn a_bad_value_is_named_with_its_field_and_range() {
+        let e = from_toml_str(
+            "[safety]\ntorque_limit = [40.0, 40.0, 1e30, 40.0]\n",
+            "x.toml",
+        )
+        .unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.starts_with("profile x.toml: safety.torque_limit[2] = 1e30 N m"),
+            "{text}"
+        );
+        assert!(text.contains("allowed: (0, 150] N m"), "{text}");
+        let e = from_toml_str("[wearer]\nbody_mass = 500\n", "x.toml").unwrap_err();
+        assert!(e.to_string().contains("wearer.body_mass = 500 kg"), "{e}");
     }
 
     #[test]

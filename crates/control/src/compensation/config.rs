@@ -7,6 +7,11 @@
 
 use super::biquad::{self, Sos};
 use super::defaults;
+use crate::config::{
+    Bound, ConfigError, ConfigErrorKind as Kind, Field, TorqueSensorLocation, check_condition,
+    check_finite, check_finite_each, check_range,
+};
+use Bound::{Exclusive as Ex, Inclusive as In, Unbounded};
 use core::marker::PhantomData;
 use exo_frames::Joint;
 
@@ -230,22 +235,6 @@ impl<K: JointKind> ImpedanceConfig<K> {
             self.virtual_coulomb,
         ]
     }
-
-    fn all_finite(&self) -> bool {
-        self.identified()
-            .iter()
-            .chain(self.virtual_impedance().iter())
-            .chain(
-                [
-                    self.gravity_sign,
-                    self.gravity_hip_coupling,
-                    self.gravity_offset,
-                    self.coulomb_smoothing,
-                ]
-                .iter(),
-            )
-            .all(|v| v.is_finite())
-    }
 }
 
 /// Admittance model (seed 002 eq (15)–(17)) and LQ tracker with error integral.
@@ -359,69 +348,27 @@ impl Default for InertiaConfig {
     }
 }
 
-/// A compensation parameter that is out of range or inconsistent. One variant per rule.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum CompensationConfigError {
-    /// A value is NaN or infinite.
-    NotFinite = 0,
-    /// A filter section's `a0` is not 1.
-    FilterNotNormalised = 1,
-    /// A filter section has a pole on or outside the unit circle.
-    FilterUnstable = 2,
-    /// An identified parameter is out of range (inertia ≤ 0, or a negative viscous, gravity or
-    /// Coulomb value).
-    IdentifiedOutOfRange = 3,
-    /// A virtual impedance value is below the lower end of seed 000 Table 2 (inertia −11.8 %,
-    /// viscous, gravity and Coulomb −25 % of the identified value).
-    VirtualBelowTable2 = 4,
-    /// The smooth-sign velocity `ε` is not positive.
-    CoulombSmoothingNotPositive = 5,
-    /// `gravity_sign` is not ±1 or `gravity_hip_coupling` is outside [−1, 1].
-    GravityReferenceInvalid = 6,
-    /// The admittance model's virtual inertia is not positive.
-    AdmittanceInertiaNotPositive = 7,
-    /// `phi`/`gamma` are not the zero-order-hold discretisation of the model at 1 kHz.
-    AdmittanceDiscretisationMismatch = 8,
-    /// The LQ tracker does not stabilise the observer's plant (closed-loop pole outside the unit
-    /// circle).
-    TrackerUnstable = 9,
-    /// A Kalman gain gives unstable estimation-error dynamics.
-    ObserverUnstable = 10,
-    /// An admittance limit (integral, tracking, torque) is not positive.
-    LimitNotPositive = 11,
-    /// `I_c` is positive, below `gain_limit`, or `gain_limit` is not negative.
-    InertiaGainOutOfRange = 12,
-}
-
-impl CompensationConfigError {
-    /// Snake-case name for messages and logs.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::NotFinite => "not_finite",
-            Self::FilterNotNormalised => "filter_not_normalised",
-            Self::FilterUnstable => "filter_unstable",
-            Self::IdentifiedOutOfRange => "identified_out_of_range",
-            Self::VirtualBelowTable2 => "virtual_below_table2",
-            Self::CoulombSmoothingNotPositive => "coulomb_smoothing_not_positive",
-            Self::GravityReferenceInvalid => "gravity_reference_invalid",
-            Self::AdmittanceInertiaNotPositive => "admittance_inertia_not_positive",
-            Self::AdmittanceDiscretisationMismatch => "admittance_discretisation_mismatch",
-            Self::TrackerUnstable => "tracker_unstable",
-            Self::ObserverUnstable => "observer_unstable",
-            Self::LimitNotPositive => "limit_not_positive",
-            Self::InertiaGainOutOfRange => "inertia_gain_out_of_range",
-        }
-    }
-}
-
-/// Lower ends of seed 000 Table 2 as fractions of the identified value (I, D, Mgl, C).
+/// Lower ends of Lee & Sankai 2005 Table 2 as fractions of the identified value (I, D, Mgl, C).
 const TABLE2_LOWER: [f64; 4] = [
     -0.020 / 0.170,
     -0.782 / 3.128,
     -0.828 / 3.310,
     -0.140 / 0.560,
 ];
+
+/// The profile path of a field of one joint's compensation:
+/// `joint_path!(joint, "impedance.inertia")` is `"compensation.left_knee.impedance.inertia"`
+/// for the left knee.
+macro_rules! joint_path {
+    ($joint:expr, $field:literal) => {
+        match $joint {
+            Joint::LeftHip => concat!("compensation.left_hip.", $field),
+            Joint::LeftKnee => concat!("compensation.left_knee.", $field),
+            Joint::RightHip => concat!("compensation.right_hip.", $field),
+            Joint::RightKnee => concat!("compensation.right_knee.", $field),
+        }
+    };
+}
 
 impl CompensationConfig {
     /// The default configuration: knee and hip defaults per joint, everything off.
@@ -449,127 +396,296 @@ impl CompensationConfig {
         }
     }
 
-    /// Checks every value; rules are checked in the order of [`CompensationConfigError`].
-    pub fn validate(&self) -> Result<(), CompensationConfigError> {
-        use CompensationConfigError as E;
-        if !self.all_finite() {
-            return Err(E::NotFinite);
-        }
-        let [h0, h1] = &self.left_hip.inertia.sos;
-        let [k0, k1] = &self.left_knee.inertia.sos;
-        let [h2, h3] = &self.right_hip.inertia.sos;
-        let [k2, k3] = &self.right_knee.inertia.sos;
-        let sections = [
-            &self.estimator.velocity_sos,
-            &self.estimator.acceleration_sos,
-            h0,
-            h1,
-            k0,
-            k1,
-            h2,
-            h3,
-            k2,
-            k3,
+    /// Checks every value, joint by joint in joint order; the error names the field. The
+    /// torque-sensor location decides the inertia-compensation bound.
+    pub fn validate(&self, sensor: TorqueSensorLocation) -> Result<(), ConfigError> {
+        let e = &self.estimator;
+        check_finite_each("compensation.estimator.velocity_sos", &e.velocity_sos)?;
+        check_finite_each(
+            "compensation.estimator.acceleration_sos",
+            &e.acceleration_sos,
+        )?;
+        check_section("compensation.estimator.velocity_sos", &e.velocity_sos)?;
+        check_section(
+            "compensation.estimator.acceleration_sos",
+            &e.acceleration_sos,
+        )?;
+        self.left_hip.validate(Joint::LeftHip, sensor)?;
+        self.left_knee.validate(Joint::LeftKnee, sensor)?;
+        self.right_hip.validate(Joint::RightHip, sensor)?;
+        self.right_knee.validate(Joint::RightKnee, sensor)
+    }
+}
+
+/// A filter section `[b0, b1, b2, a0, a1, a2]`: normalised (`a0 = 1`) and stable.
+fn check_section(path: &'static str, s: &Sos) -> Result<(), ConfigError> {
+    check_range(
+        Kind::FilterNotNormalised,
+        Field::element(path, 3),
+        s[3],
+        In(1.0),
+        In(1.0),
+        "",
+    )?;
+    check_condition(
+        biquad::is_stable(s),
+        Kind::FilterUnstable,
+        Field::scalar(path),
+        "a stable section: both poles inside the unit circle",
+    )
+}
+
+impl<K: JointKind> JointCompensationConfig<K> {
+    fn validate(&self, joint: Joint, sensor: TorqueSensorLocation) -> Result<(), ConfigError> {
+        self.validate_finite(joint)?;
+        let c = &self.inertia;
+        check_section(joint_path!(joint, "inertia.sos[0]"), &c.sos[0])?;
+        check_section(joint_path!(joint, "inertia.sos[1]"), &c.sos[1])?;
+        self.impedance.validate(joint)?;
+        self.validate_admittance(joint)?;
+        c.validate(joint, sensor)
+    }
+
+    fn validate_finite(&self, joint: Joint) -> Result<(), ConfigError> {
+        let i = &self.impedance;
+        let a = &self.admittance;
+        let o = &self.observer;
+        let c = &self.inertia;
+        let scalars: [(&'static str, f32); 19] = [
+            (joint_path!(joint, "impedance.inertia"), i.inertia),
+            (joint_path!(joint, "impedance.viscous"), i.viscous),
+            (joint_path!(joint, "impedance.gravity"), i.gravity),
+            (joint_path!(joint, "impedance.coulomb"), i.coulomb),
+            (
+                joint_path!(joint, "impedance.virtual_inertia"),
+                i.virtual_inertia,
+            ),
+            (
+                joint_path!(joint, "impedance.virtual_viscous"),
+                i.virtual_viscous,
+            ),
+            (
+                joint_path!(joint, "impedance.virtual_gravity"),
+                i.virtual_gravity,
+            ),
+            (
+                joint_path!(joint, "impedance.virtual_coulomb"),
+                i.virtual_coulomb,
+            ),
+            (joint_path!(joint, "impedance.gravity_sign"), i.gravity_sign),
+            (
+                joint_path!(joint, "impedance.gravity_hip_coupling"),
+                i.gravity_hip_coupling,
+            ),
+            (
+                joint_path!(joint, "impedance.gravity_offset"),
+                i.gravity_offset,
+            ),
+            (
+                joint_path!(joint, "impedance.coulomb_smoothing"),
+                i.coulomb_smoothing,
+            ),
+            (joint_path!(joint, "admittance.inertia"), a.inertia),
+            (joint_path!(joint, "admittance.damping"), a.damping),
+            (joint_path!(joint, "admittance.stiffness"), a.stiffness),
+            (
+                joint_path!(joint, "admittance.integral_limit"),
+                a.integral_limit,
+            ),
+            (
+                joint_path!(joint, "admittance.tracking_limit"),
+                a.tracking_limit,
+            ),
+            (
+                joint_path!(joint, "admittance.torque_limit"),
+                a.torque_limit,
+            ),
+            (joint_path!(joint, "inertia.gain"), c.gain),
         ];
-        if sections.iter().any(|s| s[3] != 1.0) {
-            return Err(E::FilterNotNormalised);
+        for (path, v) in scalars {
+            check_finite(path, v)?;
         }
-        if !sections.iter().all(|s| biquad::is_stable(s)) {
-            return Err(E::FilterUnstable);
-        }
-        for rule in 3..=12u8 {
-            let found = check_joint(&self.left_hip, rule)
-                .or(check_joint(&self.left_knee, rule))
-                .or(check_joint(&self.right_hip, rule))
-                .or(check_joint(&self.right_knee, rule));
-            if let Some(e) = found {
-                return Err(e);
-            }
+        check_finite(joint_path!(joint, "inertia.gain_limit"), c.gain_limit)?;
+        let arrays: [(&'static str, &[f32]); 9] = [
+            (joint_path!(joint, "admittance.phi"), a.phi.as_flattened()),
+            (joint_path!(joint, "admittance.gamma"), &a.gamma),
+            (joint_path!(joint, "admittance.lq_gain"), &a.lq_gain),
+            (joint_path!(joint, "observer.a"), o.a.as_flattened()),
+            (joint_path!(joint, "observer.b"), &o.b),
+            (joint_path!(joint, "observer.gain_angle"), &o.gain_angle),
+            (
+                joint_path!(joint, "observer.gain_angle_velocity"),
+                o.gain_angle_velocity.as_flattened(),
+            ),
+            (joint_path!(joint, "inertia.sos[0]"), &c.sos[0]),
+            (joint_path!(joint, "inertia.sos[1]"), &c.sos[1]),
+        ];
+        for (path, values) in arrays {
+            check_finite_each(path, values)?;
         }
         Ok(())
     }
 
-    fn all_finite(&self) -> bool {
-        let e = &self.estimator;
-        e.velocity_sos
-            .iter()
-            .chain(e.acceleration_sos.iter())
-            .all(|v| v.is_finite())
-            && self.left_hip.all_finite()
-            && self.left_knee.all_finite()
-            && self.right_hip.all_finite()
-            && self.right_knee.all_finite()
-    }
-}
-
-impl<K: JointKind> JointCompensationConfig<K> {
-    fn all_finite(&self) -> bool {
+    fn validate_admittance(&self, joint: Joint) -> Result<(), ConfigError> {
         let a = &self.admittance;
-        let o = &self.observer;
-        let c = &self.inertia;
-        self.impedance.all_finite()
-            && [a.inertia, a.damping, a.stiffness]
-                .iter()
-                .chain(a.phi.iter().flatten())
-                .chain(a.gamma.iter())
-                .chain(a.lq_gain.iter())
-                .chain([a.integral_limit, a.tracking_limit, a.torque_limit].iter())
-                .chain(o.a.iter().flatten())
-                .chain(o.b.iter())
-                .chain(o.gain_angle.iter())
-                .chain(o.gain_angle_velocity.iter().flatten())
-                .chain([c.gain, c.gain_limit].iter())
-                .chain(c.sos.iter().flatten())
-                .all(|v| v.is_finite())
+        check_range(
+            Kind::AdmittanceInertiaNotPositive,
+            Field::scalar(joint_path!(joint, "admittance.inertia")),
+            a.inertia,
+            Ex(0.0),
+            Unbounded,
+            "kg m²",
+        )?;
+        check_condition(
+            discretisation_matches(a),
+            Kind::AdmittanceDiscretisationMismatch,
+            Field::scalar(joint_path!(joint, "admittance.phi")),
+            "the zero-order hold of the admittance model at 1 kHz (exo design lq)",
+        )?;
+        check_condition(
+            tracker_stable(&self.observer, &a.lq_gain),
+            Kind::TrackerUnstable,
+            Field::scalar(joint_path!(joint, "admittance.lq_gain")),
+            "a gain whose closed loop on the observer's plant is stable (exo design lq)",
+        )?;
+        check_condition(
+            observer_stable(&self.observer),
+            Kind::ObserverUnstable,
+            Field::scalar(joint_path!(joint, "observer.gain_angle")),
+            "gains whose estimation error decays (exo design kalman)",
+        )?;
+        let limits: [(&'static str, f32, &'static str); 3] = [
+            (
+                joint_path!(joint, "admittance.integral_limit"),
+                a.integral_limit,
+                "rad s",
+            ),
+            (
+                joint_path!(joint, "admittance.tracking_limit"),
+                a.tracking_limit,
+                "rad",
+            ),
+            (
+                joint_path!(joint, "admittance.torque_limit"),
+                a.torque_limit,
+                "N m",
+            ),
+        ];
+        for (path, v, unit) in limits {
+            check_range(
+                Kind::LimitNotPositive,
+                Field::scalar(path),
+                v,
+                Ex(0.0),
+                Unbounded,
+                unit,
+            )?;
+        }
+        Ok(())
     }
 }
 
-/// Rule number `rule` (the discriminant of [`CompensationConfigError`]) for one joint.
-fn check_joint<K: JointKind>(
-    jc: &JointCompensationConfig<K>,
-    rule: u8,
-) -> Option<CompensationConfigError> {
-    use CompensationConfigError as E;
-    let imp = &jc.impedance;
-    let adm = &jc.admittance;
-    let ok = match rule {
-        3 => imp.inertia > 0.0 && imp.viscous >= 0.0 && imp.gravity >= 0.0 && imp.coulomb >= 0.0,
-        4 => {
-            let (id, tg) = (imp.identified(), imp.virtual_impedance());
+impl<K: JointKind> ImpedanceConfig<K> {
+    fn validate(&self, joint: Joint) -> Result<(), ConfigError> {
+        let identified: [(&'static str, f32, Bound, &'static str); 4] = [
+            (
+                joint_path!(joint, "impedance.inertia"),
+                self.inertia,
+                Ex(0.0),
+                "kg m²",
+            ),
+            (
+                joint_path!(joint, "impedance.viscous"),
+                self.viscous,
+                In(0.0),
+                "N m s/rad",
+            ),
+            (
+                joint_path!(joint, "impedance.gravity"),
+                self.gravity,
+                In(0.0),
+                "N m",
+            ),
+            (
+                joint_path!(joint, "impedance.coulomb"),
+                self.coulomb,
+                In(0.0),
+                "N m",
+            ),
+        ];
+        for (path, v, min, unit) in identified {
+            check_range(
+                Kind::IdentifiedOutOfRange,
+                Field::scalar(path),
+                v,
+                min,
+                Unbounded,
+                unit,
+            )?;
+        }
+        let virtual_paths: [&'static str; 4] = [
+            joint_path!(joint, "impedance.virtual_inertia"),
+            joint_path!(joint, "impedance.virtual_viscous"),
+            joint_path!(joint, "impedance.virtual_gravity"),
+            joint_path!(joint, "impedance.virtual_coulomb"),
+        ];
+        let units = ["kg m²", "N m s/rad", "N m", "N m"];
+        let (id, tg) = (self.identified(), self.virtual_impedance());
+        for k in 0..4 {
             // A small tolerance so the Table 2 end values themselves are accepted in f32.
-            (0..4).all(|k| f64::from(tg[k]) >= TABLE2_LOWER[k] * f64::from(id[k]) - 1e-6)
+            let lowest = (TABLE2_LOWER[k] * f64::from(id[k]) - 1e-6) as f32;
+            check_range(
+                Kind::VirtualBelowTable2,
+                Field::scalar(virtual_paths[k]),
+                tg[k],
+                In(lowest),
+                Unbounded,
+                units[k],
+            )?;
         }
-        5 => imp.coulomb_smoothing > 0.0,
-        6 => {
-            (imp.gravity_sign == 1.0 || imp.gravity_sign == -1.0)
-                && (-1.0..=1.0).contains(&imp.gravity_hip_coupling)
-        }
-        7 => adm.inertia > 0.0,
-        8 => discretisation_matches(adm),
-        9 => tracker_stable(&jc.observer, &adm.lq_gain),
-        10 => observer_stable(&jc.observer),
-        11 => adm.integral_limit > 0.0 && adm.tracking_limit > 0.0 && adm.torque_limit > 0.0,
-        12 => {
-            let c = &jc.inertia;
-            c.gain_limit < 0.0 && c.gain <= 0.0 && c.gain >= c.gain_limit
-        }
-        _ => true,
-    };
-    if ok {
-        None
-    } else {
-        Some(match rule {
-            3 => E::IdentifiedOutOfRange,
-            4 => E::VirtualBelowTable2,
-            5 => E::CoulombSmoothingNotPositive,
-            6 => E::GravityReferenceInvalid,
-            7 => E::AdmittanceInertiaNotPositive,
-            8 => E::AdmittanceDiscretisationMismatch,
-            9 => E::TrackerUnstable,
-            10 => E::ObserverUnstable,
-            11 => E::LimitNotPositive,
-            _ => E::InertiaGainOutOfRange,
-        })
+        check_range(
+            Kind::CoulombSmoothingNotPositive,
+            Field::scalar(joint_path!(joint, "impedance.coulomb_smoothing")),
+            self.coulomb_smoothing,
+            Ex(0.0),
+            Unbounded,
+            "rad/s",
+        )?;
+        check_condition(
+            self.gravity_sign == 1.0 || self.gravity_sign == -1.0,
+            Kind::GravityReferenceInvalid,
+            Field::scalar(joint_path!(joint, "impedance.gravity_sign")),
+            "+1 or -1",
+        )?;
+        check_range(
+            Kind::GravityReferenceInvalid,
+            Field::scalar(joint_path!(joint, "impedance.gravity_hip_coupling")),
+            self.gravity_hip_coupling,
+            In(-1.0),
+            In(1.0),
+            "",
+        )
+    }
+}
+
+impl InertiaConfig {
+    fn validate(&self, joint: Joint, _sensor: TorqueSensorLocation) -> Result<(), ConfigError> {
+        check_range(
+            Kind::InertiaGainOutOfRange,
+            Field::scalar(joint_path!(joint, "inertia.gain_limit")),
+            self.gain_limit,
+            Unbounded,
+            Ex(0.0),
+            "kg m²",
+        )?;
+        check_range(
+            Kind::InertiaGainOutOfRange,
+            Field::scalar(joint_path!(joint, "inertia.gain")),
+            self.gain,
+            In(self.gain_limit),
+            In(0.0),
+            "kg m²",
+        )
     }
 }
 

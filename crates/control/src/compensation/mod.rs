@@ -32,8 +32,8 @@ pub mod inertia;
 pub mod observer;
 
 pub use config::{
-    AdmittanceConfig, CompensationConfig, CompensationConfigError, EstimateSource, EstimatorConfig,
-    Hip, HipCompensationConfig, HipImpedanceConfig, ImpedanceConfig, InertiaConfig,
+    AdmittanceConfig, CompensationConfig, EstimateSource, EstimatorConfig, Hip,
+    HipCompensationConfig, HipImpedanceConfig, ImpedanceConfig, InertiaConfig,
     JointCompensationConfig, JointKind, Knee, KneeCompensationConfig, KneeImpedanceConfig,
     ObserverConfig,
 };

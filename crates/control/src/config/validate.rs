@@ -1,0 +1,557 @@
+//! [`Config::validate`]: every rule, in the order of the fields, each error naming its field.
+//!
+//! Besides the consistency rules (a minimum below its maximum, an assist inside the torque
+//! limit), every safety-relevant number has a hard ceiling here, so that a typing slip such as
+//! `torque_limit = 1e30` is refused instead of reaching the actuators. The ceilings are
+//! constants, not configuration, and each has a row in docs/safety/hazards.md.
+
+use super::error::{
+    Bound, ConfigError, ConfigErrorKind as K, Field, check_each, check_finite, check_finite_each,
+    check_range,
+};
+use super::{Config, PdGains};
+use exo_frames::{JOINTS, LEGS};
+
+/// Hard ceiling of any joint's torque limit, N m: about an adult's maximal isometric hip or
+/// knee moment (Winter 2009), so the device can never out-push its wearer's strongest effort.
+pub const TORQUE_CEILING: f32 = 150.0;
+/// Hard ceiling of any joint's torque-rate limit, N m/s (a 40 N m step then takes ≥ 4 ms).
+pub const RATE_CEILING: f32 = 10_000.0;
+/// The longest any assist phase may last before its timeout, ticks (10 s).
+pub const MAX_ASSIST_TICKS: u32 = 10_000;
+/// The longest a stream may be silent before it is declared stale, ticks (50 ms).
+pub const MAX_STALE_TICKS: u32 = 50;
+/// Body-mass range over which the FRF thresholds are scaled, kg.
+pub const MIN_BODY_MASS: f32 = 30.0;
+/// See [`MIN_BODY_MASS`].
+pub const MAX_BODY_MASS: f32 = 150.0;
+/// Ceiling of a PD angle gain, N m/rad.
+const MAX_PD_K: f32 = 2000.0;
+/// Ceiling of a PD velocity gain, N m s/rad.
+const MAX_PD_K_HAT: f32 = 200.0;
+/// Ceiling of a hysteresis band: FRF, N; angle, rad.
+const MAX_FRF_HYSTERESIS: f32 = 100.0;
+const MAX_ANGLE_HYSTERESIS: f32 = 0.2;
+
+use Bound::{Exclusive as Ex, Inclusive as In, Unbounded};
+
+fn ticks(kind: K, path: &'static str, value: u32, min: u32, max: u32) -> Result<(), ConfigError> {
+    check_range(
+        kind,
+        Field::scalar(path),
+        value as f32,
+        In(min as f32),
+        In(max as f32),
+        "ticks",
+    )
+}
+
+impl Config {
+    /// Checks every value; a [`crate::Controller`] is only built from a valid configuration.
+    /// Returns the first rule broken, in the order of the fields, naming the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_finite()?;
+        check_range(
+            K::BodyMassOutOfRange,
+            Field::scalar("wearer.body_mass"),
+            self.wearer.body_mass,
+            In(MIN_BODY_MASS),
+            In(MAX_BODY_MASS),
+            "kg",
+        )?;
+        self.validate_sensors()?;
+        self.compensation.validate(self.device.torque_sensor)?;
+        let d = &self.debounce;
+        ticks(K::DebounceZero, "debounce.ticks", d.ticks.into(), 1, 1000)?;
+        check_range(
+            K::HysteresisOutOfRange,
+            Field::scalar("debounce.frf_hysteresis"),
+            d.frf_hysteresis,
+            In(0.0),
+            In(MAX_FRF_HYSTERESIS),
+            "N",
+        )?;
+        check_range(
+            K::HysteresisOutOfRange,
+            Field::scalar("debounce.angle_hysteresis"),
+            d.angle_hysteresis,
+            In(0.0),
+            In(MAX_ANGLE_HYSTERESIS),
+            "rad",
+        )?;
+        ticks(
+            K::RampZero,
+            "ramp.assist_ticks",
+            self.ramp.assist_ticks.into(),
+            1,
+            u16::MAX.into(),
+        )?;
+        self.validate_safety()?;
+        self.validate_walk()?;
+        self.validate_stand_up()?;
+        self.validate_stairs()?;
+        self.validate_walk_support()?;
+        self.validate_gait()
+    }
+
+    fn validate_finite(&self) -> Result<(), ConfigError> {
+        let s = &self.sensors;
+        let w = &self.walk;
+        let u = &self.stand_up;
+        let t = &self.stairs;
+        let p = &self.walk_support;
+        let y = &self.safety;
+        let scalars: [(&'static str, f32); 25] = [
+            ("wearer.body_mass", self.wearer.body_mass),
+            ("sensors.velocity_max", s.velocity_max),
+            ("sensors.interaction_torque_max", s.interaction_torque_max),
+            ("sensors.frf_min", s.frf_min),
+            ("sensors.frf_max", s.frf_max),
+            ("debounce.frf_hysteresis", self.debounce.frf_hysteresis),
+            ("debounce.angle_hysteresis", self.debounce.angle_hysteresis),
+            ("walk.front_threshold", w.front_threshold),
+            ("walk.rear_threshold", w.rear_threshold),
+            ("walk.hip_assist", w.hip_assist),
+            ("stand_up.rear_threshold", u.rear_threshold),
+            ("stand_up.v_max", u.v_max),
+            ("stand_up.v_max_ratio", u.v_max_ratio),
+            ("stand_up.hip_threshold", u.hip_threshold),
+            ("stand_up.hip_assist", u.hip_assist),
+            ("stand_up.knee_assist", u.knee_assist),
+            ("stairs.other_front_threshold", t.other_front_threshold),
+            ("stairs.hip_threshold", t.hip_threshold),
+            ("stairs.own_front_threshold", t.own_front_threshold),
+            ("stairs.lift_hip_assist", t.lift_hip_assist),
+            ("stairs.push_hip_assist", t.push_hip_assist),
+            ("stairs.push_knee_assist", t.push_knee_assist),
+            ("gait.swing_start", self.gait.swing_start),
+            ("gait.swing_end", self.gait.swing_end),
+            ("safety.fade_band", y.fade_band),
+        ];
+        for (path, v) in scalars {
+            check_finite(path, v)?;
+        }
+        let arrays: [(&'static str, &[f32]); 20] = [
+            ("sensors.angle_min", &s.angle_min),
+            ("sensors.angle_max", &s.angle_max),
+            ("walk_support.alpha_heel", &p.alpha_heel),
+            ("walk_support.alpha_toe", &p.alpha_toe),
+            ("walk_support.beta_heel", &p.beta_heel),
+            ("walk_support.beta_toe", &p.beta_toe),
+            ("walk_support.swing_gains.k", &p.swing_gains.k),
+            ("walk_support.swing_gains.k_hat", &p.swing_gains.k_hat),
+            ("walk_support.landing_gains.k", &p.landing_gains.k),
+            ("walk_support.landing_gains.k_hat", &p.landing_gains.k_hat),
+            ("walk_support.support_gains.k", &p.support_gains.k),
+            ("walk_support.support_gains.k_hat", &p.support_gains.k_hat),
+            ("walk_support.c", &p.c),
+            ("walk_support.support_posture", &p.support_posture),
+            ("gait.hip", &self.gait.hip),
+            ("gait.knee", &self.gait.knee),
+            ("safety.torque_limit", &y.torque_limit),
+            ("safety.rate_limit", &y.rate_limit),
+            ("safety.angle_min", &y.angle_min),
+            ("safety.angle_max", &y.angle_max),
+        ];
+        for (path, values) in arrays {
+            check_finite_each(path, values)?;
+        }
+        Ok(())
+    }
+
+    fn validate_sensors(&self) -> Result<(), ConfigError> {
+        let s = &self.sensors;
+        check_range(
+            K::SensorLimitsInverted,
+            Field::scalar("sensors.frf_max"),
+            s.frf_max,
+            Ex(s.frf_min),
+            Unbounded,
+            "N",
+        )?;
+        check_range(
+            K::SensorLimitsInverted,
+            Field::scalar("sensors.velocity_max"),
+            s.velocity_max,
+            Ex(0.0),
+            Unbounded,
+            "rad/s",
+        )?;
+        check_range(
+            K::SensorLimitsInverted,
+            Field::scalar("sensors.interaction_torque_max"),
+            s.interaction_torque_max,
+            Ex(0.0),
+            Unbounded,
+            "N m",
+        )?;
+        for j in 0..JOINTS {
+            check_range(
+                K::SensorLimitsInverted,
+                Field::element("sensors.angle_max", j),
+                s.angle_max[j],
+                Ex(s.angle_min[j]),
+                Unbounded,
+                "rad",
+            )?;
+        }
+        Ok(())
+    }
+
+    fn validate_safety(&self) -> Result<(), ConfigError> {
+        let y = &self.safety;
+        check_each(
+            K::TorqueLimitOutOfRange,
+            "safety.torque_limit",
+            &y.torque_limit,
+            Ex(0.0),
+            In(TORQUE_CEILING),
+            "N m",
+        )?;
+        check_each(
+            K::RateLimitOutOfRange,
+            "safety.rate_limit",
+            &y.rate_limit,
+            Ex(0.0),
+            In(RATE_CEILING),
+            "N m/s",
+        )?;
+        let s = &self.sensors;
+        for j in 0..JOINTS {
+            check_range(
+                K::AngleLimitsInverted,
+                Field::element("safety.angle_max", j),
+                y.angle_max[j],
+                Ex(y.angle_min[j]),
+                Unbounded,
+                "rad",
+            )?;
+            check_range(
+                K::AngleLimitsOutsideMechanical,
+                Field::element("safety.angle_min", j),
+                y.angle_min[j],
+                In(s.angle_min[j]),
+                Unbounded,
+                "rad",
+            )?;
+            check_range(
+                K::AngleLimitsOutsideMechanical,
+                Field::element("safety.angle_max", j),
+                y.angle_max[j],
+                Unbounded,
+                In(s.angle_max[j]),
+                "rad",
+            )?;
+        }
+        let narrowest = (0..JOINTS)
+            .map(|j| y.angle_max[j] - y.angle_min[j])
+            .fold(f32::INFINITY, f32::min);
+        check_range(
+            K::FadeBandOutOfRange,
+            Field::scalar("safety.fade_band"),
+            y.fade_band,
+            In(0.0),
+            In(narrowest / 2.0),
+            "rad",
+        )?;
+        ticks(
+            K::StaleTicksOutOfRange,
+            "safety.stale_ticks",
+            y.stale_ticks,
+            1,
+            MAX_STALE_TICKS,
+        )?;
+        ticks(
+            K::RecoveryFramesZero,
+            "safety.recovery_frames",
+            y.recovery_frames,
+            1,
+            u32::MAX,
+        )
+    }
+
+    fn frf(&self, path: &'static str, threshold: f32) -> Result<(), ConfigError> {
+        check_range(
+            K::FrfThresholdOutOfRange,
+            Field::scalar(path),
+            threshold,
+            Ex(0.0),
+            Ex(self.sensors.frf_max),
+            "N",
+        )
+    }
+
+    fn hip_angle(&self, path: &'static str, angle: f32) -> Result<(), ConfigError> {
+        let y = &self.safety;
+        let lo = y.angle_min[0].max(y.angle_min[2]);
+        let hi = y.angle_max[0].min(y.angle_max[2]);
+        check_range(
+            K::AngleThresholdOutOfRange,
+            Field::scalar(path),
+            angle,
+            Ex(lo),
+            Ex(hi),
+            "rad",
+        )
+    }
+
+    fn assist(&self, path: &'static str, magnitude: f32, hip: bool) -> Result<(), ConfigError> {
+        check_range(
+            K::AssistNegative,
+            Field::scalar(path),
+            magnitude,
+            In(0.0),
+            Unbounded,
+            "N m",
+        )?;
+        let y = &self.safety;
+        let limit = if hip {
+            y.torque_limit[0].min(y.torque_limit[2])
+        } else {
+            y.torque_limit[1].min(y.torque_limit[3])
+        };
+        check_range(
+            K::AssistAboveLimit,
+            Field::scalar(path),
+            magnitude,
+            In(0.0),
+            In(limit),
+            "N m",
+        )
+    }
+
+    fn validate_walk(&self) -> Result<(), ConfigError> {
+        let w = &self.walk;
+        self.frf("walk.front_threshold", w.front_threshold)?;
+        self.frf("walk.rear_threshold", w.rear_threshold)?;
+        self.assist("walk.hip_assist", w.hip_assist, true)?;
+        ticks(
+            K::TimeoutOutOfRange,
+            "walk.phase_timeout_ticks",
+            w.phase_timeout_ticks,
+            1,
+            MAX_ASSIST_TICKS,
+        )
+    }
+
+    fn validate_stand_up(&self) -> Result<(), ConfigError> {
+        let u = &self.stand_up;
+        check_range(
+            K::StandUpRatioOutOfRange,
+            Field::scalar("stand_up.v_max_ratio"),
+            u.v_max_ratio,
+            Ex(0.0),
+            In(1.0),
+            "",
+        )?;
+        self.frf("stand_up.rear_threshold", u.rear_threshold)?;
+        check_range(
+            K::FrfThresholdOutOfRange,
+            Field::scalar("stand_up.v_max"),
+            u.peak_threshold(),
+            Ex(0.0),
+            Ex(self.sensors.frf_max),
+            "N",
+        )?;
+        check_range(
+            K::StandUpThresholdsOutOfOrder,
+            Field::scalar("stand_up.rear_threshold"),
+            u.rear_threshold,
+            Ex(0.0),
+            Ex(u.peak_threshold()),
+            "N",
+        )?;
+        self.hip_angle("stand_up.hip_threshold", u.hip_threshold)?;
+        self.assist("stand_up.hip_assist", u.hip_assist, true)?;
+        self.assist("stand_up.knee_assist", u.knee_assist, false)?;
+        ticks(
+            K::TimeoutOutOfRange,
+            "stand_up.phase_timeout_ticks",
+            u.phase_timeout_ticks,
+            1,
+            MAX_ASSIST_TICKS,
+        )
+    }
+
+    fn validate_stairs(&self) -> Result<(), ConfigError> {
+        let t = &self.stairs;
+        self.frf("stairs.other_front_threshold", t.other_front_threshold)?;
+        self.frf("stairs.own_front_threshold", t.own_front_threshold)?;
+        self.hip_angle("stairs.hip_threshold", t.hip_threshold)?;
+        self.assist("stairs.lift_hip_assist", t.lift_hip_assist, true)?;
+        self.assist("stairs.push_hip_assist", t.push_hip_assist, true)?;
+        self.assist("stairs.push_knee_assist", t.push_knee_assist, false)?;
+        ticks(
+            K::TimeoutOutOfRange,
+            "stairs.phase_timeout_ticks",
+            t.phase_timeout_ticks,
+            1,
+            MAX_ASSIST_TICKS,
+        )
+    }
+
+    fn validate_walk_support(&self) -> Result<(), ConfigError> {
+        let p = &self.walk_support;
+        let thresholds: [(&'static str, &[f32; LEGS]); 4] = [
+            ("walk_support.alpha_heel", &p.alpha_heel),
+            ("walk_support.alpha_toe", &p.alpha_toe),
+            ("walk_support.beta_heel", &p.beta_heel),
+            ("walk_support.beta_toe", &p.beta_toe),
+        ];
+        for (path, values) in thresholds {
+            check_each(
+                K::FrfThresholdOutOfRange,
+                path,
+                values,
+                Ex(0.0),
+                Ex(self.sensors.frf_max),
+                "N",
+            )?;
+        }
+        for l in 0..LEGS {
+            check_range(
+                K::SupportThresholdsOutOfOrder,
+                Field::element("walk_support.beta_heel", l),
+                p.beta_heel[l],
+                Unbounded,
+                In(p.alpha_heel[l]),
+                "N",
+            )?;
+            check_range(
+                K::SupportThresholdsOutOfOrder,
+                Field::element("walk_support.beta_toe", l),
+                p.beta_toe[l],
+                Unbounded,
+                In(p.alpha_toe[l]),
+                "N",
+            )?;
+        }
+        ticks(
+            K::SupportDurationZero,
+            "walk_support.swing_ticks",
+            p.swing_ticks,
+            1,
+            MAX_ASSIST_TICKS,
+        )?;
+        ticks(
+            K::SupportDurationZero,
+            "walk_support.t_wait_ticks",
+            p.t_wait_ticks,
+            1,
+            u32::MAX,
+        )?;
+        ticks(
+            K::SupportDurationZero,
+            "walk_support.blend_ticks",
+            p.blend_ticks,
+            1,
+            u32::MAX,
+        )?;
+        check_range(
+            K::WaitShorterThanSwing,
+            Field::scalar("walk_support.t_wait_ticks"),
+            p.t_wait_ticks as f32,
+            Ex(p.swing_ticks as f32),
+            Unbounded,
+            "ticks",
+        )?;
+        let gains: [(&'static str, &'static str, &PdGains); 3] = [
+            (
+                "walk_support.swing_gains.k",
+                "walk_support.swing_gains.k_hat",
+                &p.swing_gains,
+            ),
+            (
+                "walk_support.landing_gains.k",
+                "walk_support.landing_gains.k_hat",
+                &p.landing_gains,
+            ),
+            (
+                "walk_support.support_gains.k",
+                "walk_support.support_gains.k_hat",
+                &p.support_gains,
+            ),
+        ];
+        for (k_path, k_hat_path, g) in gains {
+            let unit_k = "N m/rad";
+            check_each(
+                K::GainOutOfRange,
+                k_path,
+                &g.k,
+                In(0.0),
+                In(MAX_PD_K),
+                unit_k,
+            )?;
+            check_each(
+                K::GainOutOfRange,
+                k_hat_path,
+                &g.k_hat,
+                In(0.0),
+                In(MAX_PD_K_HAT),
+                "N m s/rad",
+            )?;
+        }
+        check_each(
+            K::ReferenceGainNotPositive,
+            "walk_support.c",
+            &p.c,
+            Ex(0.0),
+            Unbounded,
+            "",
+        )?;
+        for j in 0..JOINTS {
+            let y = &self.safety;
+            let c = p.c[j];
+            // The held posture is c · posture (eq (17)): inside the anthropometric range.
+            check_range(
+                K::PostureOutOfRange,
+                Field::element("walk_support.support_posture", j),
+                p.support_posture[j],
+                In(y.angle_min[j] / c),
+                In(y.angle_max[j] / c),
+                "rad",
+            )?;
+        }
+        Ok(())
+    }
+
+    fn validate_gait(&self) -> Result<(), ConfigError> {
+        let g = &self.gait;
+        check_range(
+            K::SwingSegmentInvalid,
+            Field::scalar("gait.swing_start"),
+            g.swing_start,
+            In(0.0),
+            Ex(g.swing_end),
+            "",
+        )?;
+        check_range(
+            K::SwingSegmentInvalid,
+            Field::scalar("gait.swing_end"),
+            g.swing_end,
+            Unbounded,
+            In(1.0),
+            "",
+        )?;
+        // The tracked reference is c · table: it must stay inside the anthropometric range of
+        // both legs' joints.
+        let y = &self.safety;
+        let c = &self.walk_support.c;
+        for leg in 0..LEGS {
+            let (h, k) = (2 * leg, 2 * leg + 1);
+            let tables: [(&'static str, &[f32], usize); 2] =
+                [("gait.hip", &g.hip, h), ("gait.knee", &g.knee, k)];
+            for (path, table, j) in tables {
+                check_each(
+                    K::GaitTableOutOfRange,
+                    path,
+                    table,
+                    In(y.angle_min[j] / c[j]),
+                    In(y.angle_max[j] / c[j]),
+                    "rad",
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
