@@ -174,9 +174,15 @@ const DIAGNOSTICS_FIELDS: &[Field] = &[
     ("phase", offset_of!(DiagnosticsFrame, phase), 2, Kind::U8),
     ("mode", offset_of!(DiagnosticsFrame, mode), 4, Kind::U8),
     (
+        "monitor",
+        offset_of!(DiagnosticsFrame, monitor),
+        1,
+        Kind::U8,
+    ),
+    (
         "reserved",
         offset_of!(DiagnosticsFrame, reserved),
-        4,
+        3,
         Kind::U8,
     ),
 ];

@@ -8,25 +8,25 @@
 //!    impedance, admittance and inertia terms (`valid` = the joint's readings are valid,
 //!    `enabled` = the joint is not on the safe torque);
 //! 3. **task switch**: accepted only while the running sequence is in its safe phase;
-//! 4. **state machine** of the task ([`crate::phase`], [`crate::support`]) → joint modes,
-//!    rectangular assist (through [`crate::ramp`]) or PD tracking;
+//! 4. **sequence** of the task ([`crate::sequence`]) → joint modes, rectangular assist
+//!    (through [`crate::ramp`], then faded before full extension) or PD tracking;
 //! 5. `requested = assist + tracking + impedance + admittance + inertia`;
-//! 6. **safety envelope** ([`crate::safety`]) → `commanded`, the torque frame.
+//! 6. **safety envelope** ([`crate::safety`]) → the torque to command;
+//! 7. **safety monitor** ([`crate::monitor`]): checks the invariants on that torque; once one is
+//!    broken, the task's safe state (through the envelope again) is `commanded`, the torque
+//!    frame, until the task is switched to standby.
 
 use crate::compensation::{Compensation, CompensationInput, CompensationOutput};
 use crate::config::{Config, ConfigError};
 use crate::input::{InputMonitor, Verdict};
-use crate::phase::stairs::Stairs;
-use crate::phase::stand_up::StandUp;
-use crate::phase::walking::Walking;
-use crate::phase::{JointCommand, SensorView};
+use crate::monitor::{Monitor, MonitorInput};
+use crate::phase::SensorView;
 use crate::ramp::Ramps;
-use crate::safety::Envelope;
-use crate::support::intention::Intention;
-use crate::support::tracking::{Tracking, TrackingOutput};
+use crate::safety::{Envelope, extension_fade};
+use crate::sequence::{SequenceInput, Sequences};
 use exo_frames::{
-    DiagnosticsFrame, Fault, FaultFlags, JOINTS, Joint, JointMode, LEGS, Leg, Phase, SensorFrame,
-    Task, TorqueFrame, safety_bits,
+    DiagnosticsFrame, Fault, FaultFlags, JOINTS, Joint, JointMode, LEGS, Leg, MonitorCode, Phase,
+    SensorFrame, Task, TorqueFrame, safety_bits,
 };
 
 /// The exo controller for both legs.
@@ -39,7 +39,7 @@ use exo_frames::{
 /// use exo_control::{Config, Controller};
 /// use exo_control::frames::{SensorFrame, Task};
 ///
-/// let mut c = Controller::new(&Config::default()).expect("the seed defaults are valid");
+/// let mut c = Controller::new(&Config::default()).expect("the defaults are valid");
 /// let frame = SensorFrame { seq: 1, task: Task::Walk.code(), ..SensorFrame::default() };
 /// let torque = c.step(&frame);
 /// assert_eq!(torque.seq, 1);
@@ -49,17 +49,13 @@ use exo_frames::{
 pub struct Controller {
     config: Config,
     tick: u64,
-    task: Task,
     input: InputMonitor,
     compensation: Compensation,
     compensation_out: CompensationOutput,
-    walking: Walking,
-    stand_up: StandUp,
-    stairs: Stairs,
-    intention: Intention,
-    tracking: Tracking,
+    sequence: Sequences,
     ramps: Ramps,
     envelope: Envelope,
+    monitor: Monitor,
     last: TorqueFrame,
     diagnostics: DiagnosticsFrame,
 }
@@ -72,17 +68,13 @@ impl Controller {
         Ok(Self {
             config: *config,
             tick: 0,
-            task: Task::Standby,
             input: InputMonitor::new(),
             compensation: Compensation::new(&config.compensation),
             compensation_out: CompensationOutput::default(),
-            walking: Walking::new(),
-            stand_up: StandUp::default(),
-            stairs: Stairs::new(),
-            intention: Intention::new(0),
-            tracking: Tracking::default(),
+            sequence: Sequences::enter(Task::Standby, config, &SequenceInput::default()),
             ramps: Ramps::default(),
             envelope: Envelope::default(),
+            monitor: Monitor::default(),
             last: TorqueFrame::default(),
             diagnostics: DiagnosticsFrame::default(),
         })
@@ -95,7 +87,7 @@ impl Controller {
 
     /// The running task.
     pub fn task(&self) -> Task {
-        self.task
+        self.sequence.task()
     }
 
     /// Ticks since construction (one per `step` or `stale_tick`).
@@ -106,6 +98,18 @@ impl Controller {
     /// The internals of the last tick.
     pub fn diagnostics(&self) -> &DiagnosticsFrame {
         &self.diagnostics
+    }
+
+    /// The safety monitor's latched violation ([`MonitorCode::None`] if none).
+    pub fn monitor(&self) -> MonitorCode {
+        self.monitor.latched()
+    }
+
+    fn sequence_input(&self) -> SequenceInput {
+        SequenceInput {
+            view: *self.input.view(),
+            velocity: self.compensation_out.velocity,
+        }
     }
 
     /// One 1 ms tick with a new sensor frame: returns the torque frame to command.
@@ -141,14 +145,16 @@ impl Controller {
             );
         }
 
-        let view = *self.input.view();
+        let input = self.sequence_input();
         let requested = Task::from_code(sensors.task).filter(|_| verdict.fresh);
         if let Some(requested) = requested
-            && requested != self.task
+            && requested != self.sequence.task()
         {
-            if self.sequence_safe() {
-                self.task = requested;
-                self.reset_sequence(&view);
+            if self.sequence.is_safe() {
+                self.sequence = Sequences::enter(requested, &self.config, &input);
+                if requested == Task::Standby {
+                    self.monitor.clear();
+                }
             } else {
                 faults.set(Fault::TaskSwitchRejected);
             }
@@ -156,43 +162,42 @@ impl Controller {
 
         // A sequence only runs on a trusted stream with every FRF valid; otherwise it is held
         // in its safe phase, from which it restarts when the input is good again.
-        let sequences_ok = verdict.fresh && verdict.stream_ok && verdict.frf_ok;
-        let mut tracking = TrackingOutput::default();
-        if sequences_ok {
-            self.step_sequence(&view);
-            if self.task == Task::WalkSupport {
-                tracking = self.tracking.step(
-                    &self.config,
-                    &self.intention,
-                    &view.angle,
-                    &self.compensation_out.velocity,
-                );
-            }
+        if verdict.fresh && verdict.stream_ok && verdict.frf_ok {
+            self.sequence.step(&self.config, &input);
         } else {
-            self.reset_sequence(&view);
+            self.sequence.reset(&self.config, &input);
         }
-
-        self.finish(&verdict, &view, &tracking, faults, &mut d)
+        let measured = core::array::from_fn(|j| sensors.velocity_is_measured(j));
+        self.finish(&verdict, &input, sensors, measured, faults, &mut d)
     }
 
     /// One 1 ms tick in which no sensor frame arrived.
     ///
     /// Fewer than `Config::safety.stale_ticks` missing frames in a row hold the last command
-    /// (through the envelope) and freeze the state machines; at the limit the input is stale:
+    /// (through the envelope) and freeze the sequence; at the limit the input is stale:
     /// every joint goes to the safe torque and the sequence to its safe phase, and
     /// `recovery_frames` in-order frames are needed before assistance resumes.
     pub fn stale_tick(&mut self) -> TorqueFrame {
         self.tick = self.tick.wrapping_add(1);
         let verdict = self.input.on_missing(&self.config);
-        let view = *self.input.view();
+        let input = self.sequence_input();
+        let view = input.view;
         if verdict.stream_ok {
             let last = self.last;
-            let out = self.envelope.apply(
-                &self.config.safety,
-                &last.torque,
-                &view.angle,
-                &[false; JOINTS],
-            );
+            let mut hold = last.torque;
+            if self.monitor.latched() != MonitorCode::None {
+                for (j, h) in hold.iter_mut().enumerate() {
+                    *h = self.monitor.safe_request(
+                        &self.config,
+                        self.sequence.task(),
+                        j,
+                        view.angle[j],
+                    );
+                }
+            }
+            let out =
+                self.envelope
+                    .apply(&self.config.safety, &hold, &view.angle, &[false; JOINTS]);
             let mut frame = TorqueFrame {
                 tick: self.tick,
                 torque: out.torque,
@@ -204,106 +209,51 @@ impl Controller {
             d.tick = self.tick;
             d.stale_ticks = self.input.stale_ticks();
             d.commanded = out.torque;
-            d.requested = last.torque;
+            d.requested = hold;
             d.faults = out.faults.0;
             d.safety = out.bits;
             self.last = frame;
             return frame;
         }
-        self.reset_sequence(&view);
+        self.sequence.reset(&self.config, &input);
         let mut d = DiagnosticsFrame {
             seq: self.last.seq,
             tick: self.tick,
             requested_task: self.diagnostics.requested_task,
             ..DiagnosticsFrame::default()
         };
+        let none = SensorFrame::default();
         self.finish(
             &verdict,
-            &view,
-            &TrackingOutput::default(),
+            &input,
+            &none,
+            [false; JOINTS],
             verdict.faults,
             &mut d,
         )
     }
 
-    /// True if the running sequence is in its safe phase (a task switch is allowed).
-    fn sequence_safe(&self) -> bool {
-        match self.task {
-            Task::Standby => true,
-            Task::Walk => self.walking.is_safe(),
-            Task::StandUp => self.stand_up.is_safe(),
-            Task::Stairs => self.stairs.is_safe(),
-            Task::WalkSupport => self.intention.is_safe(),
-        }
-    }
-
-    fn reset_sequence(&mut self, view: &SensorView) {
-        match self.task {
-            Task::Standby => {}
-            Task::Walk => self.walking.reset(),
-            Task::StandUp => self.stand_up.reset(&self.config, view),
-            Task::Stairs => self.stairs.reset(),
-            Task::WalkSupport => {
-                self.intention.reset(self.tick);
-                self.tracking.reset(&view.angle);
-            }
-        }
-    }
-
-    fn step_sequence(&mut self, view: &SensorView) {
-        match self.task {
-            Task::Standby => {}
-            Task::Walk => self.walking.step(&self.config, view),
-            Task::StandUp => self.stand_up.step(&self.config, view),
-            Task::Stairs => self.stairs.step(&self.config, view),
-            Task::WalkSupport => self.intention.step(&self.config, view, self.tick),
-        }
-    }
-
-    fn leg_phase(&self, leg: Leg) -> (Phase, u32) {
-        match self.task {
-            Task::Standby => (Phase::Idle, 0),
-            Task::Walk => (self.walking.phase(leg), self.walking.phase_ticks(leg)),
-            Task::StandUp => (self.stand_up.phase(), self.stand_up.phase_ticks()),
-            Task::Stairs => (self.stairs.phase(leg), self.stairs.phase_ticks(leg)),
-            Task::WalkSupport => (self.intention.phase(leg), self.intention.phase_ticks(leg)),
-        }
-    }
-
-    fn joint_command(&self, joint: Joint) -> JointCommand {
-        let c = &self.config;
-        match self.task {
-            Task::Standby => JointCommand::without_assist(JointMode::Free),
-            Task::Walk => self.walking.command(&c.walk, joint),
-            Task::StandUp => self.stand_up.command(&c.stand_up, joint),
-            Task::Stairs => self.stairs.command(&c.stairs, joint),
-            Task::WalkSupport => match self.intention.phase(joint.leg()) {
-                Phase::Swing => JointCommand::without_assist(JointMode::Tracking),
-                _ => JointCommand::without_assist(JointMode::Hold),
-            },
-        }
-    }
-
-    /// Steps 5–6 of the pipeline and the diagnostics, shared by `step` and `stale_tick`.
+    /// Steps 5–7 of the pipeline and the diagnostics, shared by `step` and `stale_tick`.
     fn finish(
         &mut self,
         verdict: &Verdict,
-        view: &SensorView,
-        tracking: &TrackingOutput,
+        input: &SequenceInput,
+        sensors: &SensorFrame,
+        velocity_measured: [bool; JOINTS],
         mut faults: FaultFlags,
         d: &mut DiagnosticsFrame,
     ) -> TorqueFrame {
         let comp = self.compensation_out;
+        let view: &SensorView = &input.view;
+        let task = self.sequence.task();
         let mut safe = [false; JOINTS];
-        let mut mode = [0u8; JOINTS];
+        let mut mode = [JointMode::Free; JOINTS];
         for joint in Joint::ALL {
             let j = joint as usize;
-            let mut cmd = self.joint_command(joint);
-            let mut track = tracking.torque[j];
+            let mut cmd = self.sequence.command(&self.config, input, joint);
             if verdict.safe(j) {
                 safe[j] = true;
-                cmd = JointCommand::without_assist(JointMode::Safe);
-                track = 0.0;
+                cmd = crate::phase::JointCommand::without_assist(JointMode::Safe);
                 self.ramps[j].reset();
                 d.safety[j] |= if verdict.stream_ok {
                     safety_bits::SAFE_INVALID
@@ -311,12 +261,13 @@ impl Controller {
                     safety_bits::SAFE_STALE
                 };
             }
-            let assist = self.ramps[j].update(cmd.assist, self.config.ramp.assist_ticks);
-            mode[j] = cmd.mode.code();
+            let ramped = self.ramps[j].update(cmd.assist, self.config.ramp.assist_ticks);
+            let assist = extension_fade(&self.config.safety, j, ramped, view.angle[j]);
+            mode[j] = cmd.mode;
             d.assist[j] = assist;
-            d.tracking[j] = track;
+            d.tracking[j] = cmd.tracking;
             d.requested[j] =
-                assist + track + comp.impedance[j] + comp.admittance[j] + comp.inertia[j];
+                assist + cmd.tracking + comp.impedance[j] + comp.admittance[j] + comp.inertia[j];
         }
         if !verdict.stream_ok {
             // Every tick of an untrusted stream (stale, or recovering after a gap/repeat).
@@ -325,20 +276,52 @@ impl Controller {
         if safe.iter().any(|s| *s) && verdict.stream_ok {
             faults.set(Fault::InvalidInput);
         }
-        let out = self
+        let before = self.envelope;
+        let mut out = self
             .envelope
             .apply(&self.config.safety, &d.requested, &view.angle, &safe);
+
+        let mut phase = [Phase::Idle; LEGS];
+        for leg in Leg::ALL {
+            phase[leg as usize] = self.sequence.phase(leg);
+            d.phase_ticks[leg as usize] = self.sequence.phase_ticks(leg);
+        }
+        let code = self.monitor.check(
+            &self.config,
+            &MonitorInput {
+                view,
+                velocity: &sensors.velocity,
+                velocity_measured,
+                fresh: verdict.fresh,
+                torque: &out.torque,
+                mode: &mode,
+                phase: &phase,
+                task,
+            },
+        );
+        if code != MonitorCode::None {
+            // The task's safe state replaces this tick's command, from the last commanded
+            // torque through the envelope's limits.
+            self.envelope = before;
+            let request: [f32; JOINTS] = core::array::from_fn(|j| {
+                self.monitor
+                    .safe_request(&self.config, task, j, view.angle[j])
+            });
+            out = self
+                .envelope
+                .apply(&self.config.safety, &request, &view.angle, &safe);
+            for (j, m) in mode.iter_mut().enumerate() {
+                *m = JointMode::Safe;
+                d.safety[j] |= safety_bits::MONITOR_SAFE;
+                self.ramps[j].reset();
+            }
+            faults.set(Fault::MonitorViolation);
+        }
         faults.0 |= out.faults.0;
         for j in 0..JOINTS {
             d.safety[j] |= out.bits[j];
         }
 
-        let mut phase = [0u8; LEGS];
-        for leg in Leg::ALL {
-            let (p, ticks) = self.leg_phase(leg);
-            phase[leg as usize] = p.code();
-            d.phase_ticks[leg as usize] = ticks;
-        }
         d.impedance = comp.impedance;
         d.admittance = comp.admittance;
         d.inertia = comp.inertia;
@@ -351,19 +334,17 @@ impl Controller {
         d.lq_integral = comp.lq_integral;
         // The reference being tracked: the gait PD's in walking support, else the admittance
         // model's.
-        if self.task == Task::WalkSupport {
-            d.reference_angle = tracking.reference_angle;
-            d.reference_velocity = tracking.reference_velocity;
-        } else {
-            d.reference_angle = comp.reference_angle;
-            d.reference_velocity = comp.reference_velocity;
-        }
+        (d.reference_angle, d.reference_velocity) = self
+            .sequence
+            .reference()
+            .unwrap_or((comp.reference_angle, comp.reference_velocity));
         d.stale_ticks = self.input.stale_ticks();
         d.seq_gaps = self.input.seq_gaps();
         d.faults = faults.0;
-        d.task = self.task.code();
-        d.phase = phase;
-        d.mode = mode;
+        d.task = task.code();
+        d.phase = phase.map(Phase::code);
+        d.mode = mode.map(JointMode::code);
+        d.monitor = code.code();
         self.diagnostics = *d;
 
         let frame = TorqueFrame {
@@ -371,9 +352,9 @@ impl Controller {
             tick: self.tick,
             torque: out.torque,
             faults: faults.0,
-            task: self.task.code(),
-            phase,
-            mode,
+            task: task.code(),
+            phase: d.phase,
+            mode: d.mode,
             reserved: [0; 5],
         };
         self.last = frame;

@@ -17,7 +17,7 @@
 //! neither fire nor arm a trigger.
 
 /// When a [`Trigger`] may fire.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Arming {
     /// The condition alone fires (after the debounce).
     Level,
@@ -26,7 +26,7 @@ pub enum Arming {
 }
 
 /// One debounced, optionally armed, threshold transition.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Trigger {
     arming: Arming,
     armed: bool,
@@ -85,6 +85,17 @@ impl Trigger {
             armed: matches!(arming, Arming::Level),
             count: 0,
         }
+    }
+
+    /// True once the signal has been released since the reset (always for [`Arming::Level`]).
+    pub fn armed(&self) -> bool {
+        self.armed
+    }
+
+    /// A copy with the debounce count clamped at `limit` (see `PhaseClock::clamped`).
+    pub fn clamped(mut self, limit: u32) -> Self {
+        self.count = self.count.min(u16::try_from(limit).unwrap_or(u16::MAX));
+        self
     }
 
     /// Forgets the history (a phase was entered).

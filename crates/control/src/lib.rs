@@ -16,9 +16,11 @@ mod controller;
 pub mod debounce;
 pub mod gait;
 pub mod input;
+pub mod monitor;
 pub mod phase;
 pub mod ramp;
 pub mod safety;
+pub mod sequence;
 pub mod support;
 
 pub use config::{Config, ConfigError};

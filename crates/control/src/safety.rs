@@ -8,8 +8,14 @@
 //! 2. **Angle fade**: within `fade_band` of an anthropometric limit, the torque *pushing
 //!    toward* that limit is scaled by the remaining distance over the band (1 at the band's
 //!    edge, 0 at and beyond the limit). Torque pushing away from the limit is never faded.
-//! 3. **Torque limit**: `|τ| ≤ torque_limit`.
-//! 4. **Rate limit**: `|τ − τ_prev| ≤ rate_limit · DT` per tick, including the way down to the
+//! 3. **Extension cap** (H-EXT-1): within `extension_band` of full extension, the torque toward
+//!    extension is capped: at `holding_limit` over the first half of the band (and beyond full
+//!    extension), then rising linearly to `torque_limit` at the band's edge. The
+//!    phase sequences' rectangular extension *assist* is already faded to zero over the same
+//!    band by [`extension_fade`] before the sum; the cap bounds everything else (tracking,
+//!    compensation) to a holding torque at a straight joint.
+//! 4. **Torque limit**: `|τ| ≤ torque_limit`.
+//! 5. **Rate limit**: `|τ − τ_prev| ≤ rate_limit · DT` per tick, including the way down to the
 //!    safe torque, so even a fault never steps the actuator (24 N m reach zero in 24 ms at the
 //!    default 1000 N m/s). Because the previous torque is within the limit, so is the result.
 //!
@@ -67,6 +73,34 @@ fn fade(torque: f32, angle: f32, min: f32, max: f32, band: f32) -> f32 {
     }
 }
 
+/// The fraction, 0 … 1, of an extension (negative) torque allowed at `angle` by a band of
+/// width `band` before full extension `full`: 0 at and beyond full extension, 1 at the band's
+/// edge and beyond. A flexion torque is never faded.
+fn extension_fraction(torque: f32, angle: f32, full: f32, band: f32) -> f32 {
+    if torque >= 0.0 {
+        1.0
+    } else if band > 0.0 {
+        clamp_or((angle - full) / band, 0.0, 1.0, 0.0)
+    } else if angle > full {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+/// A rectangular *assist* toward extension faded to zero over the band before full extension
+/// (H-EXT-1): the assist of standing up's phase 3 and the stairs' phase 3 never pushes a
+/// straight knee or an extended hip further.
+pub fn extension_fade(config: &SafetyConfig, joint: usize, assist: f32, angle: f32) -> f32 {
+    let (Some(full), Some(band)) = (
+        config.full_extension.get(joint),
+        config.extension_band.get(joint),
+    ) else {
+        return 0.0;
+    };
+    assist * extension_fraction(assist, angle, *full, *band)
+}
+
 impl Envelope {
     /// The last commanded torque per joint, N m.
     pub fn last(&self) -> [f32; JOINTS] {
@@ -104,6 +138,19 @@ impl Envelope {
                 }
             }
             let limit = config.torque_limit[j];
+            if !safe[j] && t < 0.0 {
+                let hold = config.holding_limit[j].min(limit);
+                // The cap is the holding limit over the first half of the band, then rises
+                // to the torque limit at the band's edge.
+                let half = 0.5 * config.extension_band[j];
+                let f = extension_fraction(t, angle[j], config.full_extension[j] + half, half);
+                let cap = hold + (limit - hold) * f;
+                if f < 1.0 && t < -cap {
+                    t = -cap;
+                    bits |= safety_bits::EXTENSION_CAP;
+                    out.faults.set(Fault::AngleLimit);
+                }
+            }
             let limited = clamp_or(t, -limit, limit, 0.0);
             if limited != t {
                 bits |= safety_bits::TORQUE_LIMITED;
@@ -181,6 +228,29 @@ mod tests {
         // The safe torque is reached through the rate limit.
         let out = e.apply(&c, &[100.0; 4], &[0.5; 4], &[true; 4]);
         assert_eq!(out.torque, [39.0; 4]);
+    }
+
+    #[test]
+    fn extension_torque_at_a_straight_knee_is_capped_at_the_holding_limit() {
+        let mut e = Envelope::default();
+        let c = config();
+        // Left knee straight (0 rad) and up to half the band (0.075 rad): −24 N m capped to −5;
+        // at 3/4 of the band: 5 + 35 / 2 = 22.5; flexion untouched.
+        for knee in [0.0, 0.07] {
+            let angle = [0.5, knee, 0.5, 0.0];
+            let out = e.apply(&c, &[0.0, -24.0, 0.0, 10.0], &angle, &[false; 4]);
+            assert_eq!(out.torque[1], -5.0);
+            assert_ne!(out.bits[1] & safety_bits::EXTENSION_CAP, 0);
+            assert_eq!(out.torque[3], 10.0);
+        }
+        let angle = [0.5, 0.1125, 0.5, 0.0];
+        let out = e.apply(&c, &[0.0, -24.0, 0.0, 0.0], &angle, &[false; 4]);
+        assert!((out.torque[1] + 22.5).abs() < 1e-3, "{}", out.torque[1]);
+        // The assist fade: zero at full extension, half at mid-band, none beyond the band.
+        assert_eq!(extension_fade(&c, 1, -24.0, 0.0), 0.0);
+        assert!((extension_fade(&c, 1, -24.0, 0.075) + 12.0).abs() < 1e-4);
+        assert_eq!(extension_fade(&c, 1, -24.0, 0.5), -24.0);
+        assert_eq!(extension_fade(&c, 1, 24.0, 0.0), 24.0);
     }
 
     #[test]

@@ -9,6 +9,8 @@
 //! with `τ_h = 0`: the leg is released from 0.3 rad off rest and swings freely.
 
 use exo_control::compensation::CompensationConfig;
+use exo_control::compensation::inertia::inertia_gain_bound;
+use exo_control::config::{ConfigErrorKind, TorqueSensorLocation};
 use exo_control::frames::{Joint, SensorFrame, Task};
 use exo_control::{Config, Controller};
 
@@ -32,13 +34,21 @@ enum Mode {
     Admittance(f32),
 }
 
-fn config(ic: f32) -> Config {
+/// Admittance and inertia compensation on both knees with `I_c = ic`, the torque sensor where
+/// `sensor` says, and the test leg's damping B_H stated as the wearer's least damping (the
+/// bound on `I_c` depends on both).
+fn config(ic: f32, sensor: Sensor) -> Config {
     let mut c = Config::default();
+    c.device.torque_sensor = match sensor {
+        Sensor::Cuff => TorqueSensorLocation::Cuff,
+        Sensor::Drive => TorqueSensorLocation::DriveSide,
+    };
     let mut comp = CompensationConfig::default();
     for jc in [&mut comp.left_knee, &mut comp.right_knee] {
         jc.admittance.enabled = true;
         jc.inertia.enabled = true;
         jc.inertia.gain = ic;
+        jc.inertia.min_wearer_damping = B_H as f32;
     }
     c.compensation = comp;
     c
@@ -69,7 +79,7 @@ fn simulate(mode: Mode) -> Run {
 fn simulate_with(mode: Mode, sensor: Sensor) -> Run {
     let mut controller = match mode {
         Mode::Passive => None,
-        Mode::Admittance(ic) => Some(Controller::new(&config(ic)).expect("valid config")),
+        Mode::Admittance(ic) => Some(Controller::new(&config(ic, sensor)).expect("valid config")),
     };
     let j_exo = I_M + I_S + I_ARM;
     let (mut th, mut w, mut acc) = (REST + RELEASE, 0.0f64, 0.0f64);
@@ -213,14 +223,31 @@ fn inertia_compensation_raises_the_free_swing_frequency() {
         assert!(tail < 0.02, "swing did not decay: {tail}");
     }
     assert!(assist.max_filtered_acceleration > 0.1);
+}
 
-    // For the record (no assertion: it is near the coupled-stability limit, see stability.md):
-    // the seed's largest gain.
-    let strong = simulate(Mode::Admittance(-0.24));
-    let tail = strong.angle[TICKS - 1000..]
-        .iter()
-        .fold(0.0f64, |m, x| m.max(x.abs()));
-    println!("I_c = -0.24: largest |swing| over the last second {tail:.4} rad");
+/// Issue 8 (H-COMP-1): the paper's largest gain, −0.24 kg m², oscillated in this loop with the
+/// sensor at the cuff; the bound for that location and this leg's damping refuses it, and the
+/// most negative gain the bound allows still gives a decaying swing in closed loop (the bound
+/// comes from the linear analysis of docs/control/stability.md; this loop adds the clamps,
+/// f32 and the quantised encoder).
+#[test]
+fn the_inertia_gain_bound_refuses_the_oscillating_gain_and_its_edge_is_stable() {
+    let e = Controller::new(&config(-0.24, Sensor::Cuff)).expect_err("beyond the cuff bound");
+    assert_eq!(e.kind, ConfigErrorKind::InertiaGainOutOfRange, "{e}");
+    assert_eq!(e.field.to_string(), "compensation.left_knee.inertia.gain");
+    for (sensor, location) in [
+        (Sensor::Cuff, TorqueSensorLocation::Cuff),
+        (Sensor::Drive, TorqueSensorLocation::DriveSide),
+    ] {
+        let edge = inertia_gain_bound(location, B_H as f32);
+        let run = simulate_with(Mode::Admittance(edge), sensor);
+        let tail = run.angle[TICKS - 500..]
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        println!("{location:?}: I_c = {edge:.4} (the bound), last 0.5 s |swing| {tail:.4} rad");
+        assert!(tail < 0.02, "swing at the bound did not decay: {tail}");
+        assert!(run.late_torque_step < 1.5, "{}", run.late_torque_step);
+    }
 }
 
 /// The loop through the torque sensor (the actuator's own torque reappears in the model input

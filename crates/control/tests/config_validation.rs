@@ -5,7 +5,7 @@ use exo_control::config::ConfigErrorKind;
 use exo_control::{Config, Controller};
 
 #[test]
-fn the_seed_defaults_are_valid_and_are_the_seed_values() {
+fn the_defaults_are_valid_and_are_the_papers_values_where_those_are_safe() {
     let c = Config::default();
     assert_eq!(c.validate(), Ok(()));
     assert_eq!(
@@ -36,7 +36,51 @@ fn the_seed_defaults_are_valid_and_are_the_seed_values() {
     assert_eq!(p.t_wait_ticks, 5000);
     assert_eq!(p.swing_ticks, 900);
     assert_eq!(p.swing_gains.k, [100.0; 4]);
-    assert_eq!(p.swing_gains.k_hat, [0.10; 4]);
+    // Not the paper's 0.10 (a command-voltage gain): critical damping on the limb inertia.
+    for g in [p.swing_gains, p.landing_gains, p.support_gains] {
+        for j in 0..4 {
+            let zeta = g.damping_ratio(j, p.limb_inertia[j]);
+            assert!((zeta - 1.0).abs() < 1e-4, "joint {j}: ζ = {zeta}");
+        }
+    }
+}
+
+/// Issue 8 (H-SUPPORT-1): Suzuki et al. 2007's gains 100 and 0.10 read as N m/rad and
+/// N m s/rad damp a hip with ζ ≈ 0.003: refused, naming the gain and the least allowed.
+#[test]
+fn the_papers_support_gains_in_torque_units_are_refused_as_underdamped() {
+    let mut c = Config::default();
+    c.walk_support.swing_gains.k_hat = [0.10; 4];
+    let e = c.validate().expect_err("underdamped");
+    assert_eq!(e.kind, ConfigErrorKind::DampingRatioTooLow, "{e}");
+    assert_eq!(e.field.to_string(), "walk_support.swing_gains.k_hat[0]");
+    let ratio = c
+        .walk_support
+        .swing_gains
+        .damping_ratio(0, c.walk_support.limb_inertia[0]);
+    assert!(ratio < 0.01, "{ratio}");
+    assert!(e.to_string().contains("allowed: [23.5"), "{e}");
+}
+
+/// A lighter wearer gets thresholds and gains of their own body (issue 8: 640 N on the forefoot
+/// is beyond a 50 kg wearer's push-off).
+#[test]
+fn a_lighter_wearer_gets_scaled_thresholds_and_rederived_gains() {
+    let c = Config::for_body_mass(50.0);
+    assert_eq!(c.validate(), Ok(()));
+    let bw = 50.0 * 9.81;
+    assert!(
+        c.walk.front_threshold < 1.0 * bw,
+        "{}",
+        c.walk.front_threshold
+    );
+    assert!((c.walk.front_threshold / 640.0 - 50.0 / 70.0).abs() < 1e-6);
+    let p = c.walk_support;
+    assert!(p.limb_inertia[0] < Config::default().walk_support.limb_inertia[0]);
+    for j in 0..4 {
+        let zeta = p.swing_gains.damping_ratio(j, p.limb_inertia[j]);
+        assert!((zeta - 1.0).abs() < 1e-4);
+    }
 }
 
 /// Defines one test: mutate a default config, expect the rule `kind` broken at `field` from
@@ -285,4 +329,76 @@ rule!(
     InertiaGainOutOfRange,
     "compensation.right_knee.inertia.gain",
     |c| c.compensation.right_knee.inertia.gain = 0.2
+);
+rule!(
+    lift_off_above_the_heel_strike,
+    FrfThresholdOutOfRange,
+    "walk.lift_off_threshold",
+    |c| c.walk.lift_off_threshold = 200.0
+);
+rule!(
+    lift_window_beyond_the_timeout,
+    TimeoutOutOfRange,
+    "stairs.lift_window_ticks",
+    |c| c.stairs.lift_window_ticks = 4000
+);
+rule!(
+    seated_hip_below_standing,
+    AngleThresholdOutOfRange,
+    "stand_up.seated_hip_threshold",
+    |c| c.stand_up.seated_hip_threshold = 0.05
+);
+rule!(
+    rearm_shorter_than_the_debounce,
+    DebounceZero,
+    "stand_up.rearm_ticks",
+    |c| c.stand_up.rearm_ticks = 2
+);
+rule!(
+    holding_limit_above_the_torque_limit,
+    TorqueLimitOutOfRange,
+    "safety.holding_limit[1]",
+    |c| c.safety.holding_limit[1] = 50.0
+);
+rule!(
+    full_extension_outside_the_range,
+    AngleLimitsOutsideMechanical,
+    "safety.full_extension[3]",
+    |c| c.safety.full_extension[3] = -0.3
+);
+rule!(
+    limb_inertia_implausible,
+    LimbInertiaOutOfRange,
+    "walk_support.limb_inertia[2]",
+    |c| c.walk_support.limb_inertia[2] = 50.0
+);
+rule!(
+    monitor_extension_limit_below_the_envelope,
+    MonitorThresholdOutOfRange,
+    "monitor.extension_limit",
+    |c| c.monitor.extension_limit = 2.0
+);
+rule!(
+    monitor_phase_bound_below_a_timeout,
+    MonitorThresholdOutOfRange,
+    "monitor.max_phase_ticks",
+    |c| c.monitor.max_phase_ticks = 1000
+);
+rule!(
+    monitor_not_finite,
+    NotFinite,
+    "monitor.opposing_torque",
+    |c| c.monitor.opposing_torque = f32::NAN
+);
+rule!(
+    inertia_gain_beyond_the_cuff_bound,
+    InertiaGainOutOfRange,
+    "compensation.left_knee.inertia.gain",
+    |c| c.compensation.left_knee.inertia.gain = -0.125
+);
+rule!(
+    wearer_damping_beyond_the_table,
+    InertiaGainOutOfRange,
+    "compensation.left_hip.inertia.min_wearer_damping",
+    |c| c.compensation.left_hip.inertia.min_wearer_damping = 9.0
 );

@@ -53,12 +53,16 @@ fn noise_inside_the_band_makes_at_most_one_transition() {
     assert!(transitions(&config, 15.0) <= 1);
 }
 
+/// Issue 8 (H-WALK-1): before, with the band and the debounce off, this noise chattered (over
+/// 100 transitions in 10 s) because a heel crossing 180 N counted as a heel strike. A heel
+/// strike now needs the foot to have left the floor first, so even without the band and the
+/// debounce, noise on a standing foot makes at most the one front crossing.
 #[test]
-fn without_the_rule_the_same_noise_chatters() {
+fn without_the_band_the_noise_still_cannot_make_a_heel_strike() {
     let mut config = Config::default();
     config.debounce.ticks = 1;
     config.debounce.frf_hysteresis = 0.0;
-    assert!(transitions(&config, 15.0) > 100);
+    assert!(transitions(&config, 15.0) <= 1);
 }
 
 #[test]

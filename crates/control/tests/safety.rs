@@ -16,8 +16,11 @@ fn faults(out: &TorqueFrame) -> FaultFlags {
 }
 
 /// Stand-up phase 2 (all four joints active, ±24 N m): a state where every joint has torque.
+/// Seated (20 N on the heels) until phase 1 is armed, then the trunk leans forward.
 fn rig_in_stand_up_phase_2() -> (Rig, SensorFrame) {
     let mut rig = Rig::default_config();
+    let seated = frame(Task::StandUp, [1.5, 1.5, 1.5, 1.5], [20.0, 20.0], [20.0; 2]);
+    rig.run(600, &seated);
     let f = frame(
         Task::StandUp,
         [1.5, 1.5, 1.5, 1.5],
@@ -78,9 +81,9 @@ fn an_angle_beyond_the_mechanical_range_is_invalid() {
 #[test]
 fn a_negative_frf_makes_that_leg_safe_and_resets_the_sequence() {
     let mut rig = Rig::default_config();
-    // Walking: right leg in phase 1.
+    // Walking: right leg in phase 1 (the left foot in the air, then its heel strike).
     let f = |lh: f32| frame(Task::Walk, [0.0; 4], [lh, 300.0], [100.0, 300.0]);
-    rig.run(10, &f(0.0));
+    rig.run(10, &frame(Task::Walk, [0.0; 4], [0.0, 300.0], [0.0, 300.0]));
     rig.run(10, &f(300.0));
     assert_eq!(rig.diag().phase[1], Phase::P1.code());
     let out = rig.step(&f(-50.0)); // below frf_min = −5 N
@@ -222,6 +225,10 @@ fn the_torque_limit_and_rate_limit_bound_a_large_pd_error() {
 fn assist_toward_an_angle_limit_fades() {
     let mut rig = Rig::default_config();
     // Stand-up phase 2 flexes the hip; at 1.95 rad the 2.0 rad limit is half a band away.
+    rig.run(
+        600,
+        &frame(Task::StandUp, [1.95, 1.5, 1.5, 1.5], [20.0; 2], [20.0; 2]),
+    );
     let f = frame(Task::StandUp, [1.95, 1.5, 1.5, 1.5], [100.0; 2], [20.0; 2]);
     let out = rig.run(100, &f);
     assert!((out.torque[0] - 12.0).abs() < 1e-3, "{}", out.torque[0]);

@@ -79,14 +79,17 @@ fn the_right_leg_climbs_one_stair_and_starts_the_next() {
         Phase::P2,
         Phase::P3,
     );
-    // The same right-front contact starts the left leg's phase 1 (it had been unloaded).
+    // The same right-front contact starts the left leg's phase 1 (it had been unloaded), but
+    // a loaded leg gets no hip flexion (issue 8, H-STAIRS-1): none while the left foot stands.
     assert_eq!(rig.diag().phase[Leg::Left as usize], Phase::P1.code());
     let out = rig.run(60, &f(0.6, 300.0, 500.0));
     assert_eq!(out.torque[Joint::RightHip as usize], -12.0);
     assert_eq!(out.torque[Joint::RightKnee as usize], -20.0);
+    assert_eq!(out.torque[Joint::LeftHip as usize], 0.0);
+    // The left foot leaves: its hip flexion ramps in.
+    let out = rig.run(100, &f(0.2, 0.0, 600.0));
     assert_eq!(out.torque[Joint::LeftHip as usize], 16.0);
-    // The left foot leaves and lands on the next stair: right phase 3 → 1.
-    rig.run(100, &f(0.2, 0.0, 600.0));
+    // ... and lands on the next stair: right phase 3 → 1.
     expect_shift(
         &mut rig,
         &f(0.2, 300.0, 600.0),

@@ -1,13 +1,16 @@
-//! HAL-3 standing up (seed 000 §3.3.2, §4.2.2): 60 N, 80 % of V_max (350 N), 0.1 rad, from the
-//! right foot's rear FRF and the right hip angle; 24 N m assist in phases 2 and 3.
+//! HAL-3 standing up (Kawamoto & Sankai 2005, §3.3.2, §4.2.2): 60 N, 80 % of V_max (350 N),
+//! 0.1 rad, from the right foot's rear FRF and the right hip angle; 24 N m assist in phases 2
+//! and 3; and the re-arm and abort rules of the hazard log (H-STAND-1 … 3).
 
 mod common;
 use common::{Rig, frame, phase};
 use exo_control::Config;
-use exo_control::frames::{Joint, JointMode, Leg, Phase, SensorFrame, Task};
+use exo_control::frames::{Joint, JointMode, Leg, Phase, SensorFrame, Task, TorqueFrame};
 
 const DEBOUNCE: usize = 5;
+const REARM: usize = 500;
 
+/// Both legs at `hip` / `knee`, `right_heel` N on both heels, 30 N on the toes.
 fn sit(hip: f32, knee: f32, right_heel: f32) -> SensorFrame {
     frame(
         Task::StandUp,
@@ -29,8 +32,34 @@ fn expect_shift(rig: &mut Rig, f: &SensorFrame, before: Phase, after: Phase) {
     assert_eq!(phase(&out, Leg::Left), after);
 }
 
+/// Moves hip and knee linearly from `from` to `to` over `ticks`, the right heel at `heel` N;
+/// returns the last output.
+fn glide(rig: &mut Rig, from: (f32, f32), to: (f32, f32), ticks: usize, heel: f32) -> TorqueFrame {
+    let mut out = TorqueFrame::default();
+    for k in 1..=ticks {
+        let a = k as f32 / ticks as f32;
+        let hip = from.0 + (to.0 - from.0) * a;
+        let knee = from.1 + (to.1 - from.1) * a;
+        out = rig.step(&sit(hip, knee, heel));
+    }
+    out
+}
+
+/// True if any hip gets flexion torque.
+fn hip_flexion(out: &TorqueFrame) -> bool {
+    out.torque[Joint::LeftHip as usize] > 0.0 || out.torque[Joint::RightHip as usize] > 0.0
+}
+
+/// A rig seated long enough for phase 1 to be armed.
+fn armed_rig() -> Rig {
+    let mut rig = Rig::default_config();
+    let out = rig.run(REARM + DEBOUNCE, &sit(1.5, 1.5, 20.0));
+    assert_eq!(phase(&out, Leg::Right), Phase::P1);
+    rig
+}
+
 #[test]
-fn the_seed_threshold_of_phase_3_is_80_percent_of_v_max() {
+fn the_papers_threshold_of_phase_3_is_80_percent_of_v_max() {
     let c = Config::default();
     assert_eq!(c.stand_up.peak_threshold(), 350.0);
 }
@@ -38,8 +67,11 @@ fn the_seed_threshold_of_phase_3_is_80_percent_of_v_max() {
 #[test]
 fn standing_up_runs_through_the_four_phases() {
     let mut rig = Rig::default_config();
-    // Seated: hip and knee ≈ 1.5 rad flexed, 20 N on the right heel. Phase 1, static.
-    let out = rig.run(100, &sit(1.5, 1.5, 20.0));
+    // Seated: hip and knee ≈ 1.5 rad flexed, 20 N on the right heel: idle, then after the
+    // re-arm time phase 1, static.
+    let out = rig.run(REARM - 1, &sit(1.5, 1.5, 20.0));
+    assert_eq!(phase(&out, Leg::Right), Phase::Idle);
+    let out = rig.run(2, &sit(1.5, 1.5, 20.0));
     assert_eq!(phase(&out, Leg::Right), Phase::P1);
     assert_eq!(out.mode, [JointMode::Static.code(); 4]);
     assert_eq!(out.torque, [0.0; 4]);
@@ -59,28 +91,33 @@ fn standing_up_runs_through_the_four_phases() {
         Phase::P2
     );
     expect_shift(&mut rig, &sit(1.5, 1.4, 350.0), Phase::P2, Phase::P3);
-    let out = rig.run(50, &sit(1.2, 1.0, 420.0));
+    let out = rig.run(50, &sit(1.1, 1.0, 420.0));
     // Phase 3: hip and knee extension −24.
     assert_eq!(out.torque, [-24.0; 4]);
-    // The hip extends toward 0: at 0.1 rad not yet, below it phase 4.
-    assert_eq!(
-        phase(&rig.run(20, &sit(0.1, 0.2, 400.0)), Leg::Right),
-        Phase::P3
-    );
+    // The hip extends toward 0 (at ≈ 2 rad/s, as a person rises): at 0.1 rad not yet, below
+    // it phase 4.
+    let out = glide(&mut rig, (1.1, 1.0), (0.1, 0.2), 500, 400.0);
+    assert_eq!(phase(&out, Leg::Right), Phase::P3);
     expect_shift(&mut rig, &sit(0.099, 0.15, 400.0), Phase::P3, Phase::P4);
+    glide(&mut rig, (0.099, 0.15), (0.05, 0.05), 100, 350.0);
     let out = rig.run(50, &sit(0.05, 0.05, 350.0));
     assert_eq!(out.mode, [JointMode::Static.code(); 4]);
     assert_eq!(out.torque, [0.0; 4]);
-    // Phase 4 is final.
-    let out = rig.run(500, &sit(0.5, 0.5, 10.0));
+    assert_eq!(
+        rig.controller.monitor(),
+        exo_control::frames::MonitorCode::None
+    );
+    // Phase 4 holds while standing, whatever the posture does short of sitting.
+    let out = rig.run(2000, &sit(0.5, 0.5, 300.0));
     assert_eq!(phase(&out, Leg::Right), Phase::P4);
 }
 
 #[test]
 fn only_the_right_foot_and_hip_time_the_sequence() {
     let mut rig = Rig::default_config();
+    // Seated with the left heel loaded: the right foot's 0 N arms; the left heel is ignored.
     let f = frame(Task::StandUp, [1.5, 1.5, 1.5, 1.5], [500.0, 0.0], [0.0; 2]);
-    let out = rig.run(100, &f);
+    let out = rig.run(REARM + DEBOUNCE, &f);
     assert_eq!(phase(&out, Leg::Left), Phase::P1);
 }
 
@@ -91,22 +128,109 @@ fn selecting_stand_up_while_standing_starts_in_phase_4() {
     assert_eq!(phase(&out, Leg::Right), Phase::P4);
 }
 
+/// Issue 8, H-STAND-1: on the code as it was, a phase timeout returned to phase 1, whose exit
+/// `f_r > V_r` holds for anyone standing, so a wearer standing with the hip at ≥ 0.1 rad got
+/// phase 2's +24 N m hip flexion again, and again. Now a timeout disarms: no assist until the
+/// wearer has sat for the re-arm time.
 #[test]
-fn a_stalled_stand_up_returns_to_phase_1() {
+fn regression_a_timeout_no_longer_reapplies_hip_flexion_to_a_standing_wearer() {
     let config = Config::default();
-    let mut rig = Rig::new(&config);
-    rig.run(10, &sit(1.5, 1.5, 0.0));
-    rig.run(DEBOUNCE, &sit(1.5, 1.5, 100.0));
+    let mut rig = armed_rig();
+    rig.run(DEBOUNCE, &sit(1.6, 1.5, 100.0));
     assert_eq!(rig.diag().phase, [Phase::P2.code(); 2]);
-    let out = rig.run(
-        config.stand_up.phase_timeout_ticks as usize - 1,
-        &sit(1.5, 1.5, 100.0),
-    );
-    assert_eq!(phase(&out, Leg::Right), Phase::P2);
-    let out = rig.step(&sit(1.5, 1.5, 100.0));
-    assert_eq!(phase(&out, Leg::Right), Phase::P1);
+    rig.run(DEBOUNCE, &sit(1.3, 1.2, 400.0));
+    assert_eq!(rig.diag().phase, [Phase::P3.code(); 2]);
+    // Standing with the hip at 0.15 rad (above V_th = 0.1): phase 3 until the timeout.
+    let standing = sit(0.15, 0.05, 300.0);
+    let out = rig.run(config.stand_up.phase_timeout_ticks as usize, &standing);
+    assert_eq!(phase(&out, Leg::Right), Phase::Idle);
+    // Before: phase 1, then phase 2's hip flexion on a standing wearer. Now: ten seconds of
+    // standing, no torque at all once the phase-3 assist has ramped out.
+    let mut max_flexion = 0.0f32;
+    for k in 0..10_000 {
+        let out = rig.step(&standing);
+        assert!(
+            matches!(phase(&out, Leg::Right), Phase::Idle | Phase::P4),
+            "tick {k}"
+        );
+        max_flexion = max_flexion.max(out.torque[Joint::RightHip as usize]);
+        if k > 100 {
+            assert_eq!(out.torque, [0.0; 4], "tick {k}");
+        }
+    }
+    assert_eq!(max_flexion, 0.0);
     assert_eq!(
-        rig.diag().mode[Joint::LeftKnee as usize],
-        JointMode::Static.code()
+        rig.controller.monitor(),
+        exo_control::frames::MonitorCode::None
     );
+}
+
+/// H-STAND-1: entering the task (or recovering from a fault) while standing with the hip at
+/// 0.15 rad never arms phase 1.
+#[test]
+fn entering_the_task_standing_with_the_hip_flexed_never_assists() {
+    let mut rig = Rig::default_config();
+    for _ in 0..10_000 {
+        let out = rig.step(&sit(0.15, 0.05, 300.0));
+        assert_eq!(out.torque, [0.0; 4]);
+        assert!(rig.controller.diagnostics().phase[1] == Phase::Idle.code());
+    }
+}
+
+/// H-STAND-3: sitting back during phase 2 (the rear FRF falls back to the seated level) or
+/// phase 3 (the hip flexes back into the seated range) aborts the assist at once.
+#[test]
+fn sitting_back_aborts_phase_2_and_phase_3() {
+    let mut rig = armed_rig();
+    rig.run(DEBOUNCE, &sit(1.6, 1.5, 100.0));
+    assert_eq!(rig.diag().phase[1], Phase::P2.code());
+    expect_shift(&mut rig, &sit(1.6, 1.5, 30.0), Phase::P2, Phase::Idle);
+    // Disarmed: leaning forward again does not assist until seated for the re-arm time.
+    let out = rig.run(100, &sit(1.6, 1.5, 100.0));
+    assert_eq!(phase(&out, Leg::Right), Phase::Idle);
+    assert!(!hip_flexion(&out));
+
+    let mut rig = armed_rig();
+    rig.run(DEBOUNCE, &sit(1.6, 1.5, 100.0));
+    rig.run(DEBOUNCE, &sit(1.3, 1.2, 400.0));
+    assert_eq!(rig.diag().phase[1], Phase::P3.code());
+    rig.run(100, &sit(0.9, 0.9, 400.0));
+    // Halfway up the wearer sits back: the hip returns into the seated range, load on the
+    // heel still high (not yet on the chair).
+    expect_shift(&mut rig, &sit(1.25, 1.2, 300.0), Phase::P3, Phase::Idle);
+}
+
+/// H-STAND-2: phase 2's hip flexion never acts on a hip outside the seated range, and a wearer
+/// bending over while standing (hip flexed, knee nearly straight, heel loaded) never arms.
+#[test]
+fn hip_flexion_never_acts_on_a_standing_posture() {
+    let mut rig = armed_rig();
+    rig.run(DEBOUNCE, &sit(1.6, 1.5, 100.0));
+    assert_eq!(rig.diag().phase[1], Phase::P2.code());
+    // Still in phase 2 but the hip leaves the seated range: the hip flexion ramps out.
+    let out = rig.run(60, &sit(1.0, 1.5, 200.0));
+    assert_eq!(phase(&out, Leg::Right), Phase::P2);
+    assert_eq!(out.torque[Joint::RightHip as usize], 0.0);
+    assert_eq!(out.torque[Joint::RightKnee as usize], -24.0);
+
+    let mut rig = Rig::default_config();
+    let bow = sit(1.4, 0.2, 15.0);
+    for _ in 0..5000 {
+        let out = rig.step(&bow);
+        assert_eq!(phase(&out, Leg::Right), Phase::Idle);
+        assert!(!hip_flexion(&out));
+    }
+}
+
+/// H-STAND-1: after a completed stand-up, sitting down again re-arms phase 1 (seated for the
+/// re-arm time), and the next stand-up is assisted.
+#[test]
+fn sitting_down_after_standing_rearms() {
+    let mut rig = Rig::default_config();
+    rig.run(10, &sit(0.02, 0.0, 300.0));
+    assert_eq!(rig.diag().phase[1], Phase::P4.code());
+    let out = rig.run(REARM - 10, &sit(1.5, 1.5, 20.0));
+    assert_eq!(phase(&out, Leg::Right), Phase::P4);
+    let out = rig.run(20, &sit(1.5, 1.5, 20.0));
+    assert_eq!(phase(&out, Leg::Right), Phase::P1);
 }

@@ -201,7 +201,8 @@ fn swing_tracks_the_reference_gait_with_eq_11() {
             "tick {t}"
         );
         // Eq (11): τ = K (C θ_ref − θ) + K̂ (C θ̇_ref − θ̇); θ = 0 and θ̇ = 0 here.
-        let tau = 100.0 * d.reference_angle[rk] + 0.10 * d.reference_velocity[rk];
+        let g = p.swing_gains;
+        let tau = g.k[rk] * d.reference_angle[rk] + g.k_hat[rk] * d.reference_velocity[rk];
         assert!((d.tracking[rk] - tau).abs() < 1e-3, "tick {t}");
         assert!((d.requested[rk] - d.tracking[rk]).abs() < 1e-6);
     }
@@ -239,18 +240,21 @@ fn phase_changes_do_not_step_the_pd_torque() {
     seq.extend(std::iter::repeat_n(f((100.0, 300.0), (0.0, 0.0)), 1000));
     seq.extend(std::iter::repeat_n(f((100.0, 300.0), (100.0, 300.0)), 300));
     let mut phases = std::collections::BTreeSet::new();
+    let mut last = 0.0f32;
     for fr in &seq {
         rig.step(fr);
         let d = rig.diag();
         phases.insert(d.phase[1]);
-        // The requested torque itself is continuous (within what the reference moves in a
-        // tick), so the rate limiter never has to act on a phase change.
-        assert_eq!(
-            d.safety[3] & exo_control::frames::safety_bits::RATE_LIMITED,
-            0,
-            "rate limited at tick {}",
+        // The requested torque itself is continuous: it changes per tick by no more than the
+        // reference moves (K Δr + K̂ Δṙ, a few N m with the leg held still here), where a step
+        // of the table's toe-off velocity alone would be K̂ · 5 rad/s ≈ 75 N m.
+        let step = (d.requested[3] - last).abs();
+        assert!(
+            step < 4.0,
+            "requested torque stepped {step} N m at tick {}",
             rig.tick()
         );
+        last = d.requested[3];
     }
     // Standing, swing, landing and support were all visited.
     assert_eq!(phases.len(), 4);

@@ -103,6 +103,22 @@ wire_enum! {
     }
 }
 
+wire_enum! {
+    /// The invariant the safety monitor saw broken (docs/safety/hazards.md, "Safety monitor").
+    pub enum MonitorCode {
+        /// No violation.
+        None = 0 => "none",
+        /// Hip flexion torque on a wearer standing still on both feet.
+        StandingHipFlexion = 1 => "standing_hip_flexion",
+        /// Extension torque above the holding limit at full extension.
+        ExtensionAtFullExtension = 2 => "extension_at_full_extension",
+        /// Active-mode torque opposing the joint's motion for longer than the window.
+        OpposingMotion = 3 => "opposing_motion",
+        /// An assisting phase lasted longer than the longest assist allowed.
+        AssistTooLong = 4 => "assist_too_long",
+    }
+}
+
 /// One fault or safety action; its bit in [`FaultFlags`] is `1 << code`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[repr(u8)]
@@ -131,11 +147,14 @@ pub enum Fault {
     OverrunSafe = 10,
     /// Lockstep transport: a torque frame was missing or late.
     LockstepMiss = 11,
+    /// The independent safety monitor saw an invariant broken and latched the task's safe
+    /// state (which invariant: `DiagnosticsFrame::monitor`, a [`MonitorCode`]).
+    MonitorViolation = 12,
 }
 
 impl Fault {
     /// Every fault, in bit order.
-    pub const ALL: [Fault; 12] = [
+    pub const ALL: [Fault; 13] = [
         Fault::InvalidInput,
         Fault::StaleInput,
         Fault::SeqGap,
@@ -148,6 +167,7 @@ impl Fault {
         Fault::Overrun,
         Fault::OverrunSafe,
         Fault::LockstepMiss,
+        Fault::MonitorViolation,
     ];
 
     /// The bit of this fault in [`FaultFlags`].
@@ -170,6 +190,7 @@ impl Fault {
             Fault::Overrun => "overrun",
             Fault::OverrunSafe => "overrun_safe",
             Fault::LockstepMiss => "lockstep_miss",
+            Fault::MonitorViolation => "monitor_violation",
         }
     }
 
@@ -184,6 +205,7 @@ impl Fault {
                 | Fault::InvalidTask
                 | Fault::OverrunSafe
                 | Fault::LockstepMiss
+                | Fault::MonitorViolation
         )
     }
 }

@@ -19,6 +19,10 @@ pub mod safety_bits {
     pub const SAFE_INVALID: u8 = 1 << 3;
     /// The input was stale: safe torque.
     pub const SAFE_STALE: u8 = 1 << 4;
+    /// Extension torque near full extension was capped toward the holding limit.
+    pub const EXTENSION_CAP: u8 = 1 << 5;
+    /// The safety monitor's latched safe state commands this joint.
+    pub const MONITOR_SAFE: u8 = 1 << 6;
 }
 
 /// The controller internals of one tick. Each torque term is what that stage added, so
@@ -83,8 +87,10 @@ pub struct DiagnosticsFrame {
     pub phase: [u8; LEGS],
     /// Mode per joint, [`crate::JointMode`] codes.
     pub mode: [u8; JOINTS],
+    /// The safety monitor's latched violation, a [`crate::MonitorCode`] (0: none).
+    pub monitor: u8,
     /// Reserved, zero; keeps the frame free of padding.
-    pub reserved: [u8; 4],
+    pub reserved: [u8; 3],
 }
 
 const _: () = {
@@ -102,5 +108,6 @@ const _: () = {
     assert!(offset_of!(DiagnosticsFrame, requested_task) == 285);
     assert!(offset_of!(DiagnosticsFrame, phase) == 286);
     assert!(offset_of!(DiagnosticsFrame, mode) == 288);
-    assert!(offset_of!(DiagnosticsFrame, reserved) == 292);
+    assert!(offset_of!(DiagnosticsFrame, monitor) == 292);
+    assert!(offset_of!(DiagnosticsFrame, reserved) == 293);
 };

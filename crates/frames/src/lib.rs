@@ -22,7 +22,7 @@ mod torque;
 mod truth;
 mod validate;
 
-pub use codes::{Fault, FaultFlags, JointMode, Phase, Task};
+pub use codes::{Fault, FaultFlags, JointMode, MonitorCode, Phase, Task};
 pub use diagnostics::{DiagnosticsFrame, safety_bits};
 pub use joint::{JOINTS, Joint, LEGS, Leg};
 pub use sensor::SensorFrame;

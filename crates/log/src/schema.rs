@@ -6,7 +6,9 @@
 //! such as `/sensor.angle[1]` reads like the code. `docs/log-format.md` describes every field.
 
 use crate::proto::{FieldSpec, WT_LEN, WT_VARINT, proto_message, put_tag, put_varint};
-use exo_frames::{DiagnosticsFrame, JointMode, Phase, SensorFrame, Task, TorqueFrame, TruthFrame};
+use exo_frames::{
+    DiagnosticsFrame, JointMode, MonitorCode, Phase, SensorFrame, Task, TorqueFrame, TruthFrame,
+};
 use std::sync::OnceLock;
 
 /// MCAP schema and message encoding of every channel.
@@ -76,6 +78,7 @@ proto_message! {
         25 => requested_task: code enum "exo.Task",
         26 => phase: codes enum "exo.Phase",
         27 => mode: codes enum "exo.JointMode",
+        28 => monitor: code enum "exo.MonitorCode",
         31 => reserved: reserved,
     }
 }
@@ -185,6 +188,13 @@ fn enums() -> Vec<(&'static str, Vec<(String, u8)>)> {
         (
             "JointMode",
             values("MODE", JointMode::ALL.iter().map(|m| (m.name(), m.code()))),
+        ),
+        (
+            "MonitorCode",
+            values(
+                "MONITOR",
+                MonitorCode::ALL.iter().map(|m| (m.name(), m.code())),
+            ),
         ),
         (
             "Leg",

@@ -7,6 +7,7 @@
 
 use super::biquad::{self, Sos};
 use super::defaults;
+use super::inertia::inertia_gain_bound;
 use crate::config::{
     Bound, ConfigError, ConfigErrorKind as Kind, Field, TorqueSensorLocation, check_condition,
     check_finite, check_finite_each, check_range,
@@ -326,10 +327,15 @@ impl Default for ObserverConfig {
 pub struct InertiaConfig {
     /// Applies the compensator torque.
     pub enabled: bool,
-    /// `I_c`, kg m² (≤ 0; seed 002 used −0.125, up to −0.24).
+    /// `I_c`, kg m² (≤ 0, and not below [`super::inertia::inertia_gain_bound`] for the
+    /// torque-sensor location and `min_wearer_damping`). Aguirre-Ollinger et al. 2010 used
+    /// −0.125 (up to −0.24) with the sensor on the drive side and active subjects; the default
+    /// −0.06 is inside the bound of the conservative defaults (cuff, 0.5 N m s/rad).
     pub gain: f32,
-    /// Most negative allowed `I_c`, kg m² (< 0): seed 002 eq (13), `−(I_h + I_arm + I_m)`.
-    pub gain_limit: f32,
+    /// The least damping the wearer's joint will have while compensation acts, N m s/rad
+    /// (≥ 0): the bound on `I_c` shrinks with it (0 allows no compensation). 0.5 is the low end
+    /// of an active knee (the paper's subjects: b_h = 2.0).
+    pub min_wearer_damping: f32,
     /// Low-pass `H_lo` on the acceleration: default 4th-order Butterworth at 4 Hz.
     pub sos: [Sos; 2],
     /// Acceleration estimate used.
@@ -340,8 +346,8 @@ impl Default for InertiaConfig {
     fn default() -> Self {
         Self {
             enabled: false,
-            gain: -0.125,
-            gain_limit: -(0.26 + 0.185 + 0.0059),
+            gain: -0.06,
+            min_wearer_damping: 0.5,
             sos: defaults::INERTIA_SOS,
             source: EstimateSource::Observer,
         }
@@ -505,7 +511,10 @@ impl<K: JointKind> JointCompensationConfig<K> {
         for (path, v) in scalars {
             check_finite(path, v)?;
         }
-        check_finite(joint_path!(joint, "inertia.gain_limit"), c.gain_limit)?;
+        check_finite(
+            joint_path!(joint, "inertia.min_wearer_damping"),
+            c.min_wearer_damping,
+        )?;
         let arrays: [(&'static str, &[f32]); 9] = [
             (joint_path!(joint, "admittance.phi"), a.phi.as_flattened()),
             (joint_path!(joint, "admittance.gamma"), &a.gamma),
@@ -668,21 +677,25 @@ impl<K: JointKind> ImpedanceConfig<K> {
     }
 }
 
+/// The largest wearer damping the bound table covers, N m s/rad (a larger statement is
+/// refused: the bound was not established beyond it).
+const MAX_WEARER_DAMPING: f32 = 5.0;
+
 impl InertiaConfig {
-    fn validate(&self, joint: Joint, _sensor: TorqueSensorLocation) -> Result<(), ConfigError> {
+    fn validate(&self, joint: Joint, sensor: TorqueSensorLocation) -> Result<(), ConfigError> {
         check_range(
             Kind::InertiaGainOutOfRange,
-            Field::scalar(joint_path!(joint, "inertia.gain_limit")),
-            self.gain_limit,
-            Unbounded,
-            Ex(0.0),
-            "kg m²",
+            Field::scalar(joint_path!(joint, "inertia.min_wearer_damping")),
+            self.min_wearer_damping,
+            In(0.0),
+            In(MAX_WEARER_DAMPING),
+            "N m s/rad",
         )?;
         check_range(
             Kind::InertiaGainOutOfRange,
             Field::scalar(joint_path!(joint, "inertia.gain")),
             self.gain,
-            In(self.gain_limit),
+            In(inertia_gain_bound(sensor, self.min_wearer_damping)),
             In(0.0),
             "kg m²",
         )

@@ -6,10 +6,10 @@
 //! constants, not configuration, and each has a row in docs/safety/hazards.md.
 
 use super::error::{
-    Bound, ConfigError, ConfigErrorKind as K, Field, check_each, check_finite, check_finite_each,
-    check_range,
+    Allowed, Bound, ConfigError, ConfigErrorKind as K, Field, check_each, check_finite,
+    check_finite_each, check_range,
 };
-use super::{Config, PdGains};
+use super::{Config, MIN_DAMPING_RATIO, PdGains};
 use exo_frames::{JOINTS, LEGS};
 
 /// Hard ceiling of any joint's torque limit, N m: about an adult's maximal isometric hip or
@@ -29,6 +29,10 @@ pub const MAX_BODY_MASS: f32 = 150.0;
 const MAX_PD_K: f32 = 2000.0;
 /// Ceiling of a PD velocity gain, N m s/rad.
 const MAX_PD_K_HAT: f32 = 200.0;
+/// Plausible range of a limb inertia about its joint, kg m² (a child's shank to a heavy adult's
+/// whole leg with the exoskeleton).
+const MIN_LIMB_INERTIA: f32 = 0.05;
+const MAX_LIMB_INERTIA: f32 = 8.0;
 /// Ceiling of a hysteresis band: FRF, N; angle, rad.
 const MAX_FRF_HYSTERESIS: f32 = 100.0;
 const MAX_ANGLE_HYSTERESIS: f32 = 0.2;
@@ -91,7 +95,121 @@ impl Config {
         self.validate_stand_up()?;
         self.validate_stairs()?;
         self.validate_walk_support()?;
-        self.validate_gait()
+        self.validate_gait()?;
+        self.validate_monitor()
+    }
+
+    fn validate_monitor(&self) -> Result<(), ConfigError> {
+        let m = &self.monitor;
+        let positive: [(&'static str, f32, f32, &'static str); 6] = [
+            (
+                "monitor.standing_load",
+                m.standing_load,
+                self.sensors.frf_max,
+                "N",
+            ),
+            ("monitor.still_velocity", m.still_velocity, 5.0, "rad/s"),
+            ("monitor.extension_epsilon", m.extension_epsilon, 0.3, "rad"),
+            (
+                "monitor.opposing_velocity",
+                m.opposing_velocity,
+                10.0,
+                "rad/s",
+            ),
+            (
+                "monitor.opposing_torque",
+                m.opposing_torque,
+                TORQUE_CEILING,
+                "N m",
+            ),
+            (
+                "monitor.safe_hold_limit",
+                m.safe_hold_limit,
+                TORQUE_CEILING,
+                "N m",
+            ),
+        ];
+        for (path, v, max, unit) in positive {
+            check_range(
+                K::MonitorThresholdOutOfRange,
+                Field::scalar(path),
+                v,
+                Ex(0.0),
+                In(max),
+                unit,
+            )?;
+        }
+        check_range(
+            K::MonitorThresholdOutOfRange,
+            Field::scalar("monitor.standing_hip_flexion_limit"),
+            m.standing_hip_flexion_limit,
+            In(0.0),
+            In(TORQUE_CEILING),
+            "N m",
+        )?;
+        check_range(
+            K::MonitorThresholdOutOfRange,
+            Field::scalar("monitor.upright_hip"),
+            m.upright_hip,
+            In(self.safety.angle_min[0].max(self.safety.angle_min[2])),
+            In(0.5),
+            "rad",
+        )?;
+        // The monitor looks where the envelope holds: within the first half of the band.
+        let narrowest_band = self
+            .safety
+            .extension_band
+            .iter()
+            .fold(f32::INFINITY, |a, b| a.min(*b));
+        check_range(
+            K::MonitorThresholdOutOfRange,
+            Field::scalar("monitor.extension_epsilon"),
+            m.extension_epsilon,
+            In(0.0),
+            In(narrowest_band / 2.0),
+            "rad",
+        )?;
+        // The monitor's extension limit is never below what the envelope lets through.
+        let holding = self
+            .safety
+            .holding_limit
+            .iter()
+            .fold(0.0f32, |a, b| a.max(*b));
+        check_range(
+            K::MonitorThresholdOutOfRange,
+            Field::scalar("monitor.extension_limit"),
+            m.extension_limit,
+            Ex(holding),
+            In(TORQUE_CEILING),
+            "N m",
+        )?;
+        ticks(
+            K::MonitorThresholdOutOfRange,
+            "monitor.still_ticks",
+            m.still_ticks,
+            1,
+            MAX_ASSIST_TICKS,
+        )?;
+        ticks(
+            K::MonitorThresholdOutOfRange,
+            "monitor.opposing_ticks",
+            m.opposing_ticks,
+            1,
+            MAX_ASSIST_TICKS,
+        )?;
+        // Every sequence's phases end before the monitor's bound on an assisting phase.
+        let longest = self
+            .walk
+            .phase_timeout_ticks
+            .max(self.stand_up.phase_timeout_ticks)
+            .max(self.stairs.phase_timeout_ticks);
+        ticks(
+            K::MonitorThresholdOutOfRange,
+            "monitor.max_phase_ticks",
+            m.max_phase_ticks,
+            longest.saturating_add(1),
+            2 * MAX_ASSIST_TICKS,
+        )
     }
 
     fn validate_finite(&self) -> Result<(), ConfigError> {
@@ -101,7 +219,8 @@ impl Config {
         let t = &self.stairs;
         let p = &self.walk_support;
         let y = &self.safety;
-        let scalars: [(&'static str, f32); 25] = [
+        let m = &self.monitor;
+        let scalars: [(&'static str, f32); 37] = [
             ("wearer.body_mass", self.wearer.body_mass),
             ("sensors.velocity_max", s.velocity_max),
             ("sensors.interaction_torque_max", s.interaction_torque_max),
@@ -112,12 +231,15 @@ impl Config {
             ("walk.front_threshold", w.front_threshold),
             ("walk.rear_threshold", w.rear_threshold),
             ("walk.hip_assist", w.hip_assist),
+            ("walk.lift_off_threshold", w.lift_off_threshold),
             ("stand_up.rear_threshold", u.rear_threshold),
             ("stand_up.v_max", u.v_max),
             ("stand_up.v_max_ratio", u.v_max_ratio),
             ("stand_up.hip_threshold", u.hip_threshold),
             ("stand_up.hip_assist", u.hip_assist),
             ("stand_up.knee_assist", u.knee_assist),
+            ("stand_up.seated_hip_threshold", u.seated_hip_threshold),
+            ("stand_up.seated_knee_threshold", u.seated_knee_threshold),
             ("stairs.other_front_threshold", t.other_front_threshold),
             ("stairs.hip_threshold", t.hip_threshold),
             ("stairs.own_front_threshold", t.own_front_threshold),
@@ -127,11 +249,23 @@ impl Config {
             ("gait.swing_start", self.gait.swing_start),
             ("gait.swing_end", self.gait.swing_end),
             ("safety.fade_band", y.fade_band),
+            ("monitor.standing_load", m.standing_load),
+            ("monitor.still_velocity", m.still_velocity),
+            (
+                "monitor.standing_hip_flexion_limit",
+                m.standing_hip_flexion_limit,
+            ),
+            ("monitor.upright_hip", m.upright_hip),
+            ("monitor.extension_epsilon", m.extension_epsilon),
+            ("monitor.extension_limit", m.extension_limit),
+            ("monitor.opposing_velocity", m.opposing_velocity),
+            ("monitor.opposing_torque", m.opposing_torque),
+            ("monitor.safe_hold_limit", m.safe_hold_limit),
         ];
         for (path, v) in scalars {
             check_finite(path, v)?;
         }
-        let arrays: [(&'static str, &[f32]); 20] = [
+        let arrays: [(&'static str, &[f32]); 24] = [
             ("sensors.angle_min", &s.angle_min),
             ("sensors.angle_max", &s.angle_max),
             ("walk_support.alpha_heel", &p.alpha_heel),
@@ -146,12 +280,16 @@ impl Config {
             ("walk_support.support_gains.k_hat", &p.support_gains.k_hat),
             ("walk_support.c", &p.c),
             ("walk_support.support_posture", &p.support_posture),
+            ("walk_support.limb_inertia", &p.limb_inertia),
             ("gait.hip", &self.gait.hip),
             ("gait.knee", &self.gait.knee),
             ("safety.torque_limit", &y.torque_limit),
             ("safety.rate_limit", &y.rate_limit),
             ("safety.angle_min", &y.angle_min),
             ("safety.angle_max", &y.angle_max),
+            ("safety.full_extension", &y.full_extension),
+            ("safety.extension_band", &y.extension_band),
+            ("safety.holding_limit", &y.holding_limit),
         ];
         for (path, values) in arrays {
             check_finite_each(path, values)?;
@@ -254,6 +392,32 @@ impl Config {
             In(narrowest / 2.0),
             "rad",
         )?;
+        for j in 0..JOINTS {
+            check_range(
+                K::AngleLimitsOutsideMechanical,
+                Field::element("safety.full_extension", j),
+                y.full_extension[j],
+                In(y.angle_min[j]),
+                Ex(y.angle_max[j]),
+                "rad",
+            )?;
+            check_range(
+                K::FadeBandOutOfRange,
+                Field::element("safety.extension_band", j),
+                y.extension_band[j],
+                In(0.0),
+                In(y.angle_max[j] - y.full_extension[j]),
+                "rad",
+            )?;
+            check_range(
+                K::TorqueLimitOutOfRange,
+                Field::element("safety.holding_limit", j),
+                y.holding_limit[j],
+                In(0.0),
+                In(y.torque_limit[j]),
+                "N m",
+            )?;
+        }
         ticks(
             K::StaleTicksOutOfRange,
             "safety.stale_ticks",
@@ -331,6 +495,22 @@ impl Config {
             w.phase_timeout_ticks,
             1,
             MAX_ASSIST_TICKS,
+        )?;
+        // "In the air" must lie below the heel strike it arms.
+        check_range(
+            K::FrfThresholdOutOfRange,
+            Field::scalar("walk.lift_off_threshold"),
+            w.lift_off_threshold,
+            Ex(0.0),
+            Ex(w.rear_threshold),
+            "N",
+        )?;
+        ticks(
+            K::TimeoutOutOfRange,
+            "walk.lift_window_ticks",
+            w.lift_window_ticks,
+            1,
+            w.phase_timeout_ticks,
         )
     }
 
@@ -370,6 +550,34 @@ impl Config {
             u.phase_timeout_ticks,
             1,
             MAX_ASSIST_TICKS,
+        )?;
+        // The seated range lies above standing (V_th) and inside the anthropometric range.
+        self.hip_angle("stand_up.seated_hip_threshold", u.seated_hip_threshold)?;
+        check_range(
+            K::AngleThresholdOutOfRange,
+            Field::scalar("stand_up.seated_hip_threshold"),
+            u.seated_hip_threshold,
+            Ex(u.hip_threshold),
+            Unbounded,
+            "rad",
+        )?;
+        let y = &self.safety;
+        let knee_lo = y.angle_min[1].max(y.angle_min[3]);
+        let knee_hi = y.angle_max[1].min(y.angle_max[3]);
+        check_range(
+            K::AngleThresholdOutOfRange,
+            Field::scalar("stand_up.seated_knee_threshold"),
+            u.seated_knee_threshold,
+            Ex(knee_lo),
+            Ex(knee_hi),
+            "rad",
+        )?;
+        ticks(
+            K::DebounceZero,
+            "stand_up.rearm_ticks",
+            u.rearm_ticks.into(),
+            u32::from(self.debounce.ticks),
+            u16::MAX.into(),
         )
     }
 
@@ -387,6 +595,13 @@ impl Config {
             t.phase_timeout_ticks,
             1,
             MAX_ASSIST_TICKS,
+        )?;
+        ticks(
+            K::TimeoutOutOfRange,
+            "stairs.lift_window_ticks",
+            t.lift_window_ticks,
+            1,
+            t.phase_timeout_ticks,
         )
     }
 
@@ -455,6 +670,14 @@ impl Config {
             Unbounded,
             "ticks",
         )?;
+        check_each(
+            K::LimbInertiaOutOfRange,
+            "walk_support.limb_inertia",
+            &p.limb_inertia,
+            In(MIN_LIMB_INERTIA),
+            In(MAX_LIMB_INERTIA),
+            "kg m²",
+        )?;
         let gains: [(&'static str, &'static str, &PdGains); 3] = [
             (
                 "walk_support.swing_gains.k",
@@ -490,6 +713,23 @@ impl Config {
                 In(MAX_PD_K_HAT),
                 "N m s/rad",
             )?;
+            for j in 0..JOINTS {
+                // K̂ ≥ 2 ζ_min √(K I): the PD damps the limb it moves (H-SUPPORT-1).
+                let inertia = p.limb_inertia[j];
+                if g.damping_ratio(j, inertia) < MIN_DAMPING_RATIO {
+                    let least = 2.0 * MIN_DAMPING_RATIO * libm::sqrtf(g.k[j] * inertia);
+                    return Err(ConfigError::new(
+                        K::DampingRatioTooLow,
+                        Field::element(k_hat_path, j),
+                        g.k_hat[j],
+                        Allowed::Range {
+                            min: In(least),
+                            max: In(MAX_PD_K_HAT),
+                            unit: "N m s/rad",
+                        },
+                    ));
+                }
+            }
         }
         check_each(
             K::ReferenceGainNotPositive,

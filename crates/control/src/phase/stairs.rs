@@ -1,109 +1,147 @@
-//! HAL-3 going up stairs: three phases per leg (seed 000 §3.3.3, Fig. 6c, 7c).
+//! HAL-3 going up stairs: three phases per leg (Kawamoto & Sankai 2005, §3.3.3, Fig. 6c, 7c),
+//! with the landing exit and the unloaded-leg rule of docs/safety/hazards.md (H-STAIRS-*).
 //!
 //! For the right leg (the left is symmetric):
 //!
-//! | from | to | condition (seed §3.3.3) |
+//! | from | to | condition |
 //! |---|---|---|
 //! | idle, 3 | 1 | left front FRF `f_lf` crosses above `V_lf` (160 N): the left foot lands on its stair |
 //! | 1 | 2 | right hip angle `a_th ≥ V_th` (0.9 rad): the lifted leg "attains the maximum" |
+//! | 1 | idle | **landing**: the right foot, lifted off since phase 1 began, carries more than `V_rf` again (it landed before the hip reached V_th: a tread, the top landing) |
+//! | 1 | idle | **no lift-off**: the right foot still carries weight `lift_window_ticks` after phase 1 began (the wearer stopped) |
 //! | 2 | 3 | right front FRF `f_rf` crosses above `V_rf` (160 N): the right foot lands |
 //! | 1–3 | idle | the phase lasted [`StairsConfig::phase_timeout_ticks`] |
 //!
-//! Seed §3.3.3 only says phase 1 *starts* on `f_lf`; the cycle closes 3 → 1 on the same
+//! The paper only says phase 1 *starts* on `f_lf`; the cycle closes 3 → 1 on the same
 //! condition, which recurs when the left foot lands on the next stair. The other foot's landing
 //! is [`Arming::Rising`] (a foot standing on its stair does not restart the lift); the own
-//! hip angle and the own foot's landing are [`Arming::Level`]: the hip only rises toward its
-//! threshold during the lift, and the own foot is in the air in phase 2, so a foot that is
-//! already down when phase 2 begins shifts to phase 3 at once instead of being missed.
+//! hip angle and the own foot's landing in phase 2 are [`Arming::Level`]: the own foot is in
+//! the air in phase 2, so a foot that is already down when phase 2 begins shifts to phase 3 at
+//! once instead of being missed.
 //!
 //! Modes: phase 1 hip active, knee free; phase 2 hip and knee free; phase 3 hip and knee
 //! active in extension (−12 / −20 N m, §4.2.3). Phase 1's hip assist is **flexion** (+16 N m):
 //! Fig. 6c as extracted lists "Extension" for the phase-1 hip, but the text lifts the leg
 //! until the hip angle attains its maximum and §4.2.3 / Fig. 9c assist "the hip flexor in
-//! Phase 1", so the text wins.
+//! Phase 1", so the text wins. It acts only while the own foot carries less than `V_rf`: the
+//! paper's phase 1 begins while the trailing foot is still loaded, and a wearer who stops on a
+//! tread or at the top must get no hip flexion on a loaded leg (H-STAIRS-1).
 
-use super::{JointCommand, PhaseClock, SensorView};
+use super::{JointCommand, PhaseClock};
 use crate::config::{Config, StairsConfig};
 use crate::debounce::{Arming, Condition};
+use crate::sequence::{Sequence, SequenceInput};
 use exo_frames::{Joint, JointMode, LEGS, Leg, Phase};
 
 /// The stairs phase sequence of both legs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Stairs {
     legs: [PhaseClock; LEGS],
 }
 
-impl Default for Stairs {
-    fn default() -> Self {
-        Self::new()
+/// The machine of one leg in `phase`, its triggers armed for that phase: the other foot's
+/// landing is a crossing (idle, 3), the own hip a level (1), the own landing in phase 1 a
+/// crossing (the foot must lift off first), in phase 2 a level.
+fn at(phase: Phase) -> PhaseClock {
+    match phase {
+        Phase::P1 => PhaseClock::new(phase, Arming::Level, Arming::Rising),
+        Phase::P2 => PhaseClock::new(phase, Arming::Level, Arming::Level),
+        _ => PhaseClock::new(phase, Arming::Rising, Arming::Rising),
     }
 }
 
 impl Stairs {
-    /// Both legs idle, waiting for the other foot to land on a stair.
-    pub const fn new() -> Self {
+    /// A copy with its counters clamped at `limit` (state-space exploration).
+    pub fn clamped(self, limit: u32) -> Self {
         Self {
-            legs: [PhaseClock::new(Phase::Idle, Arming::Rising); LEGS],
+            legs: self.legs.map(|c| c.clamped(limit)),
+        }
+    }
+}
+
+/// The own foot's load condition against `V_rf`.
+fn own_load(t: &StairsConfig, load: f32, hysteresis: f32) -> Condition {
+    Condition::above(load, t.own_front_threshold, hysteresis)
+}
+
+impl Sequence for Stairs {
+    /// Both legs idle, waiting for the other foot to land on a stair.
+    fn enter(_: &Config, _: &SequenceInput) -> Self {
+        Self {
+            legs: [at(Phase::Idle); LEGS],
         }
     }
 
-    /// Back to the safe phase (both legs idle).
-    pub fn reset(&mut self) {
-        *self = Self::new();
-    }
-
-    /// One tick of both legs' sequences.
-    pub fn step(&mut self, config: &Config, s: &SensorView) {
+    fn step(&mut self, config: &Config, input: &SequenceInput) {
         let t = &config.stairs;
         let d = config.debounce;
+        let s = &input.view;
         for leg in Leg::ALL {
             let own = leg as usize;
             let other = leg.other() as usize;
             let other_front =
                 Condition::above(s.frf_toe[other], t.other_front_threshold, d.frf_hysteresis);
-            let own_front =
-                Condition::above(s.frf_toe[own], t.own_front_threshold, d.frf_hysteresis);
             let hip = s.angle[leg.hip() as usize];
             let lifted = Condition {
                 active: hip >= t.hip_threshold,
                 released: hip < t.hip_threshold - d.angle_hysteresis,
             };
+            let own_front =
+                Condition::above(s.frf_toe[own], t.own_front_threshold, d.frf_hysteresis);
+            let load = own_load(t, s.foot_load(leg), d.frf_hysteresis);
             let clock = &mut self.legs[own];
             clock.tick();
-            // (this phase's exit condition, the next phase, the arming of the next phase's
-            // exit: the other foot's landing is a crossing, the own hip and own foot levels).
-            let (condition, next, arming) = match clock.phase {
-                Phase::P1 => (lifted, Phase::P2, Arming::Level),
-                Phase::P2 => (own_front, Phase::P3, Arming::Rising),
-                _ => (other_front, Phase::P1, Arming::Level),
+            let next = if clock.phase != Phase::Idle && clock.ticks >= t.phase_timeout_ticks {
+                Some(Phase::Idle)
+            } else {
+                match clock.phase {
+                    Phase::P1 => {
+                        if clock.fires(lifted, d.ticks) {
+                            Some(Phase::P2)
+                        } else if clock.guard_fires(load, d.ticks)
+                            || (!clock.guard_armed() && clock.ticks >= t.lift_window_ticks)
+                        {
+                            Some(Phase::Idle)
+                        } else {
+                            None
+                        }
+                    }
+                    Phase::P2 => clock.fires(own_front, d.ticks).then_some(Phase::P3),
+                    _ => clock.fires(other_front, d.ticks).then_some(Phase::P1),
+                }
             };
-            if clock.phase != Phase::Idle && clock.ticks >= t.phase_timeout_ticks {
-                clock.enter(Phase::Idle, Arming::Rising);
-            } else if clock.fires(condition, d.ticks) {
-                clock.enter(next, arming);
+            if let Some(phase) = next {
+                *clock = at(phase);
             }
         }
     }
 
-    /// The phase of a leg.
-    pub fn phase(&self, leg: Leg) -> Phase {
-        self.legs[leg as usize].phase
-    }
-
-    /// Ticks a leg has spent in its phase.
-    pub fn phase_ticks(&self, leg: Leg) -> u32 {
-        self.legs[leg as usize].ticks
-    }
-
     /// True when a task switch is safe: both legs idle.
-    pub fn is_safe(&self) -> bool {
+    fn is_safe(&self) -> bool {
         self.legs.iter().all(|c| c.phase == Phase::Idle)
     }
 
-    /// Mode and assist target of a joint (Fig. 6c, §4.2.3).
-    pub fn command(&self, t: &StairsConfig, joint: Joint) -> JointCommand {
-        match (self.phase(joint.leg()), joint.is_hip()) {
-            (Phase::P1, true) => JointCommand::active(t.lift_hip_assist),
+    fn phase(&self, leg: Leg) -> Phase {
+        self.legs[leg as usize].phase
+    }
+
+    fn phase_ticks(&self, leg: Leg) -> u32 {
+        self.legs[leg as usize].ticks
+    }
+
+    /// Mode and assist target of a joint (Fig. 6c, §4.2.3); phase 1's hip flexion only on an
+    /// unloaded leg.
+    fn command(&self, config: &Config, input: &SequenceInput, joint: Joint) -> JointCommand {
+        let t = &config.stairs;
+        let leg = joint.leg();
+        match (self.phase(leg), joint.is_hip()) {
+            (Phase::P1, true) => {
+                if input.view.foot_load(leg) < t.own_front_threshold {
+                    JointCommand::active(t.lift_hip_assist)
+                } else {
+                    JointCommand::active(0.0)
+                }
+            }
             (Phase::P3, true) => JointCommand::active(-t.push_hip_assist),
             (Phase::P3, false) => JointCommand::active(-t.push_knee_assist),
             _ => JointCommand::without_assist(JointMode::Free),

@@ -13,7 +13,8 @@
 //!   right toe-off. (5) ∧ (6) → right swing, left support. (7), (8) mirror them for a left swing.
 //! - (9), (10) `t_cur − t_r > T_wait ∨ t_cur − t_l > T_wait` with `t_r`, `t_l` the ticks at
 //!   which the right and left foot last began to support (heel-on, or the first swing of the
-//!   other leg): with both legs in support, the walk has stopped → both legs standing.
+//!   other leg): with both legs in support, the walk has stopped → both legs standing. The
+//!   estimator counts `t_cur − t_r` itself, in the ticks it is stepped.
 //!
 //! (6)/(8) fire through a [`Trigger`] with [`Arming::Rising`] (the "after having been loaded"
 //! part) and the debounce; (1)–(4) with [`Arming::Level`], so a foot that touched down before
@@ -26,18 +27,19 @@ use crate::phase::SensorView;
 use exo_frames::{LEGS, Leg, Phase};
 
 /// The intention estimator's state for both legs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Intention {
     phase: [Phase; LEGS],
     ticks: [u32; LEGS],
     toe_off: [Trigger; LEGS],
     heel_on: [Trigger; LEGS],
-    last_support: [u64; LEGS],
+    /// Ticks since each foot last began to support (`t_cur − t_r`, `t_cur − t_l`).
+    since_support: [u32; LEGS],
 }
 
 impl Default for Intention {
     fn default() -> Self {
-        Self::new(0)
+        Self::new()
     }
 }
 
@@ -60,20 +62,24 @@ fn unloaded(p: &WalkSupportConfig, s: &SensorView, leg: usize, hysteresis: f32) 
 }
 
 impl Intention {
-    /// Both legs standing at tick `now`.
-    pub const fn new(now: u64) -> Self {
+    /// Both legs standing.
+    pub const fn new() -> Self {
         Self {
             phase: [Phase::Standing; LEGS],
             ticks: [0; LEGS],
             toe_off: [Trigger::new(Arming::Rising); LEGS],
             heel_on: [Trigger::new(Arming::Level); LEGS],
-            last_support: [now; LEGS],
+            since_support: [0; LEGS],
         }
     }
 
-    /// Back to the safe phase (both legs standing) at tick `now`.
-    pub fn reset(&mut self, now: u64) {
-        *self = Self::new(now);
+    /// A copy with its counters clamped at `limit` (state-space exploration).
+    pub fn clamped(mut self, limit: u32) -> Self {
+        self.ticks = self.ticks.map(|t| t.min(limit));
+        self.since_support = self.since_support.map(|t| t.min(limit));
+        self.toe_off = self.toe_off.map(|t| t.clamped(limit));
+        self.heel_on = self.heel_on.map(|t| t.clamped(limit));
+        self
     }
 
     fn enter(&mut self, leg: usize, phase: Phase) {
@@ -83,12 +89,12 @@ impl Intention {
         self.heel_on[leg].reset();
     }
 
-    /// One tick at controller tick `now`.
-    pub fn step(&mut self, config: &Config, s: &SensorView, now: u64) {
+    /// One tick.
+    pub fn step(&mut self, config: &Config, s: &SensorView) {
         let p = &config.walk_support;
         let d = config.debounce;
         let h = d.frf_hysteresis;
-        for t in &mut self.ticks {
+        for t in self.ticks.iter_mut().chain(self.since_support.iter_mut()) {
             *t = t.saturating_add(1);
         }
         for leg in Leg::ALL {
@@ -103,7 +109,7 @@ impl Intention {
                 Phase::Landing => {
                     if self.heel_on[i].update(contact(p, s, i, h), d.ticks) {
                         self.enter(i, Phase::Support);
-                        self.last_support[i] = now;
+                        self.since_support[i] = 0;
                     }
                 }
                 Phase::Standing | Phase::Support => {
@@ -114,7 +120,7 @@ impl Intention {
                         self.enter(i, Phase::Swing);
                         if self.phase[o] == Phase::Standing {
                             self.enter(o, Phase::Support);
-                            self.last_support[o] = now;
+                            self.since_support[o] = 0;
                         }
                     }
                 }
@@ -122,10 +128,7 @@ impl Intention {
             }
         }
         let both_support = self.phase.iter().all(|p| *p == Phase::Support);
-        let waited = self
-            .last_support
-            .iter()
-            .any(|t| now.wrapping_sub(*t) > u64::from(p.t_wait_ticks));
+        let waited = self.since_support.iter().any(|t| *t > p.t_wait_ticks);
         if both_support && waited {
             for i in 0..LEGS {
                 self.enter(i, Phase::Standing);

@@ -10,14 +10,18 @@
 //! **standing**, the constant support posture ("the reference angles of all joints are almost
 //! zero"). Each phase has its own gains (swing / landing / support), as §4.3 allows.
 //!
-//! The seed's `τ` are command voltages; here they are torques in N m with the seed's gains
-//! (100 N m/rad, 0.10 N m s/rad). `θ̇` is the compensation's velocity estimate (measured where
-//! a sensor exists).
+//! The paper's `τ` are command voltages; here they are torques in N m, with gains in N m/rad and
+//! N m s/rad designed for a damping ratio on the limb inertia ([`crate::config::PdGains`]).
+//! `θ̇` is the compensation's velocity estimate (measured where a sensor exists).
 //!
 //! **Blend**: on entering a phase the reference starts at the previous phase's last reference
-//! (at task entry: the measured angle) and the difference to the new phase's reference decays
-//! linearly to zero over `blend_ticks`, its derivative entering `θ̇_ref`. The PD error is thus
-//! continuous across phase changes, so a change of phase never steps the torque by `K · Δθ`.
+//! `r₀` with its velocity `v₀` (at task entry: the measured angle, at rest) and moves onto the
+//! new phase's reference `r(t)` as `w r₀ + (1 − w) r(t) + v₀ h(t)`, with
+//! `w = 1 − smoothstep(t / T)` and `h = T x (1 − x)²` over the blend time `T` (a cubic Hermite
+//! blend); its exact derivative is `θ̇_ref`. The reference thus leaves `r₀` at `v₀` and arrives
+//! on `r(t)` at `r(t)`'s velocity, so a change of phase steps neither the `K · Δθ` nor the
+//! `K̂ · Δθ̇` term (the velocity gain is far from negligible since the gains are in N m: a step
+//! of the table's toe-off velocity, ≈ 5 rad/s at the knee, would be ≈ 75 N m).
 
 use crate::DT;
 use crate::config::{Config, PdGains};
@@ -38,8 +42,11 @@ pub struct TrackingOutput {
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct LegTracking {
     phase: Phase,
-    offset: [f32; 2],
+    /// The reference at the phase's entry, `r₀`, and its velocity `v₀`.
+    start: [f32; 2],
+    start_velocity: [f32; 2],
     reference: [f32; 2],
+    reference_velocity: [f32; 2],
 }
 
 /// The reference state of both legs.
@@ -59,7 +66,9 @@ impl Tracking {
     pub fn new(angle: &[f32; JOINTS]) -> Self {
         let leg = |l: Leg| LegTracking {
             phase: Phase::Idle,
-            offset: [0.0; 2],
+            start: [0.0; 2],
+            start_velocity: [0.0; 2],
+            reference_velocity: [0.0; 2],
             reference: [angle[l.hip() as usize], angle[l.knee() as usize]],
         };
         Self {
@@ -110,21 +119,35 @@ impl Tracking {
                 state.phase = phase;
             }
             let blend = p.blend_ticks.max(1) as f32;
-            let (w, dw) = if t < p.blend_ticks {
-                (1.0 - t as f32 / blend, -1.0 / (blend * DT))
+            // w = 1 − smoothstep(x) fades the entry reference out; h = T x (1 − x)² carries the
+            // entry velocity in (h(0) = 0, ḣ(0) = 1, h and ḣ zero at the end): a cubic Hermite
+            // blend, continuous in angle and velocity at both ends.
+            let (w, dw, h, dh) = if t < p.blend_ticks {
+                let x = t as f32 / blend;
+                let span = blend * DT;
+                (
+                    1.0 - x * x * (3.0 - 2.0 * x),
+                    -6.0 * x * (1.0 - x) / span,
+                    span * x * (1.0 - x) * (1.0 - x),
+                    (1.0 - x) * (1.0 - 3.0 * x),
+                )
             } else {
-                (0.0, 0.0)
+                (0.0, 0.0, 0.0, 0.0)
             };
             for k in 0..2 {
                 let j = joints[k];
                 let c_ref = c[k] * target[k];
                 if entering {
-                    // The new reference starts where the previous one ended.
-                    state.offset[k] = state.reference[k] - c_ref;
+                    // The new reference starts where, and as fast as, the previous one ended.
+                    state.start[k] = state.reference[k];
+                    state.start_velocity[k] = state.reference_velocity[k];
                 }
-                let reference = c_ref + state.offset[k] * w;
-                let reference_velocity = c[k] * target_velocity[k] + state.offset[k] * dw;
+                let gap = state.start[k] - c_ref;
+                let v0 = state.start_velocity[k];
+                let reference = c_ref + gap * w + v0 * h;
+                let reference_velocity = (1.0 - w) * c[k] * target_velocity[k] + gap * dw + v0 * dh;
                 state.reference[k] = reference;
+                state.reference_velocity[k] = reference_velocity;
                 out.reference_angle[j] = reference;
                 out.reference_velocity[j] = reference_velocity;
                 out.torque[j] = gains.k[j] * (reference - angle[j])

@@ -1,0 +1,109 @@
+//! The safety envelope's and the safety monitor's configuration.
+
+use super::MAX_ASSIST_TICKS;
+use exo_frames::JOINTS;
+
+/// The safety envelope (see [`crate::safety`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct SafetyConfig {
+    /// Largest |commanded torque| per joint, N m.
+    pub torque_limit: [f32; JOINTS],
+    /// Largest |change of commanded torque| per joint, N m/s (× DT per tick).
+    pub rate_limit: [f32; JOINTS],
+    /// Anthropometric lower angle limit per joint, rad (inside the mechanical range).
+    pub angle_min: [f32; JOINTS],
+    /// Anthropometric upper angle limit per joint, rad.
+    pub angle_max: [f32; JOINTS],
+    /// Width of the band inside each angle limit over which torque toward it fades to 0, rad.
+    pub fade_band: f32,
+    /// Ticks without a new frame after which the input is stale (safe torque).
+    pub stale_ticks: u32,
+    /// Consecutive good frames needed to leave the safe torque after a fault.
+    pub recovery_frames: u32,
+    /// Full extension per joint, rad: the knee straight (0) and the hip at the end of its
+    /// normal extension range (−0.35 rad, 20°; the anthropometric limit is −0.4).
+    pub full_extension: [f32; JOINTS],
+    /// Band before full extension over which extension *assist* fades to zero and the whole
+    /// extension torque is capped toward `holding_limit`, rad (H-EXT-1).
+    pub extension_band: [f32; JOINTS],
+    /// The largest extension torque at full extension, N m: small holding torques toward a
+    /// straight posture (walking support's stance hold) stay allowed up to it.
+    pub holding_limit: [f32; JOINTS],
+}
+
+impl Default for SafetyConfig {
+    fn default() -> Self {
+        Self {
+            torque_limit: [40.0; JOINTS],
+            rate_limit: [1000.0; JOINTS],
+            // Hip: 23° extension … 115° flexion (sitting needs ≈ 1.5 rad); knee: 6° hyper-
+            // extension … 126° flexion. Inside SensorLimits::DEFAULT's mechanical stops.
+            angle_min: [-0.4, -0.1, -0.4, -0.1],
+            angle_max: [2.0, 2.2, 2.0, 2.2],
+            fade_band: 0.1,
+            stale_ticks: 3,
+            recovery_frames: 10,
+            full_extension: [-0.35, 0.0, -0.35, 0.0],
+            extension_band: [0.15; JOINTS],
+            holding_limit: [5.0; JOINTS],
+        }
+    }
+}
+
+/// The safety monitor's thresholds (see [`crate::monitor`], docs/safety/hazards.md). Fixed for a
+/// run: they never change at run time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct MonitorConfig {
+    /// A foot carrying more than this is standing on the floor, N (≈ 0.2 body weight for the
+    /// reference subject; scaled with body mass).
+    pub standing_load: f32,
+    /// Every joint slower than this is still, rad/s.
+    pub still_velocity: f32,
+    /// Standing still on both feet for this long arms the standing invariant, ticks.
+    pub still_ticks: u32,
+    /// The largest hip flexion torque on a wearer standing still, N m (M1).
+    pub standing_hip_flexion_limit: f32,
+    /// A hip flexed beyond this counts as upright or flexed for M1, rad (a hip extended further
+    /// gets corrective flexion toward upright, which is no hazard).
+    pub upright_hip: f32,
+    /// Within this of full extension a joint is at full extension for M2, rad.
+    pub extension_epsilon: f32,
+    /// The largest extension torque at full extension, N m (M2); at least the envelope's
+    /// `safety.holding_limit`.
+    pub extension_limit: f32,
+    /// A joint faster than this is moving, for M3, rad/s.
+    pub opposing_velocity: f32,
+    /// An active-mode torque above this against the motion counts for M3, N m.
+    pub opposing_torque: f32,
+    /// Opposing the motion for longer than this breaks M3, ticks.
+    pub opposing_ticks: u32,
+    /// An assisting phase lasting longer than this breaks M4, ticks (longer than every
+    /// sequence's timeout, which is at most `MAX_ASSIST_TICKS`).
+    pub max_phase_ticks: u32,
+    /// Torque limit of walking support's safe state, a hold of the posture at the violation,
+    /// N m.
+    pub safe_hold_limit: f32,
+}
+
+impl Default for MonitorConfig {
+    fn default() -> Self {
+        Self {
+            standing_load: 140.0,
+            still_velocity: 0.3,
+            still_ticks: 1000,
+            standing_hip_flexion_limit: 5.0,
+            upright_hip: -0.05,
+            extension_epsilon: 0.05,
+            extension_limit: 6.0,
+            opposing_velocity: 0.5,
+            opposing_torque: 5.0,
+            opposing_ticks: 300,
+            max_phase_ticks: MAX_ASSIST_TICKS + 1000,
+            safe_hold_limit: 30.0,
+        }
+    }
+}
