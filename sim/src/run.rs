@@ -114,6 +114,11 @@ pub fn scenario_config(kind: Kind, assist: bool, base: &Config) -> Config {
                 KneeSwing::Race(mode) => {
                     knee.admittance.enabled = mode != RaceMode::Uncoupled;
                     knee.inertia.enabled = mode == RaceMode::Assist;
+                    // The race of Aguirre-Ollinger et al. 2010, §8: their I_c, with the wearer's
+                    // damping stated as the simulated leg's (b_h = 2.0 N m s/rad, §7.3), which
+                    // the bound on I_c for the sensor location needs (docs/safety/hazards.md).
+                    knee.inertia.gain = -0.125;
+                    knee.inertia.min_wearer_damping = 2.0;
                 }
             }
         }

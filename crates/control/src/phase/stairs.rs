@@ -57,6 +57,14 @@ impl Stairs {
             legs: self.legs.map(|c| c.clamped(limit)),
         }
     }
+
+    /// A copy in which only `leg`'s machine is kept and the other leg is back at its entry
+    /// state. The two legs' machines share no state (each reads only the sensor view), so the
+    /// state space is explored one leg at a time.
+    pub fn isolated(mut self, leg: Leg) -> Self {
+        self.legs[leg.other() as usize] = at(Phase::Idle);
+        self
+    }
 }
 
 /// The own foot's load condition against `V_rf`.

@@ -48,6 +48,14 @@ impl Walking {
             legs: self.legs.map(|c| c.clamped(limit)),
         }
     }
+
+    /// A copy in which only `leg`'s machine is kept and the other leg is back at its entry
+    /// state. The two legs' machines share no state (each reads only the sensor view), so the
+    /// state space is explored one leg at a time.
+    pub fn isolated(mut self, leg: Leg) -> Self {
+        self.legs[leg.other() as usize] = at(Phase::Idle);
+        self
+    }
 }
 
 /// A heel strike of foot `leg`: its heel above `V_r`, armed by the foot having been in the air.
