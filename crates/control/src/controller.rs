@@ -9,7 +9,8 @@
 //!    `enabled` = the joint is not on the safe torque);
 //! 3. **task switch**: accepted only while the running sequence is in its safe phase;
 //! 4. **sequence** of the task ([`crate::sequence`]) → joint modes, rectangular assist
-//!    (through [`crate::ramp`], then faded before full extension) or PD tracking;
+//!    (through [`crate::ramp`], then faded before full extension and when the joint moves
+//!    against it, [`crate::safety`]) or PD tracking;
 //! 5. `requested = assist + tracking + impedance + admittance + inertia`;
 //! 6. **safety envelope** ([`crate::safety`]) → the torque to command;
 //! 7. **safety monitor** ([`crate::monitor`]): checks the invariants on that torque; once one is
@@ -22,7 +23,7 @@ use crate::input::{InputMonitor, Verdict};
 use crate::monitor::{Monitor, MonitorInput};
 use crate::phase::SensorView;
 use crate::ramp::Ramps;
-use crate::safety::{Envelope, extension_fade};
+use crate::safety::{Envelope, extension_fade, motion_gate};
 use crate::sequence::{SequenceInput, Sequences};
 use exo_frames::{
     DiagnosticsFrame, Fault, FaultFlags, JOINTS, Joint, JointMode, LEGS, Leg, MonitorCode, Phase,
@@ -262,7 +263,8 @@ impl Controller {
                 };
             }
             let ramped = self.ramps[j].update(cmd.assist, self.config.ramp.assist_ticks);
-            let assist = extension_fade(&self.config.safety, j, ramped, view.angle[j]);
+            let faded = extension_fade(&self.config.safety, j, ramped, view.angle[j]);
+            let assist = motion_gate(&self.config.safety, faded, comp.velocity[j]);
             mode[j] = cmd.mode;
             d.assist[j] = assist;
             d.tracking[j] = cmd.tracking;

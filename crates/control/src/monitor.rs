@@ -6,13 +6,16 @@
 //! phases the controller reports, and checks invariants that must hold whatever the sequences
 //! do (docs/safety/hazards.md, "Safety monitor"):
 //!
-//! - **M1** no hip flexion torque above `standing_hip_flexion_limit` on a hip that is upright
-//!   or flexed while the wearer stands still on both feet for more than `still_ticks`;
+//! - **M1** no hip flexion torque above `standing_torque_limit` on a hip that is upright
+//!   or flexed while the wearer stands still on both feet (both loaded, both knees nearly
+//!   straight) for more than `still_ticks`;
 //! - **M2** no extension torque above `extension_limit` within `extension_epsilon` of full
 //!   extension;
 //! - **M3** in an active mode, no torque above `opposing_torque` against the joint's motion for
 //!   more than `opposing_ticks`;
-//! - **M4** no assisting phase longer than `max_phase_ticks`.
+//! - **M4** no assisting phase longer than `max_phase_ticks`;
+//! - **M5** no active-mode (rectangular assist) torque above `standing_torque_limit` on a wearer
+//!   standing still on both feet for more than `still_ticks`.
 //!
 //! A violation latches: from that tick the task's *safe state* replaces the controller's
 //! command, until the task is switched to standby. The safe state is zero torque, except in
@@ -133,6 +136,8 @@ impl Monitor {
     }
 
     /// The first invariant broken this tick.
+    // Every joint index reads five per-joint arrays at once.
+    #[allow(clippy::needless_range_loop)]
     fn violation(
         &mut self,
         config: &Config,
@@ -143,7 +148,9 @@ impl Monitor {
         let tau = input.torque;
 
         // M1: standing still on both feet.
-        let on_both_feet = Leg::ALL.iter().all(|l| s.foot_load(*l) > m.standing_load);
+        let on_both_feet = Leg::ALL.iter().all(|l| {
+            s.foot_load(*l) > m.standing_load && s.angle[l.knee() as usize] < m.standing_knee
+        });
         let still = self.velocity.iter().all(|v| v.abs() < m.still_velocity);
         self.still_ticks = if on_both_feet && still {
             self.still_ticks.saturating_add(1)
@@ -154,8 +161,16 @@ impl Monitor {
         let mut code = MonitorCode::None;
         for hip in [Joint::LeftHip, Joint::RightHip] {
             let j = hip as usize;
-            if standing && s.angle[j] >= m.upright_hip && tau[j] > m.standing_hip_flexion_limit {
+            if standing && s.angle[j] >= m.upright_hip && tau[j] > m.standing_torque_limit {
                 code = MonitorCode::StandingHipFlexion;
+            }
+        }
+        for j in 0..JOINTS {
+            if standing
+                && input.mode[j] == JointMode::Active
+                && tau[j].abs() > m.standing_torque_limit
+            {
+                code = first(code, MonitorCode::StandingAssist);
             }
         }
 

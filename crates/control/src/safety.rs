@@ -101,6 +101,27 @@ pub fn extension_fade(config: &SafetyConfig, joint: usize, assist: f32, angle: f
     assist * extension_fraction(assist, angle, *full, *band)
 }
 
+/// A rectangular assist faded by its joint's motion (H-MOTION-1): full while the joint moves
+/// with the assist, at rest, or against it slower than `opposing_fade_start`; zero when it moves
+/// against the assist faster than `opposing_fade_end`; linear between. A phase sequence's
+/// assist thus never keeps pushing against what the wearer is doing (an aborted step, a sit-back
+/// before the sequence sees it), whatever its phase logic.
+pub fn motion_gate(config: &SafetyConfig, assist: f32, velocity: f32) -> f32 {
+    if assist == 0.0 || !velocity.is_finite() {
+        return if velocity.is_finite() { assist } else { 0.0 };
+    }
+    let against = if assist > 0.0 { -velocity } else { velocity };
+    let span = config.opposing_fade_end - config.opposing_fade_start;
+    let f = if span > 0.0 {
+        clamp_or((config.opposing_fade_end - against) / span, 0.0, 1.0, 0.0)
+    } else if against < config.opposing_fade_end {
+        1.0
+    } else {
+        0.0
+    };
+    assist * f
+}
+
 impl Envelope {
     /// The last commanded torque per joint, N m.
     pub fn last(&self) -> [f32; JOINTS] {
@@ -251,6 +272,21 @@ mod tests {
         assert!((extension_fade(&c, 1, -24.0, 0.075) + 12.0).abs() < 1e-4);
         assert_eq!(extension_fade(&c, 1, -24.0, 0.5), -24.0);
         assert_eq!(extension_fade(&c, 1, 24.0, 0.0), 24.0);
+    }
+
+    #[test]
+    fn an_assist_fades_when_the_joint_moves_against_it() {
+        let c = SafetyConfig::default();
+        assert_eq!(motion_gate(&c, 8.0, 2.0), 8.0, "with the motion");
+        assert_eq!(motion_gate(&c, 8.0, -0.1), 8.0, "slowly against");
+        assert!((motion_gate(&c, 8.0, -0.3) - 4.0).abs() < 1e-5, "half way");
+        assert_eq!(motion_gate(&c, 8.0, -0.5), 0.0, "against");
+        assert_eq!(
+            motion_gate(&c, -24.0, 0.5),
+            0.0,
+            "extension against flexion"
+        );
+        assert_eq!(motion_gate(&c, -24.0, f32::NAN), 0.0);
     }
 
     #[test]

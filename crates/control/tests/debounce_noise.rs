@@ -18,26 +18,32 @@ impl Noise {
     }
 }
 
-/// Counts right-leg phase changes over 9.5 s of noise around 180 N (rear) and 640 N (front)
-/// on the left foot, after one clean step into phase 1.
+/// Counts the right leg's shifts between phases 1 and 2 over 9.5 s of noise around 180 N
+/// (rear) and 640 N (front) on the left foot, after one clean step into phase 1 (the right
+/// foot in the air, as in a swing). Ends of the sequence (idle after a timeout or the lift
+/// window) are not threshold chatter and are not counted.
 fn transitions(config: &Config, amplitude: f32) -> usize {
     let mut config = *config;
-    // Longer than the noise, so the walking timeout does not count as a transition.
+    // Longer than the noise, so the walking timeouts do not end the sequence.
     config.walk.phase_timeout_ticks = exo_control::config::MAX_ASSIST_TICKS;
+    config.walk.lift_window_ticks = exo_control::config::MAX_ASSIST_TICKS;
     let mut rig = Rig::new(&config);
-    let f = |heel: f32, toe: f32| frame(Task::Walk, [0.0; 4], [heel, 300.0], [toe, 300.0]);
+    let f = |heel: f32, toe: f32| frame(Task::Walk, [0.0; 4], [heel, 0.0], [toe, 0.0]);
     rig.run(10, &f(0.0, 0.0));
     rig.run(10, &f(300.0, 0.0));
     assert_eq!(rig.diag().phase[1], Phase::P1.code());
     let mut noise = Noise(0x1234_5678);
     let mut last = rig.diag().phase[1];
+    let cyclic = [Phase::P1.code(), Phase::P2.code()];
     let mut count = 0;
     for _ in 0..9_500 {
         let heel = 180.0 + noise.next(amplitude);
         let toe = 640.0 + noise.next(amplitude);
         let out = rig.step(&f(heel, toe));
         if out.phase[1] != last {
-            count += 1;
+            if cyclic.contains(&out.phase[1]) && cyclic.contains(&last) {
+                count += 1;
+            }
             last = out.phase[1];
         }
     }

@@ -48,7 +48,10 @@ fn the_right_leg_climbs_one_stair_and_starts_the_next() {
     let d = rig.diag();
     assert_eq!(d.mode[Joint::RightHip as usize], JointMode::Active.code());
     assert_eq!(d.mode[Joint::RightKnee as usize], JointMode::Free.code());
-    // Hip flexion +16 N m while the right leg lifts.
+    // Hip flexion +16 N m while the right leg lifts (at 2 rad/s, as a person lifts a leg).
+    for k in 1..=200 {
+        rig.step(&f(0.1 + 0.4 * k as f32 / 200.0, 400.0, 0.0));
+    }
     let out = rig.run(50, &f(0.5, 400.0, 0.0));
     assert_eq!(out.torque[Joint::RightHip as usize], 16.0);
     // The hip attains 0.9 rad: phase 2, both joints free.

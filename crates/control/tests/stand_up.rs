@@ -91,15 +91,15 @@ fn standing_up_runs_through_the_four_phases() {
         Phase::P2
     );
     expect_shift(&mut rig, &sit(1.5, 1.4, 350.0), Phase::P2, Phase::P3);
+    // Phase 3: hip and knee extension −24 while the wearer rises (≈ 2 rad/s).
+    glide(&mut rig, (1.5, 1.4), (1.1, 1.0), 200, 420.0);
     let out = rig.run(50, &sit(1.1, 1.0, 420.0));
-    // Phase 3: hip and knee extension −24.
     assert_eq!(out.torque, [-24.0; 4]);
-    // The hip extends toward 0 (at ≈ 2 rad/s, as a person rises): at 0.1 rad not yet, below
-    // it phase 4.
-    let out = glide(&mut rig, (1.1, 1.0), (0.1, 0.2), 500, 400.0);
+    // The hip extends toward 0: at 0.1 rad not yet, below it phase 4.
+    let out = glide(&mut rig, (1.1, 1.0), (0.1, 0.3), 500, 400.0);
     assert_eq!(phase(&out, Leg::Right), Phase::P3);
-    expect_shift(&mut rig, &sit(0.099, 0.15, 400.0), Phase::P3, Phase::P4);
-    glide(&mut rig, (0.099, 0.15), (0.05, 0.05), 100, 350.0);
+    expect_shift(&mut rig, &sit(0.099, 0.3, 400.0), Phase::P3, Phase::P4);
+    glide(&mut rig, (0.099, 0.3), (0.05, 0.05), 100, 350.0);
     let out = rig.run(50, &sit(0.05, 0.05, 350.0));
     assert_eq!(out.mode, [JointMode::Static.code(); 4]);
     assert_eq!(out.torque, [0.0; 4]);
@@ -128,24 +128,41 @@ fn selecting_stand_up_while_standing_starts_in_phase_4() {
     assert_eq!(phase(&out, Leg::Right), Phase::P4);
 }
 
-/// Issue 8, H-STAND-1: on the code as it was, a phase timeout returned to phase 1, whose exit
-/// `f_r > V_r` holds for anyone standing, so a wearer standing with the hip at ≥ 0.1 rad got
-/// phase 2's +24 N m hip flexion again, and again. Now a timeout disarms: no assist until the
-/// wearer has sat for the re-arm time.
+/// Issue 8, H-STAND-1: on the code as it was, a wearer standing with the hip at ≥ 0.1 rad
+/// stayed in phase 3 (−24 N m extension) until the timeout, which returned to phase 1, whose
+/// exit `f_r > V_r` holds for anyone standing: phase 2's +24 N m hip flexion again, and again.
+/// Now the straight knee ends the rise, and a timeout (here a rise stalled half way) disarms:
+/// no assist until the wearer has sat for the re-arm time.
 #[test]
 fn regression_a_timeout_no_longer_reapplies_hip_flexion_to_a_standing_wearer() {
     let config = Config::default();
     let mut rig = armed_rig();
     rig.run(DEBOUNCE, &sit(1.6, 1.5, 100.0));
     assert_eq!(rig.diag().phase, [Phase::P2.code(); 2]);
-    rig.run(DEBOUNCE, &sit(1.3, 1.2, 400.0));
+    rig.run(DEBOUNCE, &sit(1.5, 1.45, 400.0));
     assert_eq!(rig.diag().phase, [Phase::P3.code(); 2]);
-    // Standing with the hip at 0.15 rad (above V_th = 0.1): phase 3 until the timeout.
-    let standing = sit(0.15, 0.05, 300.0);
-    let out = rig.run(config.stand_up.phase_timeout_ticks as usize, &standing);
+    // Standing with the hip at 0.15 rad (above V_th = 0.1): the straight knee ends the rise.
+    glide(&mut rig, (1.5, 1.45), (0.15, 0.05), 700, 300.0);
+    assert_eq!(rig.diag().phase, [Phase::P4.code(); 2]);
+    // A rise stalled half way (hip 0.6, knee 0.7) holds phase 3 until the timeout: idle.
+    let mut rig = armed_rig();
+    rig.run(DEBOUNCE, &sit(1.6, 1.5, 100.0));
+    rig.run(DEBOUNCE, &sit(1.5, 1.45, 400.0));
+    glide(&mut rig, (1.5, 1.45), (0.6, 0.7), 500, 400.0);
+    let stalled = sit(0.6, 0.7, 400.0);
+    let mut out = rig.step(&stalled);
+    for _ in 0..config.stand_up.phase_timeout_ticks {
+        if phase(&out, Leg::Right) != Phase::P3 {
+            break;
+        }
+        out = rig.step(&stalled);
+    }
     assert_eq!(phase(&out, Leg::Right), Phase::Idle);
-    // Before: phase 1, then phase 2's hip flexion on a standing wearer. Now: ten seconds of
-    // standing, no torque at all once the phase-3 assist has ramped out.
+    // The wearer completes the rise and stands with the hip at 0.15 rad. Before: phase 1, then
+    // phase 2's hip flexion on a standing wearer. Now: ten seconds of standing, no torque at
+    // all once the phase-3 assist has ramped out.
+    glide(&mut rig, (0.6, 0.7), (0.15, 0.05), 300, 300.0);
+    let standing = sit(0.15, 0.05, 300.0);
     let mut max_flexion = 0.0f32;
     for k in 0..10_000 {
         let out = rig.step(&standing);

@@ -116,6 +116,8 @@ wire_enum! {
         OpposingMotion = 3 => "opposing_motion",
         /// An assisting phase lasted longer than the longest assist allowed.
         AssistTooLong = 4 => "assist_too_long",
+        /// Active-mode (rectangular) assist on a wearer standing still on both feet.
+        StandingAssist = 5 => "standing_assist",
     }
 }
 

@@ -41,7 +41,7 @@ pub fn inertia_gain_threshold(location: TorqueSensorLocation, damping: f32) -> f
         TorqueSensorLocation::DriveSide => &THRESHOLD_DRIVE_SIDE,
         TorqueSensorLocation::Cuff => &THRESHOLD_CUFF,
     };
-    if !(damping > 0.0) {
+    if damping.is_nan() || damping <= 0.0 {
         return 0.0;
     }
     let (mut b0, mut t0) = (0.0, 0.0);

@@ -31,6 +31,12 @@ pub struct SafetyConfig {
     /// The largest extension torque at full extension, N m: small holding torques toward a
     /// straight posture (walking support's stance hold) stay allowed up to it.
     pub holding_limit: [f32; JOINTS],
+    /// A rectangular assist starts to fade when its joint moves against it faster than this,
+    /// rad/s (H-MOTION-1) …
+    pub opposing_fade_start: f32,
+    /// … and is zero from this opposing speed on, rad/s (at most the monitor's
+    /// `opposing_velocity`, so the controller yields before the monitor would latch).
+    pub opposing_fade_end: f32,
 }
 
 impl Default for SafetyConfig {
@@ -48,6 +54,8 @@ impl Default for SafetyConfig {
             full_extension: [-0.35, 0.0, -0.35, 0.0],
             extension_band: [0.15; JOINTS],
             holding_limit: [5.0; JOINTS],
+            opposing_fade_start: 0.2,
+            opposing_fade_end: 0.4,
         }
     }
 }
@@ -61,12 +69,16 @@ pub struct MonitorConfig {
     /// A foot carrying more than this is standing on the floor, N (≈ 0.2 body weight for the
     /// reference subject; scaled with body mass).
     pub standing_load: f32,
+    /// Both knees straighter than this (with both feet loaded) is a standing posture, rad: a
+    /// seated lean or a half squat loads the feet too, but is not standing.
+    pub standing_knee: f32,
     /// Every joint slower than this is still, rad/s.
     pub still_velocity: f32,
     /// Standing still on both feet for this long arms the standing invariant, ticks.
     pub still_ticks: u32,
-    /// The largest hip flexion torque on a wearer standing still, N m (M1).
-    pub standing_hip_flexion_limit: f32,
+    /// The largest hip flexion torque (any mode, M1) and active-mode torque (M5) on a wearer
+    /// standing still, N m.
+    pub standing_torque_limit: f32,
     /// A hip flexed beyond this counts as upright or flexed for M1, rad (a hip extended further
     /// gets corrective flexion toward upright, which is no hazard).
     pub upright_hip: f32,
@@ -93,9 +105,10 @@ impl Default for MonitorConfig {
     fn default() -> Self {
         Self {
             standing_load: 140.0,
+            standing_knee: 0.4,
             still_velocity: 0.3,
             still_ticks: 1000,
-            standing_hip_flexion_limit: 5.0,
+            standing_torque_limit: 5.0,
             upright_hip: -0.05,
             extension_epsilon: 0.05,
             extension_limit: 6.0,

@@ -18,7 +18,8 @@ pub struct WalkConfig {
     /// A phase lasting longer than this ends the sequence (both legs idle), ticks.
     pub phase_timeout_ticks: u32,
     /// A foot carrying less than this is in the air, N: a heel strike counts only after it
-    /// (H-WALK-1), and a phase-1 leg must get there within `lift_window_ticks`.
+    /// (H-WALK-1), a phase-1 leg must get there within `lift_window_ticks`, and phase 1's hip
+    /// flexion acts only on a leg in the air (H-WALK-3).
     pub lift_off_threshold: f32,
     /// Phase 1 ends (idle) if its leg has not lifted off within this many ticks (H-WALK-2).
     pub lift_window_ticks: u32,
@@ -64,6 +65,9 @@ pub struct StandUpConfig {
     pub seated_knee_threshold: f32,
     /// Ticks of seated posture (hip and knee seated, rear FRF below V_r) that arm phase 1.
     pub rearm_ticks: u16,
+    /// Phase 3 also ends (phase 4) when the right knee is straighter than this, rad: the rise
+    /// is complete whatever the hip does (a wearer standing with the hip at ≥ V_th, H-STAND-1).
+    pub standing_knee_threshold: f32,
 }
 
 impl StandUpConfig {
@@ -86,6 +90,7 @@ impl Default for StandUpConfig {
             seated_hip_threshold: 1.2,
             seated_knee_threshold: 1.0,
             rearm_ticks: 500,
+            standing_knee_threshold: 0.2,
         }
     }
 }
@@ -109,8 +114,11 @@ pub struct StairsConfig {
     pub push_knee_assist: f32,
     /// A phase lasting longer than this ends the sequence (both legs idle), ticks.
     pub phase_timeout_ticks: u32,
-    /// Phase 1 ends (idle) if its foot has not lifted off (carries less than V_rf − the FRF
-    /// hysteresis) within this many ticks: the wearer stopped on a tread (H-STAIRS-1).
+    /// A foot carrying less than this is in the air, N: phase 1's hip flexion acts only on a
+    /// leg in the air, and the leg landing again (above it) ends phase 1 (H-STAIRS-1).
+    pub lift_off_threshold: f32,
+    /// Phase 1 ends (idle) if its foot has not lifted off within this many ticks, and phase 3
+    /// if the other foot has not (the wearer stopped on a tread or at the top, H-STAIRS-2).
     pub lift_window_ticks: u32,
 }
 
@@ -124,6 +132,7 @@ impl Default for StairsConfig {
             push_hip_assist: 12.0,
             push_knee_assist: 20.0,
             phase_timeout_ticks: 3000,
+            lift_off_threshold: 50.0,
             lift_window_ticks: 600,
         }
     }

@@ -101,13 +101,14 @@ impl Config {
 
     fn validate_monitor(&self) -> Result<(), ConfigError> {
         let m = &self.monitor;
-        let positive: [(&'static str, f32, f32, &'static str); 6] = [
+        let positive: [(&'static str, f32, f32, &'static str); 7] = [
             (
                 "monitor.standing_load",
                 m.standing_load,
                 self.sensors.frf_max,
                 "N",
             ),
+            ("monitor.standing_knee", m.standing_knee, 1.0, "rad"),
             ("monitor.still_velocity", m.still_velocity, 5.0, "rad/s"),
             ("monitor.extension_epsilon", m.extension_epsilon, 0.3, "rad"),
             (
@@ -129,6 +130,19 @@ impl Config {
                 "N m",
             ),
         ];
+        // A foot in the air is never one the monitor counts as standing.
+        let lift_off = self
+            .walk
+            .lift_off_threshold
+            .max(self.stairs.lift_off_threshold);
+        check_range(
+            K::MonitorThresholdOutOfRange,
+            Field::scalar("monitor.standing_load"),
+            m.standing_load,
+            Ex(lift_off),
+            Unbounded,
+            "N",
+        )?;
         for (path, v, max, unit) in positive {
             check_range(
                 K::MonitorThresholdOutOfRange,
@@ -141,8 +155,8 @@ impl Config {
         }
         check_range(
             K::MonitorThresholdOutOfRange,
-            Field::scalar("monitor.standing_hip_flexion_limit"),
-            m.standing_hip_flexion_limit,
+            Field::scalar("monitor.standing_torque_limit"),
+            m.standing_torque_limit,
             In(0.0),
             In(TORQUE_CEILING),
             "N m",
@@ -154,6 +168,23 @@ impl Config {
             In(self.safety.angle_min[0].max(self.safety.angle_min[2])),
             In(0.5),
             "rad",
+        )?;
+        // The assist's motion gate acts before the monitor's opposing-motion threshold.
+        check_range(
+            K::MonitorThresholdOutOfRange,
+            Field::scalar("safety.opposing_fade_start"),
+            self.safety.opposing_fade_start,
+            In(0.0),
+            Ex(self.safety.opposing_fade_end),
+            "rad/s",
+        )?;
+        check_range(
+            K::MonitorThresholdOutOfRange,
+            Field::scalar("safety.opposing_fade_end"),
+            self.safety.opposing_fade_end,
+            Ex(0.0),
+            In(m.opposing_velocity),
+            "rad/s",
         )?;
         // The monitor looks where the envelope holds: within the first half of the band.
         let narrowest_band = self
@@ -220,7 +251,7 @@ impl Config {
         let p = &self.walk_support;
         let y = &self.safety;
         let m = &self.monitor;
-        let scalars: [(&'static str, f32); 37] = [
+        let scalars: [(&'static str, f32); 42] = [
             ("wearer.body_mass", self.wearer.body_mass),
             ("sensors.velocity_max", s.velocity_max),
             ("sensors.interaction_torque_max", s.interaction_torque_max),
@@ -232,6 +263,7 @@ impl Config {
             ("walk.rear_threshold", w.rear_threshold),
             ("walk.hip_assist", w.hip_assist),
             ("walk.lift_off_threshold", w.lift_off_threshold),
+            ("stairs.lift_off_threshold", t.lift_off_threshold),
             ("stand_up.rear_threshold", u.rear_threshold),
             ("stand_up.v_max", u.v_max),
             ("stand_up.v_max_ratio", u.v_max_ratio),
@@ -240,6 +272,10 @@ impl Config {
             ("stand_up.knee_assist", u.knee_assist),
             ("stand_up.seated_hip_threshold", u.seated_hip_threshold),
             ("stand_up.seated_knee_threshold", u.seated_knee_threshold),
+            (
+                "stand_up.standing_knee_threshold",
+                u.standing_knee_threshold,
+            ),
             ("stairs.other_front_threshold", t.other_front_threshold),
             ("stairs.hip_threshold", t.hip_threshold),
             ("stairs.own_front_threshold", t.own_front_threshold),
@@ -249,12 +285,12 @@ impl Config {
             ("gait.swing_start", self.gait.swing_start),
             ("gait.swing_end", self.gait.swing_end),
             ("safety.fade_band", y.fade_band),
+            ("safety.opposing_fade_start", y.opposing_fade_start),
+            ("safety.opposing_fade_end", y.opposing_fade_end),
             ("monitor.standing_load", m.standing_load),
+            ("monitor.standing_knee", m.standing_knee),
             ("monitor.still_velocity", m.still_velocity),
-            (
-                "monitor.standing_hip_flexion_limit",
-                m.standing_hip_flexion_limit,
-            ),
+            ("monitor.standing_torque_limit", m.standing_torque_limit),
             ("monitor.upright_hip", m.upright_hip),
             ("monitor.extension_epsilon", m.extension_epsilon),
             ("monitor.extension_limit", m.extension_limit),
@@ -572,6 +608,15 @@ impl Config {
             Ex(knee_hi),
             "rad",
         )?;
+        // The rise is complete with the knee straighter than the seated range.
+        check_range(
+            K::AngleThresholdOutOfRange,
+            Field::scalar("stand_up.standing_knee_threshold"),
+            u.standing_knee_threshold,
+            Ex(knee_lo),
+            Ex(u.seated_knee_threshold),
+            "rad",
+        )?;
         ticks(
             K::DebounceZero,
             "stand_up.rearm_ticks",
@@ -595,6 +640,14 @@ impl Config {
             t.phase_timeout_ticks,
             1,
             MAX_ASSIST_TICKS,
+        )?;
+        check_range(
+            K::FrfThresholdOutOfRange,
+            Field::scalar("stairs.lift_off_threshold"),
+            t.lift_off_threshold,
+            Ex(0.0),
+            Ex(t.own_front_threshold),
+            "N",
         )?;
         ticks(
             K::TimeoutOutOfRange,

@@ -77,8 +77,9 @@ impl JointCommand {
 }
 
 /// The phase of one state machine (one leg, or both legs in standing up), with the triggers of
-/// its exits: `main` for the exit the paper names, `guard` for the safety exit we add (an abort,
-/// a landing), each armed on entering the phase.
+/// its exits: `main` for the exit the paper names, `guard` and `abort` for the safety exits we
+/// add (a landing, a return, an unloading), each armed on entering the phase (`abort` always
+/// on the level).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct PhaseClock {
     /// The current phase.
@@ -87,6 +88,7 @@ pub struct PhaseClock {
     pub ticks: u32,
     main: Trigger,
     guard: Trigger,
+    abort: Trigger,
 }
 
 impl PhaseClock {
@@ -97,7 +99,13 @@ impl PhaseClock {
             ticks: 0,
             main: Trigger::new(main),
             guard: Trigger::new(guard),
+            abort: Trigger::new(Arming::Level),
         }
+    }
+
+    /// Feeds the condition of the abort exit; true when it fires.
+    pub fn abort_fires(&mut self, condition: Condition, debounce_ticks: u16) -> bool {
+        self.abort.update(condition, debounce_ticks)
     }
 
     /// Enters `phase` now: the tick count and both triggers restart.
@@ -126,12 +134,19 @@ impl PhaseClock {
         self.guard.armed()
     }
 
+    /// True once the main exit's signal has been released since the phase began (for the other
+    /// foot's heel strike or landing: that foot has left the floor).
+    pub fn main_armed(&self) -> bool {
+        self.main.armed()
+    }
+
     /// A copy with every counter clamped at `limit` ticks: the same future behaviour when no
     /// threshold compared against the counters exceeds `limit` (used to explore the state space).
     pub fn clamped(mut self, limit: u32) -> Self {
         self.ticks = self.ticks.min(limit);
         self.main = self.main.clamped(limit);
         self.guard = self.guard.clamped(limit);
+        self.abort = self.abort.clamped(limit);
         self
     }
 }

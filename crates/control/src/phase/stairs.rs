@@ -5,11 +5,12 @@
 //!
 //! | from | to | condition |
 //! |---|---|---|
-//! | idle, 3 | 1 | left front FRF `f_lf` crosses above `V_lf` (160 N): the left foot lands on its stair |
+//! | idle, 3 | 1 | left front FRF `f_lf` crosses above `V_lf` (160 N): the left foot lands on its stair (from phase 3 also the left foot's whole load crossing above `V_lf`: a foot landing flat) |
 //! | 1 | 2 | right hip angle `a_th ≥ V_th` (0.9 rad): the lifted leg "attains the maximum" |
-//! | 1 | idle | **landing**: the right foot, lifted off since phase 1 began, carries more than `V_rf` again (it landed before the hip reached V_th: a tread, the top landing) |
+//! | 1 | idle | **landing**: the right foot, lifted off since phase 1 began, touches down again (it landed before the hip reached V_th: a tread, the top landing) |
 //! | 1 | idle | **no lift-off**: the right foot still carries weight `lift_window_ticks` after phase 1 began (the wearer stopped) |
 //! | 2 | 3 | right front FRF `f_rf` crosses above `V_rf` (160 N): the right foot lands |
+//! | 3 | idle | **stopped**: the left foot did not leave its stair within `lift_window_ticks` of phase 3 (standing on a tread or at the top: no extension push on a standing wearer, H-STAIRS-2) |
 //! | 1–3 | idle | the phase lasted [`StairsConfig::phase_timeout_ticks`] |
 //!
 //! The paper only says phase 1 *starts* on `f_lf`; the cycle closes 3 → 1 on the same
@@ -23,12 +24,13 @@
 //! active in extension (−12 / −20 N m, §4.2.3). Phase 1's hip assist is **flexion** (+16 N m):
 //! Fig. 6c as extracted lists "Extension" for the phase-1 hip, but the text lifts the leg
 //! until the hip angle attains its maximum and §4.2.3 / Fig. 9c assist "the hip flexor in
-//! Phase 1", so the text wins. It acts only while the own foot carries less than `V_rf`: the
-//! paper's phase 1 begins while the trailing foot is still loaded, and a wearer who stops on a
-//! tread or at the top must get no hip flexion on a loaded leg (H-STAIRS-1).
+//! Phase 1", so the text wins. It acts only while the own foot is in the air (below
+//! `lift_off_threshold`): the paper's phase 1 begins while the trailing foot is still loaded,
+//! and a wearer who stops on a tread or at the top must get no hip flexion on a loaded leg
+//! (H-STAIRS-1).
 
 use super::{JointCommand, PhaseClock};
-use crate::config::{Config, StairsConfig};
+use crate::config::Config;
 use crate::debounce::{Arming, Condition};
 use crate::sequence::{Sequence, SequenceInput};
 use exo_frames::{Joint, JointMode, LEGS, Leg, Phase};
@@ -67,11 +69,6 @@ impl Stairs {
     }
 }
 
-/// The own foot's load condition against `V_rf`.
-fn own_load(t: &StairsConfig, load: f32, hysteresis: f32) -> Condition {
-    Condition::above(load, t.own_front_threshold, hysteresis)
-}
-
 impl Sequence for Stairs {
     /// Both legs idle, waiting for the other foot to land on a stair.
     fn enter(_: &Config, _: &SequenceInput) -> Self {
@@ -96,7 +93,9 @@ impl Sequence for Stairs {
             };
             let own_front =
                 Condition::above(s.frf_toe[own], t.own_front_threshold, d.frf_hysteresis);
-            let load = own_load(t, s.foot_load(leg), d.frf_hysteresis);
+            // The own foot in contact (above the lift-off threshold): armed once it was in the
+            // air since phase 1 began.
+            let load = Condition::above(s.foot_load(leg), t.lift_off_threshold, d.frf_hysteresis);
             let clock = &mut self.legs[own];
             clock.tick();
             let next = if clock.phase != Phase::Idle && clock.ticks >= t.phase_timeout_ticks {
@@ -115,6 +114,26 @@ impl Sequence for Stairs {
                         }
                     }
                     Phase::P2 => clock.fires(own_front, d.ticks).then_some(Phase::P3),
+                    Phase::P3 => {
+                        // The other foot landing on its stair: by its front FRF as the paper
+                        // says, or by its whole load (a foot that lands flat, or beside this one
+                        // at the top, keeps its forefoot below V_lf).
+                        let other_load = Condition::above(
+                            s.foot_load(leg.other()),
+                            t.other_front_threshold,
+                            d.frf_hysteresis,
+                        );
+                        if clock.fires(other_front, d.ticks)
+                            || clock.guard_fires(other_load, d.ticks)
+                        {
+                            Some(Phase::P1)
+                        } else if !clock.main_armed() && clock.ticks >= t.lift_window_ticks {
+                            // The other foot never left its stair: the wearer stopped.
+                            Some(Phase::Idle)
+                        } else {
+                            None
+                        }
+                    }
                     _ => clock.fires(other_front, d.ticks).then_some(Phase::P1),
                 }
             };
@@ -144,7 +163,7 @@ impl Sequence for Stairs {
         let leg = joint.leg();
         match (self.phase(leg), joint.is_hip()) {
             (Phase::P1, true) => {
-                if input.view.foot_load(leg) < t.own_front_threshold {
+                if input.view.foot_load(leg) < t.lift_off_threshold {
                     JointCommand::active(t.lift_hip_assist)
                 } else {
                     JointCommand::active(0.0)

@@ -10,11 +10,13 @@
 //! | 1 | 2 | `f_r > V_r` (60 N) with the seated posture's hip and knee: the trunk bends forward from sitting |
 //! | 1 | idle | the knee leaves the seated range (the wearer stood up some other way) |
 //! | 2 | 3 | `f_r ≥ 0.8 · V_max` (350 N): "attains 80 % of the maximum" |
-//! | 3 | 4 | `a_th < V_th` (0.1 rad): standing |
+//! | 3 | 4 | `a_th < V_th` (0.1 rad), or the right knee straighter than `standing_knee_threshold`: standing |
 //! | 2, 3 | idle | **sit-back abort**: `f_r` back below `V_r` (phase 2, 3), or the hip back in the seated range (phase 3) |
 //! | 2, 3 | idle | the phase lasted [`StandUpConfig::phase_timeout_ticks`] |
 //!
-//! The paper returns from a timeout to phase 1. Phase 1's exit `f_r > V_r` holds for anyone
+//! The paper ends the rise only when the hip falls below V_th; a wearer who stands with the hip
+//! at or above it (a normal standing posture) kept phase 3's extension until the timeout, so
+//! the straight knee ends the rise too. The paper returns from a timeout to phase 1. Phase 1's exit `f_r > V_r` holds for anyone
 //! standing, so that return re-applied phase 2's hip *flexion* to a standing wearer (the hazard
 //! of H-STAND-1); here every timeout, abort, reset and task entry goes to `idle`, and only a
 //! seated posture held for `rearm_ticks` arms phase 1 again. Phase 2's hip flexion acts only
@@ -54,9 +56,15 @@ fn seated_joints(u: &StandUpConfig, s: &SensorView, hysteresis: f32) -> Conditio
 }
 
 impl StandUp {
-    /// The machine in `phase`, its triggers armed for that phase.
+    /// The machine in `phase`, its triggers armed for that phase: in phase 3 the return into
+    /// the seated range is a crossing (the hip must have left it since seat-off).
     fn at(phase: Phase) -> PhaseClock {
-        PhaseClock::new(phase, Arming::Level, Arming::Level)
+        let guard = if phase == Phase::P3 {
+            Arming::Rising
+        } else {
+            Arming::Level
+        };
+        PhaseClock::new(phase, Arming::Level, guard)
     }
 
     /// The phase (the same for both legs).
@@ -123,21 +131,20 @@ impl Sequence for StandUp {
                     };
                     (peak, Phase::P3)
                 } else {
-                    (
-                        Condition::below(a_th, u.hip_threshold, d.angle_hysteresis),
-                        Phase::P4,
-                    )
+                    let knee = s.angle[Joint::RightKnee as usize];
+                    let standing = Condition::below(a_th, u.hip_threshold, d.angle_hysteresis).or(
+                        Condition::below(knee, u.standing_knee_threshold, d.angle_hysteresis),
+                    );
+                    (standing, Phase::P4)
                 };
-                let sat_back = if clock.phase == Phase::P3 {
-                    let hip_back =
-                        Condition::above(a_th, u.seated_hip_threshold, d.angle_hysteresis);
-                    unloaded.or(hip_back)
-                } else {
-                    unloaded
-                };
-                if clock.ticks >= u.phase_timeout_ticks {
-                    Some(Phase::Idle)
-                } else if clock.guard_fires(sat_back, d.ticks) {
+                // Sitting back: the rear FRF back at the seated level (phases 2, 3), or the hip
+                // back into the seated range after it left it (phase 3).
+                let hip_back = Condition::above(a_th, u.seated_hip_threshold, d.angle_hysteresis);
+                let returned = clock.phase == Phase::P3 && clock.guard_fires(hip_back, d.ticks);
+                if clock.ticks >= u.phase_timeout_ticks
+                    || clock.abort_fires(unloaded, d.ticks)
+                    || returned
+                {
                     Some(Phase::Idle)
                 } else if clock.fires(exit, d.ticks) {
                     Some(to)

@@ -10,14 +10,19 @@
 //! | 1 | 2 | left front FRF `f_lf` crosses above `V_lf` (640 N) |
 //! | 1 | 2 | **own heel strike**: the right foot, lifted off since phase 1 began, has its rear FRF above `V_rr` |
 //! | 1 | idle | **no lift-off**: the right foot was not in the air within `lift_window_ticks` of phase 1 |
-//! | 1, 2 | idle | the phase lasted [`WalkConfig::phase_timeout_ticks`] (the wearer stopped) |
+//! | 2 | idle | **stopped**: the left foot was not in the air within `lift_window_ticks` of phase 2 |
+//! | 2 | idle | **new start**: the right foot, landed in phase 2, lifts off again before the left heel strike |
+//! | 1, 2 | idle | the phase lasted [`WalkConfig::phase_timeout_ticks`] |
 //!
 //! The paper's two crossings assume a walker whose forefoot reaches 640 N. A lighter wearer
 //! (or a heavier one's slow step) never reaches it, and phase 1's hip flexion then stayed on
 //! through that leg's own stance until the timeout (H-WALK-2): the own heel strike ends the
 //! swing phase 1 assists, whatever the other foot's load. A heel that reloads during a weight
 //! shift while standing is not a step: the other foot must have left the floor first
-//! (H-WALK-1). Phase 1's hip flexion acts only while the own foot carries less than `V_r`: in
+//! (H-WALK-1). Phase 2's hip extension assists the stance; when the wearer stops, the other foot
+//! stays down and phase 2 ends after the lift window instead of pushing a standing wearer's hip
+//! into extension until the timeout, and a leg that starts a new step from phase 2 is not held
+//! back by it (H-WALK-4). Phase 1's hip flexion acts only while the own foot carries less than `V_r`: in
 //! the paper it begins at the other heel strike, when the trailing foot is still loaded, and
 //! with this rule a loaded leg never gets hip flexion (H-WALK-3).
 //!
@@ -103,6 +108,23 @@ impl Sequence for Walking {
                             None
                         }
                     }
+                    Phase::P2 => {
+                        // The own foot lifting off again after it landed: the wearer steps
+                        // with this leg without the other's heel strike (a new start).
+                        let own_lift = Condition {
+                            active: s.foot_load(leg) < w.lift_off_threshold,
+                            released: s.foot_load(leg) > w.rear_threshold,
+                        };
+                        if clock.fires(heel_strike(w, input, other), d.ticks) {
+                            Some(Phase::P1)
+                        } else if clock.guard_fires(own_lift, d.ticks)
+                            || (!clock.main_armed() && clock.ticks >= w.lift_window_ticks)
+                        {
+                            Some(Phase::Idle)
+                        } else {
+                            None
+                        }
+                    }
                     _ => clock
                         .fires(heel_strike(w, input, other), d.ticks)
                         .then_some(Phase::P1),
@@ -134,7 +156,7 @@ impl Sequence for Walking {
         let leg = joint.leg();
         match (self.phase(leg), joint.is_hip()) {
             (Phase::P1, true) => {
-                if input.view.foot_load(leg) < w.rear_threshold {
+                if input.view.foot_load(leg) < w.lift_off_threshold {
                     JointCommand::active(w.hip_assist)
                 } else {
                     JointCommand::active(0.0)

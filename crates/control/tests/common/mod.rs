@@ -2,6 +2,8 @@
 //! the history of outputs, and frame builders in the conventions of `docs/conventions.md`.
 #![allow(dead_code)]
 
+pub mod wearer;
+
 use exo_control::frames::{DiagnosticsFrame, Leg, Phase, SensorFrame, Task, TorqueFrame};
 use exo_control::{Config, Controller};
 
