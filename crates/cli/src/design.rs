@@ -18,6 +18,7 @@ use exo_design::stability::simplified::{
 };
 use exo_design::stability::{
     DetailedModel, Seed002Parameters, SensorPort, SimplifiedModel, alpha_threshold,
+    controller_bound,
 };
 use serde_json::json;
 use std::path::PathBuf;
@@ -148,9 +149,15 @@ pub struct StabilityArgs {
     /// Detailed model: encoder on the motor (the seed's) or on the output shaft.
     #[arg(long, value_enum, default_value = "motor")]
     encoder: EncoderArg,
-    /// Detailed model: torque sensor at port S (drive|arm, the seed's) or P (arm|wearer, ours).
-    #[arg(long, value_enum, default_value = "s")]
-    port: PortArg,
+    /// Where the torque sensor sits: between drive and arm (port S, Aguirre-Ollinger et al.
+    /// 2010's) or at the cuff (port P); the default is the controller's default,
+    /// `device.torque_sensor`.
+    #[arg(long, value_enum, default_value = "cuff")]
+    torque_sensor: SensorArg,
+    /// The least damping of the wearer's joint for the controller's bound on I_c, N m s/rad
+    /// (the controller's `inertia.min_wearer_damping`; default its default).
+    #[arg(long)]
+    min_wearer_damping: Option<f64>,
     /// Detailed model: the seed's compliant cable drive, or a rigid one.
     #[arg(long, value_enum, default_value = "compliant")]
     drive: DriveArg,
@@ -166,9 +173,18 @@ pub enum EncoderArg {
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum PortArg {
-    S,
-    P,
+pub enum SensorArg {
+    DriveSide,
+    Cuff,
+}
+
+impl SensorArg {
+    fn location(self) -> exo_control::config::TorqueSensorLocation {
+        match self {
+            SensorArg::DriveSide => exo_control::config::TorqueSensorLocation::DriveSide,
+            SensorArg::Cuff => exo_control::config::TorqueSensorLocation::Cuff,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -377,10 +393,15 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
         DriveArg::Compliant => Drive::Compliant,
         DriveArg::Rigid => Drive::Rigid,
     };
-    detailed.port = match a.port {
-        PortArg::S => SensorPort::S,
-        PortArg::P => SensorPort::P,
+    let location = a.torque_sensor.location();
+    detailed.port = match location {
+        exo_control::config::TorqueSensorLocation::DriveSide => SensorPort::S,
+        exo_control::config::TorqueSensorLocation::Cuff => SensorPort::P,
     };
+    let least_damping = a.min_wearer_damping.unwrap_or_else(|| {
+        f64::from(exo_control::compensation::InertiaConfig::default().min_wearer_damping)
+    });
+    let bound = controller_bound(location, least_damping)?;
     if let Some(ib) = a.virtual_inertia {
         detailed.controller = detailed.controller.with_admittance_model(ib, 0.0, 0.0)?;
     }
@@ -408,6 +429,7 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
             "admittance_gain_db_1hz": db,
             "admittance_gain_freq_hz": a.freq,
             "admittance_gain_ic": ic_fig9,
+            "controller_bound": bound,
         }));
     }
     println!("seed 002 stability analyses");
@@ -444,6 +466,23 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
             "  α_i threshold eq (20)           none (seed: ≈ 0.53); see docs/control/stability.md"
         ),
     }
+    println!(
+        "controller bound (what exo-control enforces; sensor {}, wearer damping ≥ {} N m s/rad, \
+         limb inertia {} kg m²):",
+        bound.location, bound.min_wearer_damping, bound.limb_inertia
+    );
+    match bound.analysis_threshold {
+        Some(ic) => println!("  threshold, detailed model       {ic:>10.4} kg m²"),
+        None => println!("  threshold, detailed model       none found"),
+    }
+    println!(
+        "  threshold, controller table     {:>10.4} kg m²",
+        bound.table_threshold
+    );
+    println!(
+        "  I_c accepted                    [{:.4}, 0] kg m² (80 % of the threshold)",
+        bound.bound
+    );
     Ok(ExitCode::SUCCESS)
 }
 

@@ -330,6 +330,46 @@ fn stability_reports_the_seed_002_figures() {
     );
 }
 
+/// Issue 8 (H-COMP-1): `exo design stability` reports the bound the controller enforces, for
+/// the configured torque-sensor location (default: the controller's, the cuff), and a profile
+/// with an I_c beyond it is refused with the same number.
+#[test]
+fn stability_reports_the_bound_the_controller_enforces() {
+    let v = ok_json(&["design", "stability", "--json"]);
+    let b = &v["controller_bound"];
+    assert_eq!(b["location"], "cuff");
+    let bound = b["bound"].as_f64().unwrap();
+    let config = exo_control::Config::default();
+    let expected = exo_control::compensation::inertia::inertia_gain_bound(
+        config.device.torque_sensor,
+        config.compensation.left_knee.inertia.min_wearer_damping,
+    );
+    assert!((bound - f64::from(expected)).abs() < 1e-6, "{b}");
+    assert!(b["analysis_threshold"].as_f64().unwrap() <= b["table_threshold"].as_f64().unwrap());
+    let v = ok_json(&[
+        "design",
+        "stability",
+        "--torque-sensor",
+        "drive-side",
+        "--min-wearer-damping",
+        "2",
+        "--json",
+    ]);
+    let drive = v["controller_bound"]["bound"].as_f64().unwrap();
+    assert!(drive < -0.25 && drive > -0.3, "{drive}");
+    let mut c = exo_control::Config::default();
+    c.compensation.right_knee.inertia.gain = (bound - 0.01) as f32;
+    let e = c.validate().expect_err("beyond the bound");
+    assert_eq!(e.field.to_string(), "compensation.right_knee.inertia.gain");
+    match e.allowed {
+        exo_control::config::Allowed::Range {
+            min: exo_control::config::Bound::Inclusive(min),
+            ..
+        } => assert!((f64::from(min) - bound).abs() < 1e-6, "{e} vs {bound}"),
+        other => panic!("{other:?}"),
+    }
+}
+
 #[test]
 fn calibrate_writes_a_loadable_profile_and_refuses_assisted_logs() {
     let mut s = String::from(

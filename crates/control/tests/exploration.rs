@@ -200,6 +200,10 @@ impl Explored for Stairs {
     }
 }
 
+/// A transition of the explored graph: input index, duration, next state, legs entering an
+/// assisting phase on the way.
+type Edge<S> = (usize, u32, S, [bool; LEGS]);
+
 /// What exploring one sequence found.
 #[derive(Debug, Default)]
 struct Report {
@@ -242,15 +246,13 @@ fn hold<S: Explored>(
             }
         }
         report.ticks += 1;
-        for leg in [leg] {
-            let now = assisting(&s, c, leg);
-            entered[leg as usize] |= now && !before[leg as usize];
-            if now && s.phase_ticks(leg) > S::timeout(c) {
-                report.violations.push(format!(
-                    "time: {leg:?} assisting for {} ticks in {s:?}",
-                    s.phase_ticks(leg)
-                ));
-            }
+        let now = assisting(&s, c, leg);
+        entered[leg as usize] |= now && !before[leg as usize];
+        if now && s.phase_ticks(leg) > S::timeout(c) {
+            report.violations.push(format!(
+                "time: {leg:?} assisting for {} ticks in {s:?}",
+                s.phase_ticks(leg)
+            ));
         }
         s = s.clamp(leg);
     }
@@ -266,8 +268,7 @@ fn explore<S: Explored>(c: &Config, views: &[SensorView], leg: Leg) -> Report {
     inputs.push(Input::Fault);
     let durations = [1, u32::from(c.debounce.ticks), LIMIT];
     let start = S::enter(c, &SequenceInput::default()).clamp(explored);
-    // edges[state] = (input index, duration, next, legs entering assist)
-    let mut edges: HashMap<S, Vec<(usize, u32, S, [bool; LEGS])>> = HashMap::new();
+    let mut edges: HashMap<S, Vec<Edge<S>>> = HashMap::new();
     let mut queue = VecDeque::from([start]);
     let mut seen = HashSet::from([start]);
     while let Some(s) = queue.pop_front() {
@@ -288,53 +289,47 @@ fn explore<S: Explored>(c: &Config, views: &[SensorView], leg: Leg) -> Report {
 
     // Exit: every assisting state, under every input held past the timeout, ends up in a
     // non-assisting phase of that leg within two timeouts.
-    for s in &seen {
-        for leg in [explored] {
-            if !assisting(s, c, leg) {
-                continue;
-            }
-            for input in &inputs {
-                let mut scratch = Report::default();
-                let (a, _) = hold(c, explored, *s, input, S::timeout(c) + 1, &mut scratch);
-                let (b, _) = hold(c, explored, a, input, S::timeout(c) + 1, &mut scratch);
-                if assisting(&a, c, leg) && assisting(&b, c, leg) {
-                    report.violations.push(format!(
-                        "exit: {leg:?} still assisting after 2 timeouts from {s:?} under {input:?}"
-                    ));
-                }
+    let leg = explored;
+    for s in seen.iter().filter(|s| assisting(*s, c, leg)) {
+        for input in &inputs {
+            let mut scratch = Report::default();
+            let (a, _) = hold(c, leg, *s, input, S::timeout(c) + 1, &mut scratch);
+            let (b, _) = hold(c, leg, a, input, S::timeout(c) + 1, &mut scratch);
+            if assisting(&a, c, leg) && assisting(&b, c, leg) {
+                report.violations.push(format!(
+                    "exit: {leg:?} still assisting after 2 timeouts from {s:?} under {input:?}"
+                ));
             }
         }
     }
 
     // Re-arm: from each freshly disarmed state, without the leg's re-arm input, no edge
     // enters an assisting phase.
-    for leg in [explored] {
-        let roots: Vec<S> = seen
-            .iter()
-            .filter(|s| s.freshly_disarmed().contains(&leg))
-            .copied()
-            .collect();
-        let mut reached: HashSet<S> = roots.iter().copied().collect();
-        let mut queue: VecDeque<S> = roots.into_iter().collect();
-        while let Some(s) = queue.pop_front() {
-            for (i, d, next, entered) in edges.get(&s).into_iter().flatten() {
-                let rearm = match &inputs[*i] {
-                    Input::View(v) => S::rearms(c, leg, v),
-                    Input::Fault => false,
-                };
-                if rearm {
-                    continue;
-                }
-                if entered[leg as usize] {
-                    report.violations.push(format!(
-                        "re-arm: {leg:?} entered assist from {s:?} under {:?} held {d} ticks \
-                         without its re-arm input",
-                        inputs[*i]
-                    ));
-                }
-                if reached.insert(*next) {
-                    queue.push_back(*next);
-                }
+    let roots: Vec<S> = seen
+        .iter()
+        .filter(|s| s.freshly_disarmed().contains(&leg))
+        .copied()
+        .collect();
+    let mut reached: HashSet<S> = roots.iter().copied().collect();
+    let mut queue: VecDeque<S> = roots.into_iter().collect();
+    while let Some(s) = queue.pop_front() {
+        for (i, d, next, entered) in edges.get(&s).into_iter().flatten() {
+            let rearm = match &inputs[*i] {
+                Input::View(v) => S::rearms(c, leg, v),
+                Input::Fault => false,
+            };
+            if rearm {
+                continue;
+            }
+            if entered[leg as usize] {
+                report.violations.push(format!(
+                    "re-arm: {leg:?} entered assist from {s:?} under {:?} held {d} ticks \
+                     without its re-arm input",
+                    inputs[*i]
+                ));
+            }
+            if reached.insert(*next) {
+                queue.push_back(*next);
             }
         }
     }

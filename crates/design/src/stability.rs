@@ -24,6 +24,73 @@ pub mod simplified;
 pub use detailed::{DetailedModel, SensorPort, alpha_threshold};
 pub use simplified::SimplifiedModel;
 
+use exo_control::compensation::inertia::{inertia_gain_bound, inertia_gain_threshold};
+use exo_control::config::TorqueSensorLocation;
+
+/// The smallest shank-and-foot inertia about the knee the controller's bound is designed for,
+/// kg m² (the threshold shrinks with the limb inertia, so the smallest adult limb is the worst
+/// case; docs/control/stability.md).
+pub const BOUND_LIMB_INERTIA: f64 = 0.2;
+
+/// The bound exo-control enforces on `I_c` for a torque-sensor location and a least wearer
+/// damping, beside the analysis it comes from.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct ControllerBound {
+    /// Where the torque sensor sits (`device.torque_sensor`).
+    pub location: &'static str,
+    /// The least wearer damping stated (`inertia.min_wearer_damping`), N m s/rad.
+    pub min_wearer_damping: f64,
+    /// The limb inertia of the analysis, kg m².
+    pub limb_inertia: f64,
+    /// The threshold exo-control's table gives (interpolated), kg m².
+    pub table_threshold: f64,
+    /// The threshold of the detailed-model analysis at that damping (none: stable down to the
+    /// search's end, or unstable at I_c = 0), kg m².
+    pub analysis_threshold: Option<f64>,
+    /// What exo-control accepts: `I_c` in [bound, 0], kg m².
+    pub bound: f64,
+}
+
+/// The detailed model with the sensor at `location`, the leg of `b_h` damping and
+/// [`BOUND_LIMB_INERTIA`]: the model of the controller's bound table.
+pub fn bound_model(location: TorqueSensorLocation, b_h: f64) -> DetailedModel {
+    let mut d = DetailedModel::seed_with_our_controller();
+    d.port = match location {
+        TorqueSensorLocation::DriveSide => SensorPort::S,
+        TorqueSensorLocation::Cuff => SensorPort::P,
+    };
+    d.params.b_h = b_h;
+    d.params.i_h = BOUND_LIMB_INERTIA;
+    d
+}
+
+/// exo-control's bound on `I_c` for `location` and `min_wearer_damping`, and the analysis at
+/// that damping, so `exo design stability` reports what the controller enforces.
+pub fn controller_bound(
+    location: TorqueSensorLocation,
+    min_wearer_damping: f64,
+) -> crate::Result<ControllerBound> {
+    if !(min_wearer_damping.is_finite() && min_wearer_damping >= 0.0) {
+        return Err(crate::DesignError::Parameter(format!(
+            "the least wearer damping must be a non-negative number, got {min_wearer_damping}"
+        )));
+    }
+    let analysis_threshold = if min_wearer_damping > 0.0 {
+        alpha_threshold(&bound_model(location, min_wearer_damping))?.ic
+    } else {
+        Some(0.0)
+    };
+    let b = min_wearer_damping as f32;
+    Ok(ControllerBound {
+        location: location.name(),
+        min_wearer_damping,
+        limb_inertia: BOUND_LIMB_INERTIA,
+        table_threshold: f64::from(inertia_gain_threshold(location, b)),
+        analysis_threshold,
+        bound: f64::from(inertia_gain_bound(location, b)),
+    })
+}
+
 /// Seed 002 §7.3 parameters of the physical exoskeleton and the human limb.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Seed002Parameters {

@@ -120,6 +120,35 @@ fn default_design_is_stable_on_the_seed_compliant_drive_with_a_finite_alpha() {
     }
 }
 
+/// Issue 8 (H-COMP-1): exo-control's table of `I_c` thresholds per torque-sensor location and
+/// wearer damping is what the detailed analysis finds (within 1 %), rounded toward zero (never
+/// looser), so the bound the controller enforces is the analysis' with the stated margin.
+#[test]
+fn the_controllers_inertia_gain_table_is_the_analysis_rounded_toward_zero() {
+    use exo_control::config::TorqueSensorLocation as L;
+    use exo_design::stability::{bound_model, controller_bound};
+    for location in [L::DriveSide, L::Cuff] {
+        for b_h in [0.25, 0.5, 1.0, 2.0] {
+            let analysis = alpha_threshold(&bound_model(location, b_h))
+                .expect("analysis runs")
+                .ic
+                .expect("a threshold");
+            let c = controller_bound(location, b_h).expect("bound");
+            assert!(
+                c.table_threshold >= analysis && c.table_threshold <= 0.99 * analysis,
+                "{location:?} b_h = {b_h}: table {} vs analysis {analysis}",
+                c.table_threshold
+            );
+            assert!((c.bound - 0.8 * c.table_threshold).abs() < 1e-6);
+        }
+        // Between the table's points the interpolation is on the safe side of the analysis
+        // (the threshold is concave in the damping).
+        let c = controller_bound(location, 0.75).expect("bound");
+        let analysis = c.analysis_threshold.expect("a threshold");
+        assert!(c.table_threshold >= analysis, "{location:?}: {c:?}");
+    }
+}
+
 #[test]
 fn our_default_design_on_the_seed_drive_is_reported_not_hidden() {
     // The default gains on the seed's compliant drive: whatever the verdict, the analysis
