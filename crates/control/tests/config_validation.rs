@@ -59,7 +59,7 @@ fn the_papers_support_gains_in_torque_units_are_refused_as_underdamped() {
         .swing_gains
         .damping_ratio(0, c.walk_support.limb_inertia[0]);
     assert!(ratio < 0.01, "{ratio}");
-    assert!(e.to_string().contains("allowed: [23.5"), "{e}");
+    assert!(e.to_string().contains("allowed: [24.9"), "{e}");
 }
 
 /// A lighter wearer gets thresholds and gains of their own body (issue 8: 640 N on the forefoot
@@ -74,7 +74,8 @@ fn a_lighter_wearer_gets_scaled_thresholds_and_rederived_gains() {
         "{}",
         c.walk.front_threshold
     );
-    assert!((c.walk.front_threshold / 640.0 - 50.0 / 70.0).abs() < 1e-6);
+    let reference = exo_control::config::REFERENCE_BODY_MASS;
+    assert!((c.walk.front_threshold / 640.0 - 50.0 / reference).abs() < 1e-6);
     let p = c.walk_support;
     assert!(p.limb_inertia[0] < Config::default().walk_support.limb_inertia[0]);
     for j in 0..4 {

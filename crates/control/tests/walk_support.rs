@@ -246,7 +246,7 @@ fn phase_changes_do_not_step_the_pd_torque() {
         let d = rig.diag();
         phases.insert(d.phase[1]);
         // The requested torque itself is continuous: it changes per tick by no more than the
-        // reference moves (K Δr + K̂ Δṙ, a few N m with the leg held still here), where a step
+        // reference moves (K Δr + K̂ Δṙ, under 5 N m with the leg held still here), where a step
         // of the table's toe-off velocity alone would be K̂ · 5 rad/s ≈ 75 N m.
         let step = (d.requested[3] - last).abs();
         assert!(

@@ -121,11 +121,11 @@ mod tests {
             "light.toml",
         )
         .expect("valid");
-        // 640 N for the 70 kg reference subject is 0.93 body weight; so it is for 52.5 kg.
-        assert!((c.walk.front_threshold - 480.0).abs() < 1e-3);
+        // 640 N for the 80 kg reference subject is 0.82 body weight; so it is for 52.5 kg.
+        assert!((c.walk.front_threshold - 420.0).abs() < 1e-3);
         assert_eq!(c.walk.rear_threshold, 150.0, "given explicitly");
-        assert!((c.stand_up.rear_threshold - 45.0).abs() < 1e-3);
-        assert!((c.stairs.own_front_threshold - 120.0).abs() < 1e-3);
+        assert!((c.stand_up.rear_threshold - 39.375).abs() < 1e-3);
+        assert!((c.stairs.own_front_threshold - 105.0).abs() < 1e-3);
         assert_eq!(
             c.walk_support.alpha_heel, [50.0; 2],
             "contact thresholds do not scale"

@@ -94,11 +94,12 @@ pub struct DeviceConfig {
 }
 
 /// Body mass of the reference subject, kg, for which the default FRF thresholds are the papers'
-/// numbers. Kawamoto & Sankai 2005 give no subject mass; 640 N on the forefoot in push-off is
-/// 0.93 body weight for 70 kg, just below the normative forefoot push-off peak of 1.0–1.3 body
-/// weight (Winter 2009, Perry 2010), and 70 kg is the reference body of Winter's anthropometric
-/// tables (docs/safety/hazards.md, "FRF thresholds").
-pub const REFERENCE_BODY_MASS: f32 = 70.0;
+/// numbers. Kawamoto & Sankai 2005 give no subject mass. A threshold must be crossed reliably
+/// in every step, so `exo design calibrate` puts the walking front threshold at 80 % of the
+/// subject's forefoot push-off peak, which is about 1.0 body weight (Perry 2010); 640 N is that
+/// for 80 kg (0.82 body weight), and the other thresholds follow the same rules
+/// (docs/safety/hazards.md, H-WALK-2; docs/control/design-tools.md).
+pub const REFERENCE_BODY_MASS: f32 = 80.0;
 
 /// The wearer's facts that the defaults scale with.
 #[derive(Clone, Copy, Debug, PartialEq)]

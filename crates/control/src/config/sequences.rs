@@ -197,9 +197,10 @@ impl Default for PdGains {
 
 /// The wearer's limb inertia about each joint for the reference subject, kg m², the leg
 /// straight (the largest, so the damping ratio is at its lowest): the whole leg about the hip
-/// (2.48) and the shank and foot about the knee (0.40), from the segment masses, centre-of-mass
-/// positions and radii of gyration of Winter 2009, Table 4.1, for 70 kg and 1.75 m.
-pub const REFERENCE_LIMB_INERTIA: [f32; JOINTS] = [2.48, 0.40, 2.48, 0.40];
+/// and the shank and foot about the knee, from the segment masses, centre-of-mass positions and
+/// radii of gyration of Winter 2009, Table 4.1, for 1.75 m (2.48 and 0.40 kg m² at 70 kg),
+/// scaled to the reference body mass.
+pub const REFERENCE_LIMB_INERTIA: [f32; JOINTS] = [2.83, 0.457, 2.83, 0.457];
 /// The exoskeleton segment the PD moves with the limb, kg m²: the identified defaults of
 /// `compensation.*.impedance.inertia` (hip 0.35, knee Lee & Sankai 2005 Table 1: 0.17).
 pub const EXO_SEGMENT_INERTIA: [f32; JOINTS] = [0.35, 0.17, 0.35, 0.17];
