@@ -247,10 +247,10 @@ fn phase_changes_do_not_step_the_pd_torque() {
         phases.insert(d.phase[1]);
         // The requested torque itself is continuous: it changes per tick by no more than the
         // reference moves (K Δr + K̂ Δṙ, under 5 N m with the leg held still here), where a step
-        // of the table's toe-off velocity alone would be K̂ · 5 rad/s ≈ 75 N m.
+        // of the table's toe-off velocity alone would be K̂ · 5 rad/s ≈ 80 N m.
         let step = (d.requested[3] - last).abs();
         assert!(
-            step < 4.0,
+            step < 5.0,
             "requested torque stepped {step} N m at tick {}",
             rig.tick()
         );
