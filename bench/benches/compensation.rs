@@ -6,12 +6,13 @@
 //!
 //! Inputs are a 1 Hz swing on every joint so the filters, observer and tracker do real work.
 
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
 use exo_control::compensation::{
     Compensation, CompensationConfig, CompensationInput, CompensationOutput,
 };
 use exo_control::frames::{JOINTS, SensorFrame, Task};
 use exo_control::{Config, Controller};
+use std::hint::black_box;
 
 fn stack() -> CompensationConfig {
     let mut c = CompensationConfig::default();

@@ -4,10 +4,11 @@
 //! `benches/compensation.rs` measures the compensation stack). The budget is 1 ms per tick on
 //! the Cortex-M4F; on the host the aim is well under a microsecond.
 
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
 use exo_bench::task_cycle;
 use exo_control::frames::{SensorFrame, Task};
 use exo_control::{Config, Controller};
+use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let config = Config::default();
