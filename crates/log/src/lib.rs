@@ -16,7 +16,10 @@
 
 mod error;
 mod event;
+pub mod foxglove;
+pub mod live;
 mod meta;
+pub mod profile;
 mod proto;
 mod reader;
 pub mod review;
@@ -26,10 +29,13 @@ mod writer;
 
 pub use error::LogError;
 pub use event::{Event, derive_events};
-pub use meta::RunMetadata;
+pub use meta::{LOG_FORMAT_VERSION, RunMetadata};
+pub use profile::LogProfile;
 pub use proto::DecodeError;
 pub use reader::{LogContents, read, read_bytes};
-pub use writer::{CHUNK_SIZE, ChannelCounts, LogStats, LogWriter, QUEUE_CAPACITY};
+pub use writer::{
+    CHUNK_SIZE, ChannelCounts, LogOptions, LogStats, LogWriter, MessageTap, QUEUE_CAPACITY,
+};
 
 /// Duration of one controller tick in nanoseconds: the log time of a message is `tick × TICK_NS`
 /// (simulated time, so two runs of the same scenario give the same file).
@@ -47,4 +53,10 @@ pub mod topic {
     pub const TRUTH: &str = "/truth";
     /// [`crate::Event`]s.
     pub const EVENTS: &str = "/events";
+    /// `foxglove.FrameTransforms`: the pose of every link, for the 3D panel.
+    pub const TF: &str = "/tf";
+    /// `foxglove.Log`: one line per event, for the Log panel.
+    pub const LOG: &str = "/log";
+    /// The URDF text, once, so the log alone shows the model.
+    pub const ROBOT_DESCRIPTION: &str = "/robot_description";
 }

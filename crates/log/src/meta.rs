@@ -5,17 +5,35 @@ use std::collections::BTreeMap;
 
 /// Name of the MCAP metadata record.
 pub const METADATA_NAME: &str = "exo.run";
-/// Version of the log format (`docs/log-format.md`), stored under `log_format`.
-pub const LOG_FORMAT_VERSION: &str = "1";
+/// Version of the log format (`docs/log-format.md` "Versions"), stored under `log_format`.
+/// Every version this reader knows is readable: fields and channels are only ever added (new
+/// field numbers, new topics), so a version marks what a file may contain, never a break.
+pub const LOG_FORMAT_VERSION: u32 = 2;
 
-const RESERVED: [&str; 6] = [
+/// Metadata key: wall-clock time the log was created, ns since the Unix epoch. The one
+/// wall-clock value in a log; it is kept out of [`RunMetadata`], so two runs of the same
+/// scenario and seed still compare equal.
+pub const START_UNIX_NS: &str = "start_unix_ns";
+/// Metadata key: the [`crate::LogProfile`] the log was written with.
+pub const LOG_PROFILE: &str = "log_profile";
+
+const RESERVED: [&str; 8] = [
     "scenario",
     "assist",
     "seed",
     "profile_toml",
     "log_format",
     "writer",
+    START_UNIX_NS,
+    LOG_PROFILE,
 ];
+
+/// Now, ns since the Unix epoch (0 if the clock is before it).
+pub(crate) fn unix_now_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX))
+}
 
 /// What a run was: enough to reproduce it (scenario, assist, seed, the profile TOML itself) and
 /// whatever else the producer wants kept (`extra`, e.g. duration, build, command line).
@@ -42,7 +60,7 @@ impl RunMetadata {
         m.insert("assist".into(), self.assist.to_string());
         m.insert("seed".into(), self.seed.to_string());
         m.insert("profile_toml".into(), self.profile_toml.clone());
-        m.insert("log_format".into(), LOG_FORMAT_VERSION.into());
+        m.insert("log_format".into(), LOG_FORMAT_VERSION.to_string());
         m.insert(
             "writer".into(),
             concat!("exo-log ", env!("CARGO_PKG_VERSION")).into(),
@@ -80,12 +98,14 @@ impl RunMetadata {
                 Err(_) => notes.push(format!("metadata `seed` = {s:?} is not a u64")),
             }
         }
-        if let Some(v) = m.get("log_format")
-            && v != LOG_FORMAT_VERSION
-        {
-            notes.push(format!(
-                "log format version {v} (this reader knows {LOG_FORMAT_VERSION})"
-            ));
+        if let Some(v) = m.get("log_format") {
+            match v.parse::<u32>() {
+                Ok(n) if (1..=LOG_FORMAT_VERSION).contains(&n) => {}
+                _ => notes.push(format!(
+                    "log format version {v:?} is newer than this reader's \
+                     ({LOG_FORMAT_VERSION}): fields it does not know were skipped"
+                )),
+            }
         }
         meta.extra = m
             .iter()

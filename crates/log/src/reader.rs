@@ -12,21 +12,66 @@
 
 use crate::error::LogError;
 use crate::event::Event;
-use crate::meta::{METADATA_NAME, RunMetadata};
+use crate::foxglove;
+use crate::meta::{LOG_PROFILE, METADATA_NAME, RunMetadata, START_UNIX_NS};
 use crate::schema::{DiagnosticsCodec, ENCODING, EventCodec, SensorCodec, TorqueCodec, TruthCodec};
 use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame, TruthFrame};
 use mcap::records::Record;
 use std::collections::HashMap;
+use std::io::Read;
 use std::path::Path;
 
 /// Undecodable messages reported by name; the rest are only counted.
 const MAX_REPORTED: usize = 5;
+
+/// Largest record accepted outside a chunk (a chunk of compressed data, a metadata record):
+/// a damaged length claiming more is not believed, so it cannot trigger a huge allocation.
+const MAX_RECORD_BYTES: u64 = 256 << 20;
+
+/// One decoded message, handed to the caller of [`stream`] as it is read.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Message {
+    /// `/sensor`.
+    Sensor(SensorFrame),
+    /// `/torque`.
+    Torque(TorqueFrame),
+    /// `/diagnostics`.
+    Diagnostics(DiagnosticsFrame),
+    /// `/truth`.
+    Truth(TruthFrame),
+    /// `/events`.
+    Event(Event),
+    /// `/robot_description`: the URDF text.
+    RobotDescription(String),
+}
+
+/// What [`stream`] found besides the messages it handed over.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StreamSummary {
+    /// The run metadata, if the file has an `exo.run` record.
+    pub metadata: Option<RunMetadata>,
+    /// `start_unix_ns` from the metadata: wall-clock creation time, ns since the Unix epoch.
+    pub start_unix_ns: Option<u64>,
+    /// `log_profile` from the metadata (`full`, `compact`).
+    pub profile: Option<String>,
+    /// Messages on `/tf` and `/log` (Foxglove's channels, for viewers: counted, not decoded).
+    pub viewer_messages: u64,
+    /// Messages on channels that are not exo channels (another tool's), counted and skipped.
+    pub other_messages: u64,
+    /// `None` for a complete, intact file; otherwise what was wrong (see [`LogContents`]).
+    pub truncated: Option<String>,
+}
 
 /// Everything read from a log, in file order.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LogContents {
     /// The run metadata, if the file has an `exo.run` record.
     pub metadata: Option<RunMetadata>,
+    /// `start_unix_ns` from the metadata (wall clock; not part of `metadata`, so two runs of
+    /// the same scenario and seed compare equal).
+    pub start_unix_ns: Option<u64>,
+    /// `log_profile` from the metadata.
+    pub profile: Option<String>,
     /// `/sensor`.
     pub sensors: Vec<SensorFrame>,
     /// `/torque`.
@@ -37,11 +82,28 @@ pub struct LogContents {
     pub truths: Vec<TruthFrame>,
     /// `/events`.
     pub events: Vec<Event>,
+    /// `/robot_description`, the last one in the file.
+    pub robot_description: Option<String>,
+    /// Messages on `/tf` and `/log`, counted.
+    pub viewer_messages: u64,
     /// Messages on channels that are not exo channels (another tool's), counted and skipped.
     pub other_messages: u64,
     /// `None` for a complete, intact file. Otherwise what was wrong (truncated, a damaged
     /// chunk, undecodable messages, no footer): everything before and around it was read.
     pub truncated: Option<String>,
+}
+
+impl LogContents {
+    fn push(&mut self, m: Message) {
+        match m {
+            Message::Sensor(f) => self.sensors.push(f),
+            Message::Torque(f) => self.torques.push(f),
+            Message::Diagnostics(f) => self.diagnostics.push(f),
+            Message::Truth(f) => self.truths.push(f),
+            Message::Event(e) => self.events.push(e),
+            Message::RobotDescription(u) => self.robot_description = Some(u),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -51,12 +113,14 @@ enum Kind {
     Diagnostics,
     Truth,
     Event,
+    RobotDescription,
+    Viewer,
     Other,
 }
 
-#[derive(Debug, Default)]
-struct State {
-    out: LogContents,
+struct State<'f> {
+    out: StreamSummary,
+    sink: &'f mut dyn FnMut(Message),
     schemas: HashMap<u16, (String, String)>,
     channels: HashMap<u16, (Kind, String)>,
     problems: Vec<String>,
@@ -67,13 +131,53 @@ struct State {
     footer: bool,
 }
 
-/// Reads a log file. See [`read_bytes`].
+/// Reads a log file into memory. See [`read_bytes`]; for long logs use [`stream`], whose
+/// memory does not grow with the file.
 pub fn read(path: &Path) -> Result<LogContents, LogError> {
-    let bytes = std::fs::read(path).map_err(|source| LogError::Io {
+    let mut out = LogContents::default();
+    let s = stream(path, &mut |m| out.push(m))?;
+    Ok(with_summary(out, s))
+}
+
+/// Reads a log held in memory. A truncated or damaged file gives what was readable, with
+/// [`LogContents::truncated`] saying what was not; a file with nothing readable (not MCAP,
+/// empty, or damaged before its first message) is [`LogError::Unreadable`].
+pub fn read_bytes(buf: &[u8]) -> Result<LogContents, LogError> {
+    let mut out = LogContents::default();
+    let s = stream_from(
+        std::io::Cursor::new(buf),
+        Some(buf.len() as u64),
+        &mut |m| out.push(m),
+    )?;
+    Ok(with_summary(out, s))
+}
+
+fn with_summary(mut out: LogContents, s: StreamSummary) -> LogContents {
+    out.metadata = s.metadata;
+    out.start_unix_ns = s.start_unix_ns;
+    out.profile = s.profile;
+    out.viewer_messages = s.viewer_messages;
+    out.other_messages = s.other_messages;
+    out.truncated = s.truncated;
+    out
+}
+
+/// Reads a log file record by record, handing each decoded message to `sink` in file order,
+/// and returns the metadata and what could not be read. Memory stays flat with the file's
+/// length: one chunk (≈ 1 MiB) is held at a time. The magic is checked before anything else,
+/// so a file that is not MCAP (`/dev/zero`, a text file) is refused after 8 bytes.
+pub fn stream(path: &Path, sink: &mut dyn FnMut(Message)) -> Result<StreamSummary, LogError> {
+    let file = std::fs::File::open(path).map_err(|source| LogError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    read_bytes(&bytes).map_err(|e| match e {
+    // A regular file's length bounds every record length; a device or a pipe has none.
+    let len = file
+        .metadata()
+        .ok()
+        .filter(|m| m.is_file())
+        .map(|m| m.len());
+    stream_from(std::io::BufReader::with_capacity(1 << 16, file), len, sink).map_err(|e| match e {
         LogError::Unreadable { reason } => LogError::Unreadable {
             reason: format!("{}: {reason}", path.display()),
         },
@@ -81,37 +185,107 @@ pub fn read(path: &Path) -> Result<LogContents, LogError> {
     })
 }
 
-/// Reads a log held in memory. A truncated or damaged file gives what was readable, with
-/// [`LogContents::truncated`] saying what was not; a file with nothing readable (not MCAP,
-/// empty, or damaged before its first message) is [`LogError::Unreadable`].
-pub fn read_bytes(buf: &[u8]) -> Result<LogContents, LogError> {
-    if buf.is_empty() {
+/// Reads as many bytes as the source has, up to `buf.len()`; returns how many.
+fn read_full(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut n = 0;
+    while n < buf.len() {
+        match r.read(&mut buf[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(n)
+}
+
+/// [`stream`] over any reader; `len` is the source's length when known.
+pub fn stream_from(
+    mut r: impl Read,
+    len: Option<u64>,
+    sink: &mut dyn FnMut(Message),
+) -> Result<StreamSummary, LogError> {
+    let io = |e: std::io::Error| unreadable(&format!("cannot read the file: {e}"));
+    let mut magic = [0u8; 8];
+    let got = read_full(&mut r, &mut magic).map_err(io)?;
+    if got == 0 {
         return Err(unreadable("the file is empty"));
     }
-    if !buf.starts_with(mcap::MAGIC) {
+    if got < magic.len() || magic != *mcap::MAGIC {
         return Err(unreadable(
             "not an MCAP file (it does not start with the MCAP magic bytes)",
         ));
     }
-    let mut st = State::default();
-    let records =
-        mcap::read::LinearReader::new_with_options(buf, mcap::read::Options::IgnoreEndMagic.into())
-            .map_err(|e| unreadable(&format!("not a readable MCAP file: {e}")))?;
-    let mut records = records;
+    let mut st = State {
+        out: StreamSummary::default(),
+        sink,
+        schemas: HashMap::new(),
+        channels: HashMap::new(),
+        problems: Vec::new(),
+        undecodable: 0,
+        messages: 0,
+        last_log_time: 0,
+        past_data_end: false,
+        footer: false,
+    };
+    let mut at: u64 = 8;
+    let mut body = Vec::new();
+    let mut end_magic = false;
     loop {
-        let Ok(next) = guarded_next(&mut records) else {
+        let mut head = [0u8; 9];
+        let n = read_full(&mut r, &mut head).map_err(io)?;
+        if n == 0 {
+            break;
+        }
+        if st.footer {
+            // After the footer only the closing magic may follow.
+            end_magic = n == 8 && head[..8] == *mcap::MAGIC;
+            if !end_magic {
+                st.problems
+                    .push("the file does not end with the MCAP magic after its footer".into());
+            }
+            break;
+        }
+        if n < head.len() {
+            st.problems.push(cut_short(&st, "a record header"));
+            break;
+        }
+        let op = head[0];
+        let size = u64::from_le_bytes([
+            head[1], head[2], head[3], head[4], head[5], head[6], head[7], head[8],
+        ]);
+        at += 9;
+        let left = len.map(|l| l.saturating_sub(at));
+        if size > MAX_RECORD_BYTES || left.is_some_and(|l| size > l) {
+            st.problems.push(format!(
+                "{} (a record at byte {} claims {size} bytes{})",
+                cut_short(&st, "a record"),
+                at - 9,
+                left.map_or(String::new(), |l| format!(", {l} are left"))
+            ));
+            break;
+        }
+        body.resize(size as usize, 0);
+        let n = read_full(&mut r, &mut body).map_err(io)?;
+        at += n as u64;
+        if n < body.len() {
+            st.problems.push(cut_short(&st, "a record"));
+            break;
+        }
+        let Ok(parsed) =
+            std::panic::catch_unwind(|| mcap::parse_record(op, &body).map(Record::into_owned))
+        else {
             st.problems.push(panicked(st.messages));
             break;
         };
-        match next {
-            None => break,
-            Some(Ok(Record::Chunk { header, data })) => read_chunk(&mut st, header, &data),
-            Some(Ok(Record::Footer(_))) => st.footer = true,
-            Some(Ok(r)) => handle(&mut st, r),
-            Some(Err(e)) => {
+        match parsed {
+            Ok(Record::Chunk { header, data }) => read_chunk(&mut st, header, &data),
+            Ok(Record::Footer(_)) => st.footer = true,
+            Ok(rec) => handle(&mut st, rec),
+            Err(e) => {
                 st.problems.push(format!(
-                    "the file ends in the middle of a record or is damaged after {} messages \
-                     (last log time {:.3} s): {e}; everything before was read",
+                    "a record is damaged after {} messages (last log time {:.3} s): {e}; \
+                     everything before was read",
                     st.messages,
                     st.last_log_time as f64 * 1e-9
                 ));
@@ -119,7 +293,7 @@ pub fn read_bytes(buf: &[u8]) -> Result<LogContents, LogError> {
             }
         }
     }
-    if st.problems.is_empty() && !(st.footer && buf.ends_with(mcap::MAGIC)) {
+    if st.problems.is_empty() && !(st.footer && end_magic) {
         st.problems.push(
             "the file has no complete footer (the writer did not finish): all its messages were read"
                 .into(),
@@ -142,6 +316,15 @@ pub fn read_bytes(buf: &[u8]) -> Result<LogContents, LogError> {
         st.out.truncated = Some(st.problems.join("; "));
     }
     Ok(st.out)
+}
+
+fn cut_short(st: &State<'_>, what: &str) -> String {
+    format!(
+        "the file ends in the middle of {what} after {} messages (last log time {:.3} s); \
+         everything before was read",
+        st.messages,
+        st.last_log_time as f64 * 1e-9
+    )
 }
 
 fn unreadable(reason: &str) -> LogError {
@@ -168,7 +351,7 @@ fn panicked(messages: u64) -> String {
 /// A damaged header claiming more is not believed, so it cannot trigger a huge allocation.
 const MAX_CHUNK_BYTES: u64 = 256 << 20;
 
-fn read_chunk(st: &mut State, header: mcap::records::ChunkHeader, data: &[u8]) {
+fn read_chunk(st: &mut State<'_>, header: mcap::records::ChunkHeader, data: &[u8]) {
     let at = header.message_start_time as f64 * 1e-9;
     match decompress_chunk(&header, data) {
         Ok(records) => {
@@ -238,7 +421,7 @@ fn decompress_chunk(header: &mcap::records::ChunkHeader, data: &[u8]) -> Result<
     Ok(out)
 }
 
-fn handle(st: &mut State, record: Record<'_>) {
+fn handle(st: &mut State<'_>, record: Record<'_>) {
     match record {
         Record::Schema { header, .. } if !st.past_data_end => {
             st.schemas
@@ -253,6 +436,8 @@ fn handle(st: &mut State, record: Record<'_>) {
                         DiagnosticsCodec::NAME => Kind::Diagnostics,
                         TruthCodec::NAME => Kind::Truth,
                         EventCodec::NAME => Kind::Event,
+                        foxglove::ROBOT_DESCRIPTION => Kind::RobotDescription,
+                        foxglove::FRAME_TRANSFORMS | foxglove::LOG => Kind::Viewer,
                         _ => Kind::Other,
                     }
                 }
@@ -264,6 +449,8 @@ fn handle(st: &mut State, record: Record<'_>) {
             let (meta, notes) = RunMetadata::from_map(&m.metadata);
             st.problems.extend(notes);
             st.out.metadata = Some(meta);
+            st.out.start_unix_ns = m.metadata.get(START_UNIX_NS).and_then(|v| v.parse().ok());
+            st.out.profile = m.metadata.get(LOG_PROFILE).cloned();
         }
         Record::Message { header, data } => {
             st.messages += 1;
@@ -272,7 +459,27 @@ fn handle(st: &mut State, record: Record<'_>) {
                 st.undecodable += 1;
                 return;
             };
-            if let Err(e) = decode_into(&mut st.out, *kind, &data) {
+            let decoded = match kind {
+                Kind::Viewer => {
+                    st.out.viewer_messages += 1;
+                    return;
+                }
+                Kind::Other => {
+                    st.out.other_messages += 1;
+                    return;
+                }
+                Kind::Sensor => SensorCodec::decode(&data).map(Message::Sensor),
+                Kind::Torque => TorqueCodec::decode(&data).map(Message::Torque),
+                Kind::Diagnostics => DiagnosticsCodec::decode(&data).map(Message::Diagnostics),
+                Kind::Truth => TruthCodec::decode(&data).map(Message::Truth),
+                Kind::Event => EventCodec::decode(&data)
+                    .and_then(Event::from_record)
+                    .map(Message::Event),
+                Kind::RobotDescription => {
+                    foxglove::decode_robot_description(&data).map(Message::RobotDescription)
+                }
+            };
+            if let Err(e) = decoded.map(|m| (st.sink)(m)) {
                 if st.undecodable < MAX_REPORTED as u64 {
                     st.problems.push(format!(
                         "message {} on {topic} at log time {:.3} s: {e}",
@@ -286,18 +493,4 @@ fn handle(st: &mut State, record: Record<'_>) {
         Record::DataEnd(_) => st.past_data_end = true,
         _ => {}
     }
-}
-
-fn decode_into(out: &mut LogContents, kind: Kind, data: &[u8]) -> Result<(), crate::DecodeError> {
-    match kind {
-        Kind::Sensor => out.sensors.push(SensorCodec::decode(data)?),
-        Kind::Torque => out.torques.push(TorqueCodec::decode(data)?),
-        Kind::Diagnostics => out.diagnostics.push(DiagnosticsCodec::decode(data)?),
-        Kind::Truth => out.truths.push(TruthCodec::decode(data)?),
-        Kind::Event => out
-            .events
-            .push(Event::from_record(EventCodec::decode(data)?)?),
-        Kind::Other => out.other_messages += 1,
-    }
-    Ok(())
 }

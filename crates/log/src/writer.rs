@@ -10,7 +10,9 @@
 
 use crate::error::LogError;
 use crate::event::Event;
+use crate::foxglove::{self, FrameTransform};
 use crate::meta::{METADATA_NAME, RunMetadata};
+use crate::profile::LogProfile;
 use crate::schema::{
     self, DiagnosticsCodec, ENCODING, EventCodec, SensorCodec, TorqueCodec, TruthCodec,
 };
@@ -20,6 +22,7 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{self, Receiver, SyncSender, TryRecvError, TrySendError};
 use std::thread::JoinHandle;
@@ -55,12 +58,25 @@ pub struct ChannelCounts {
     pub truth: u64,
     /// `/events`.
     pub events: u64,
+    /// `/tf` (Foxglove frame transforms).
+    pub tf: u64,
+    /// `/log` (Foxglove log lines, one per event).
+    pub log: u64,
+    /// `/robot_description` (the URDF, once).
+    pub robot_description: u64,
 }
 
 impl ChannelCounts {
     /// All channels together.
     pub fn total(&self) -> u64 {
-        self.sensor + self.torque + self.diagnostics + self.truth + self.events
+        self.sensor
+            + self.torque
+            + self.diagnostics
+            + self.truth
+            + self.events
+            + self.tf
+            + self.log
+            + self.robot_description
     }
 }
 
@@ -87,6 +103,36 @@ enum Item {
     Diagnostics(DiagnosticsFrame),
     Truth(TruthFrame),
     Event(Event),
+    Transforms(u64, Vec<FrameTransform>),
+    RobotDescription(u64, Arc<str>),
+}
+
+/// A tap on the logger thread: every message it writes, already encoded, is offered here too
+/// (the live view, `crate::live`). Called from the logger thread, never from the control loop;
+/// it must not block (a slow consumer drops and counts on its own side).
+pub trait MessageTap: Send {
+    /// The channels, once, before any message: `(topic, schema name, schema data)` by index.
+    fn channels(&mut self, channels: &[(&'static str, &'static str, Arc<[u8]>)]);
+    /// One message of channel `index` at log time `log_time_ns`.
+    fn message(&mut self, index: usize, log_time_ns: u64, data: &[u8]);
+}
+
+/// How a log is written: which profile, and an optional tap (the live view).
+#[derive(Default)]
+pub struct LogOptions {
+    /// What is kept at which rate.
+    pub profile: LogProfile,
+    /// Also offer every written message here.
+    pub tap: Option<Box<dyn MessageTap>>,
+}
+
+impl std::fmt::Debug for LogOptions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LogOptions")
+            .field("profile", &self.profile)
+            .field("tap", &self.tap.is_some())
+            .finish()
+    }
 }
 
 /// Writes an exo MCAP log from a logger thread. `Send`, so it can be moved to whichever thread
@@ -101,6 +147,7 @@ pub struct LogWriter {
     path: PathBuf,
     blocked: AtomicU64,
     lost: AtomicU64,
+    profile: LogProfile,
 }
 
 impl LogWriter {
@@ -108,12 +155,31 @@ impl LogWriter {
     /// and starts the logger thread. Errors here are immediate (a missing directory, no
     /// permission); later write errors are reported by [`LogWriter::finish`].
     pub fn create(path: &Path, meta: &RunMetadata) -> Result<LogWriter, LogError> {
-        let map = meta.to_map()?;
+        LogWriter::create_with(path, meta, LogOptions::default())
+    }
+
+    /// [`LogWriter::create`] with a profile and a tap.
+    pub fn create_with(
+        path: &Path,
+        meta: &RunMetadata,
+        options: LogOptions,
+    ) -> Result<LogWriter, LogError> {
+        let mut map = meta.to_map()?;
+        map.insert(
+            crate::meta::START_UNIX_NS.into(),
+            crate::meta::unix_now_ns().to_string(),
+        );
+        map.insert(
+            crate::meta::LOG_PROFILE.into(),
+            options.profile.name().into(),
+        );
+        let profile = options.profile;
         let file = File::create(path).map_err(|source| LogError::Io {
             path: path.to_path_buf(),
             source,
         })?;
-        let mut sink = Sink::new(BufWriter::new(file)).map_err(with_path(path))?;
+        let mut sink =
+            Sink::new(BufWriter::new(file), profile, options.tap).map_err(with_path(path))?;
         sink.writer
             .write_metadata(&mcap::records::Metadata {
                 name: METADATA_NAME.into(),
@@ -135,7 +201,13 @@ impl LogWriter {
             path: path.to_path_buf(),
             blocked: AtomicU64::new(0),
             lost: AtomicU64::new(0),
+            profile,
         })
+    }
+
+    /// The profile this log is written with.
+    pub fn profile(&self) -> LogProfile {
+        self.profile
     }
 
     /// Queues an item without a system call: the logger polls (see [`POLL_INTERVAL`]), so a
@@ -175,19 +247,40 @@ impl LogWriter {
         self.send(Item::Torque(*f));
     }
 
-    /// Logs a diagnostics frame.
+    /// Logs a diagnostics frame (if the profile keeps this tick's).
     pub fn diagnostics(&self, f: &DiagnosticsFrame) {
-        self.send(Item::Diagnostics(*f));
+        if self.profile.keeps_diagnostics(f.tick) {
+            self.send(Item::Diagnostics(*f));
+        }
     }
 
-    /// Logs a simulator-truth frame.
+    /// Logs a simulator-truth frame (if the profile keeps this tick's).
     pub fn truth(&self, f: &TruthFrame) {
-        self.send(Item::Truth(*f));
+        if self.profile.keeps_truth(f.tick) {
+            self.send(Item::Truth(*f));
+        }
     }
 
-    /// Logs an event.
+    /// Logs an event, on `/events` and as a line on `/log`.
     pub fn event(&self, e: &Event) {
         self.send(Item::Event(e.clone()));
+    }
+
+    /// True when `/tf` takes a message at this tick (the profile's viewing rate): producers
+    /// compute transforms only then.
+    pub fn transforms_due(&self, tick: u64) -> bool {
+        tick.is_multiple_of(self.profile.tf_period_ticks())
+    }
+
+    /// Logs the frame tree at `tick` on `/tf` (whatever the rate; see
+    /// [`LogWriter::transforms_due`]).
+    pub fn transforms(&self, tick: u64, transforms: Vec<FrameTransform>) {
+        self.send(Item::Transforms(tick, transforms));
+    }
+
+    /// Logs the robot model (URDF text) on `/robot_description`, normally once at the start.
+    pub fn robot_description(&self, tick: u64, urdf: &str) {
+        self.send(Item::RobotDescription(tick, urdf.into()));
     }
 
     /// The log file.
@@ -271,10 +364,11 @@ fn with_path(path: &Path) -> impl Fn(LogError) -> LogError {
 /// The logger thread's side: the MCAP writer and the channel ids.
 struct Sink {
     writer: mcap::Writer<BufWriter<File>>,
-    channels: [u16; 5],
-    sequence: [u32; 5],
+    channels: [u16; CHANNELS],
+    sequence: [u32; CHANNELS],
     counts: ChannelCounts,
     buf: Vec<u8>,
+    tap: Option<Box<dyn MessageTap>>,
 }
 
 const SENSOR: usize = 0;
@@ -282,9 +376,40 @@ const TORQUE: usize = 1;
 const DIAGNOSTICS: usize = 2;
 const TRUTH: usize = 3;
 const EVENTS: usize = 4;
+const TF: usize = 5;
+const LOG: usize = 6;
+const ROBOT_DESCRIPTION: usize = 7;
+const CHANNELS: usize = 8;
+
+/// Every channel: topic, schema name and schema data, in slot order.
+pub(crate) fn channel_table() -> [(&'static str, &'static str, Arc<[u8]>); CHANNELS] {
+    let exo: Arc<[u8]> = schema::file_descriptor_set().into();
+    [
+        (topic::SENSOR, SensorCodec::NAME, exo.clone()),
+        (topic::TORQUE, TorqueCodec::NAME, exo.clone()),
+        (topic::DIAGNOSTICS, DiagnosticsCodec::NAME, exo.clone()),
+        (topic::TRUTH, TruthCodec::NAME, exo.clone()),
+        (topic::EVENTS, EventCodec::NAME, exo),
+        (
+            topic::TF,
+            foxglove::FRAME_TRANSFORMS,
+            foxglove::FRAME_TRANSFORMS_FDS.into(),
+        ),
+        (topic::LOG, foxglove::LOG, foxglove::LOG_FDS.into()),
+        (
+            topic::ROBOT_DESCRIPTION,
+            foxglove::ROBOT_DESCRIPTION,
+            foxglove::robot_description_fds().into(),
+        ),
+    ]
+}
 
 impl Sink {
-    fn new(out: BufWriter<File>) -> Result<Sink, LogError> {
+    fn new(
+        out: BufWriter<File>,
+        profile: LogProfile,
+        mut tap: Option<Box<dyn MessageTap>>,
+    ) -> Result<Sink, LogError> {
         let mut writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             // One compression thread is faster than the default pool on these 2-core machines.
@@ -292,24 +417,15 @@ impl Sink {
             // zstd level 1: measured here 25 % less logger CPU than the default level 3 for a
             // 7 % larger file (simulated minute: 12.3 MB vs 11.5 MB); the logger shares the two
             // cores with the simulator and the controller.
-            .compression_level(1)
+            .compression_level(profile.zstd_level())
             .chunk_size(Some(CHUNK_SIZE))
             .profile("")
             .library(concat!("exo-log ", env!("CARGO_PKG_VERSION")))
             .create(out)
             .map_err(mcap_err("writing the MCAP header"))?;
-        let set = schema::file_descriptor_set();
-        let mut channels = [0u16; 5];
-        for (slot, (name, topic)) in [
-            (SensorCodec::NAME, topic::SENSOR),
-            (TorqueCodec::NAME, topic::TORQUE),
-            (DiagnosticsCodec::NAME, topic::DIAGNOSTICS),
-            (TruthCodec::NAME, topic::TRUTH),
-            (EventCodec::NAME, topic::EVENTS),
-        ]
-        .into_iter()
-        .enumerate()
-        {
+        let table = channel_table();
+        let mut channels = [0u16; CHANNELS];
+        for (slot, (topic, name, set)) in table.iter().enumerate() {
             let schema = writer
                 .add_schema(name, ENCODING, set)
                 .map_err(mcap_err("writing a schema"))?;
@@ -317,16 +433,27 @@ impl Sink {
                 .add_channel(schema, topic, ENCODING, &BTreeMap::new())
                 .map_err(mcap_err("writing a channel"))?;
         }
+        if let Some(t) = tap.as_mut() {
+            t.channels(&table);
+        }
         Ok(Sink {
             writer,
             channels,
-            sequence: [0; 5],
+            sequence: [0; CHANNELS],
             counts: ChannelCounts::default(),
             buf: Vec::with_capacity(512),
+            tap,
         })
     }
 
     fn write(&mut self, item: &Item) -> Result<(), LogError> {
+        if let Item::Event(e) = item {
+            // Every event is also a Foxglove log line.
+            self.buf.clear();
+            foxglove::encode_log(e, &mut self.buf);
+            self.counts.log += 1;
+            self.emit(LOG, e.tick())?;
+        }
         self.buf.clear();
         let (slot, tick) = match item {
             Item::Sensor(f) => {
@@ -354,7 +481,22 @@ impl Sink {
                 self.counts.events += 1;
                 (EVENTS, e.tick())
             }
+            Item::Transforms(tick, t) => {
+                foxglove::encode_frame_transforms(*tick, t, &mut self.buf);
+                self.counts.tf += 1;
+                (TF, *tick)
+            }
+            Item::RobotDescription(tick, urdf) => {
+                foxglove::encode_robot_description(urdf, &mut self.buf);
+                self.counts.robot_description += 1;
+                (ROBOT_DESCRIPTION, *tick)
+            }
         };
+        self.emit(slot, tick)
+    }
+
+    /// Writes `self.buf` as the next message of channel `slot` and offers it to the tap.
+    fn emit(&mut self, slot: usize, tick: u64) -> Result<(), LogError> {
         let time = tick.saturating_mul(TICK_NS);
         let header = mcap::records::MessageHeader {
             channel_id: self.channels[slot],
@@ -363,6 +505,9 @@ impl Sink {
             publish_time: time,
         };
         self.sequence[slot] = self.sequence[slot].wrapping_add(1);
+        if let Some(t) = self.tap.as_mut() {
+            t.message(slot, time, &self.buf);
+        }
         self.writer
             .write_to_known_channel(&header, &self.buf)
             .map_err(mcap_err("writing a message"))

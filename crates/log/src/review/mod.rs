@@ -165,6 +165,8 @@ pub fn review(log: &LogContents) -> Review {
         diagnostics: log.diagnostics.len() as u64,
         truth: log.truths.len() as u64,
         events: log.events.len() as u64,
+        robot_description: u64::from(log.robot_description.is_some()),
+        ..ChannelCounts::default()
     };
     // The run's length is that of its primary channel: the sensor frames (one per tick of the
     // loop), else truth, torque, diagnostics. Channels can be offset by a tick (a controller
