@@ -8,6 +8,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod controller_process;
+pub mod foxglove;
 pub mod model;
 pub mod run;
 pub mod scenario;

@@ -127,6 +127,8 @@ pub struct Model {
     damping: [f32; JOINTS],
     /// Coulomb friction per joint, N m.
     coulomb: [f32; JOINTS],
+    /// Every URDF link: its name, the body it is merged into and its pose in that body.
+    links: Vec<(String, RigidBodyHandle, Pose)>,
 }
 
 impl std::fmt::Debug for Model {
@@ -476,6 +478,12 @@ impl Model {
             Vec::new()
         };
 
+        let mut links = Vec::new();
+        for link in &robot.links {
+            let (b, p) = body_of(&link.name, &joint_of)?;
+            links.push((link.name.clone(), body(b)?, p));
+        }
+
         let heel = [collider("left_heel")?, collider("right_heel")?];
         let toe = [collider("left_toe")?, collider("right_toe")?];
         let total_mass = group_mass.values().map(|m| m.mass()).sum();
@@ -495,6 +503,7 @@ impl Model {
             total_mass,
             damping,
             coulomb,
+            links,
         };
         model.set_dof_dynamics(spec)?;
         Ok(model)
@@ -630,6 +639,15 @@ impl Model {
             }
         }
         s
+    }
+
+    /// World pose of every URDF link, by link name (for the Foxglove `/tf` channel,
+    /// `crate::foxglove`).
+    pub fn link_poses(&self) -> impl Iterator<Item = (&str, Pose)> + '_ {
+        self.links.iter().filter_map(|(name, body, in_body)| {
+            let rb = self.world.bodies.get(*body)?;
+            Some((name.as_str(), *rb.position() * *in_body))
+        })
     }
 
     /// Normal contact force on one collider, N (friction not included).

@@ -177,7 +177,16 @@ pub fn stabiliser(
 }
 
 /// Runs one scenario to the end (or to the first fatal fault).
-pub fn run(opts: &Options, mut on_tick: impl FnMut(u64, u64)) -> Result<Summary> {
+pub fn run(opts: &Options, on_tick: impl FnMut(u64, u64)) -> Result<Summary> {
+    run_with(opts, exo_log::LogOptions::default(), on_tick)
+}
+
+/// [`run`] with the log's profile and tap (the live view) chosen by the caller.
+pub fn run_with(
+    opts: &Options,
+    log_options: exo_log::LogOptions,
+    mut on_tick: impl FnMut(u64, u64),
+) -> Result<Summary> {
     let scenario = &opts.scenario;
     let config = scenario_config(scenario.kind, opts.assist, &opts.config);
     config
@@ -216,7 +225,7 @@ pub fn run(opts: &Options, mut on_tick: impl FnMut(u64, u64)) -> Result<Summary>
         std::fs::create_dir_all(dir)
             .with_context(|| format!("creating the log's directory {}", dir.display()))?;
     }
-    let log = LogWriter::create(&opts.out, &meta)
+    let log = LogWriter::create_with(&opts.out, &meta, log_options)
         .with_context(|| format!("creating the log {}", opts.out.display()))?;
 
     let mut child = spawn_controller(opts, &run_id, &profile_path)?;
@@ -370,6 +379,7 @@ fn lockstep(
         Vec::new()
     };
     let dof_i = exo_inertia(scenario.world.exo_attached);
+    let tf = crate::foxglove::TfPublisher::new(crate::model::URDF, log)?;
     let mut acc = [0.0f32; JOINTS];
     let mut sensed = [0.0f32; JOINTS];
 
@@ -535,6 +545,7 @@ fn lockstep(
         }
         let trunk = scenario.trunk(t);
         let (force, pitch_torque) = stabiliser(&scenario.stabiliser, &trunk, &st, weight, seated_z);
+        tf.tick(k, model, log);
         model.step(&total, force, pitch_torque);
         last_applied = applied;
 
