@@ -5,6 +5,9 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod design;
+mod export;
+mod live;
+mod plot;
 mod review;
 mod sim;
 
@@ -22,6 +25,10 @@ enum Command {
     Sim(sim::Args),
     /// Review one MCAP log, or compare two.
     Review(review::Args),
+    /// Plot a log (or two, assisted vs unassisted) as PNG, SVG or HTML.
+    Plot(plot::Args),
+    /// Export a log's channels as CSV or Parquet tables, one per channel.
+    Export(export::Args),
     /// Off-line design: identification, LQ and Kalman gains, filters, stability, calibration.
     #[command(subcommand)]
     Design(design::Command),
@@ -32,6 +39,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Sim(args) => sim::run(args),
         Command::Review(args) => review::run(args),
+        Command::Plot(args) => plot::run(args),
+        Command::Export(args) => export::run(args),
         Command::Design(cmd) => design::run(cmd),
     };
     match result {

@@ -72,6 +72,14 @@ pub struct Args {
     /// Print the review as JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Logging profile: full (every channel at 1 kHz) or compact (sensor and torque at 1 kHz,
+    /// truth 50 Hz, no diagnostics); docs/log-format.md.
+    #[arg(long, default_value = "full", value_parser = ["full", "compact"])]
+    pub log_profile: String,
+    /// Serve the run live to Foxglove (Foxglove WebSocket) on ADDR while it goes on [default
+    /// address: 127.0.0.1:8765]. A slow viewer loses messages; the log keeps all of them.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+    pub live: Option<String>,
     /// Internal: act as the host controller process.
     #[arg(long, hide = true)]
     pub controller_process: bool,
@@ -159,8 +167,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
 
     let ticks = (duration * 1000.0).round() as u64;
+    let (log_options, live) = crate::live::log_options(&args.log_profile, args.live.as_deref())?;
     let bar = progress_bar(ticks);
-    let result = exo_sim::run::run(&opts, |k, _| {
+    let result = exo_sim::run::run_with(&opts, log_options, |k, _| {
         if let Some(b) = bar.as_ref().filter(|_| k % 100 == 0) {
             b.set_position(k);
         }
@@ -168,6 +177,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
+    crate::live::report(live);
     match result {
         Ok(summary) => {
             print_summary(&summary, &opts);

@@ -79,7 +79,8 @@ impl Event {
         }
     }
 
-    pub(crate) fn to_record(&self) -> EventRecord {
+    /// The wire form of the event (`exo.Event`).
+    pub fn to_record(&self) -> EventRecord {
         let mut r = EventRecord {
             tick: self.tick(),
             description: self.describe(),

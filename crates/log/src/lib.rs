@@ -31,8 +31,8 @@ pub use error::LogError;
 pub use event::{Event, derive_events};
 pub use meta::{LOG_FORMAT_VERSION, RunMetadata};
 pub use profile::LogProfile;
-pub use proto::DecodeError;
-pub use reader::{LogContents, read, read_bytes};
+pub use proto::{Cell, DecodeError, ToCells};
+pub use reader::{LogContents, Message, StreamSummary, read, read_bytes, stream, stream_from};
 pub use writer::{
     CHUNK_SIZE, ChannelCounts, LogOptions, LogStats, LogWriter, MessageTap, QUEUE_CAPACITY,
 };

@@ -534,6 +534,65 @@ pub(crate) mod codec {
     }
 }
 
+/// One value of a frame, for tables ([`ToCells`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Cell<'a> {
+    /// An unsigned integer (sequence numbers, ticks, codes, bit sets, flags).
+    U64(u64),
+    /// A float, with its exact bits.
+    F32(f32),
+    /// Text.
+    Str(&'a str),
+}
+
+/// How a field type becomes table cells: one cell, or one per array element.
+pub trait ToCells {
+    /// Calls `out` for every cell of the field `name`.
+    fn to_cells(
+        &self,
+        name: &'static str,
+        out: &mut dyn FnMut(&'static str, Option<usize>, Cell<'_>),
+    );
+}
+
+macro_rules! scalar_cells {
+    ($($t:ty => $v:ident),+) => {$(
+        impl ToCells for $t {
+            fn to_cells(&self, name: &'static str, out: &mut dyn FnMut(&'static str, Option<usize>, Cell<'_>)) {
+                out(name, None, Cell::$v((*self).into()));
+            }
+        }
+        impl<const N: usize> ToCells for [$t; N] {
+            fn to_cells(&self, name: &'static str, out: &mut dyn FnMut(&'static str, Option<usize>, Cell<'_>)) {
+                for (i, x) in self.iter().enumerate() {
+                    out(name, Some(i), Cell::$v((*x).into()));
+                }
+            }
+        }
+    )+};
+}
+scalar_cells!(u64 => U64, u32 => U64, u8 => U64, f32 => F32);
+
+impl ToCells for bool {
+    fn to_cells(
+        &self,
+        name: &'static str,
+        out: &mut dyn FnMut(&'static str, Option<usize>, Cell<'_>),
+    ) {
+        out(name, None, Cell::U64(u64::from(*self)));
+    }
+}
+
+impl ToCells for String {
+    fn to_cells(
+        &self,
+        name: &'static str,
+        out: &mut dyn FnMut(&'static str, Option<usize>, Cell<'_>),
+    ) {
+        out(name, None, Cell::Str(self));
+    }
+}
+
 /// Declares a message: its fully qualified protobuf name, one line per field
 /// (`number => field: codec [enum "exo.Name"]`), and generates `NAME`, `FIELDS`, `encode` and
 /// `decode` from that one table.
@@ -565,6 +624,13 @@ macro_rules! proto_message {
                         len: $crate::proto::codec::$kind::len(&probe.$field),
                     },
                 )+]
+            }
+
+            /// Every value of `f` as table cells, in field order: `(field, element index for
+            /// arrays, value)`. Export and plots follow the schema through this, so a field
+            /// added to the table appears there too.
+            pub fn cells(f: &$ty, out: &mut dyn FnMut(&'static str, Option<usize>, $crate::proto::Cell<'_>)) {
+                $( $crate::proto::ToCells::to_cells(&f.$field, stringify!($field), out); )+
             }
 
             /// Appends the protobuf encoding of `f` to `out`.
