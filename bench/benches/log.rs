@@ -22,7 +22,12 @@ fn minute() -> Vec<Tick> {
 }
 
 fn write(path: &Path, frames: &[Tick]) -> exo_log::LogStats {
-    let w = LogWriter::create(path, &RunMetadata::default()).unwrap();
+    write_with(path, frames, exo_log::LogProfile::Full)
+}
+
+fn write_with(path: &Path, frames: &[Tick], profile: exo_log::LogProfile) -> exo_log::LogStats {
+    let options = exo_log::LogOptions { profile, tap: None };
+    let w = LogWriter::create_with(path, &RunMetadata::default(), options).unwrap();
     let mut prev: Option<&TorqueFrame> = None;
     for (s, t, d, x) in frames {
         w.sensor(s);
@@ -49,6 +54,17 @@ fn bench_log(c: &mut Criterion) {
         stats.bytes as f64 / messages as f64,
         stats.blocked_sends
     );
+
+    // The size of a simulated minute in each profile (docs/log-format.md "Profiles and size").
+    for profile in exo_log::LogProfile::ALL {
+        let p = path.with_extension(format!("{profile}.mcap"));
+        let s = write_with(&p, &frames, profile);
+        eprintln!(
+            "profile {profile}: {:.2} MB per simulated minute",
+            s.bytes as f64 / 1e6
+        );
+        let _ = std::fs::remove_file(&p);
+    }
 
     let mut g = c.benchmark_group("log");
     g.sample_size(10);

@@ -1,15 +1,16 @@
 //! `exo plot LOG [LOG2] --out FILE.png|FILE.svg|FILE.html [--from S] [--to S]`: the figures a
 //! reader of the papers expects, stacked in one image with the run's metadata as its title:
 //!
-//! 1. joint angles (Kawamoto & Sankai 2005, Fig. 9–10; Suzuki et al. 2007, Fig. 11);
-//! 2. commanded and rectangular-assist torques (Kawamoto & Sankai 2005, Fig. 9);
-//! 3. heel and toe FRF per leg with each leg's phase as coloured bands (Kawamoto & Sankai
-//!    2005, Fig. 6–7);
+//! 1. joint angles;
+//! 2. commanded and rectangular-assist torques (the phase-sequence assist of Kawamoto & Sankai
+//!    2005);
+//! 3. heel and toe FRF per leg with each leg's phase as coloured bands (the phase sequences of
+//!    Kawamoto & Sankai 2005 and Suzuki et al. 2007 switch on these forces);
 //! 4. the wearer's muscle torque per joint, the proxy of the activation level (Kawamoto &
 //!    Sankai 2005, eq (1)); with LOG2, LOG (solid) against LOG2 (dashed), e.g. assisted vs
 //!    unassisted;
 //! 5. the knee-swing race's per-cycle frequency and amplitude of the left knee
-//!    (Aguirre-Ollinger et al. 2010, Fig. 8), for each log.
+//!    (Aguirre-Ollinger et al. 2010, §8), for each log.
 //!
 //! Logs are streamed and every series is reduced to at most [`BUCKETS`] min/max buckets, so a
 //! one-hour log plots in flat memory. HTML is the SVG inside a page with the run metadata.
