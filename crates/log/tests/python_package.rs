@@ -8,7 +8,6 @@
 use exo_log::foxglove::{FrameTransform, WORLD_FRAME};
 use exo_log::{Event, LogOptions, LogProfile, LogWriter, RunMetadata, derive_events};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::Arc;
 
 const TICKS: u64 = 2000;
