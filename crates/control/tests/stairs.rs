@@ -101,3 +101,35 @@ fn the_right_leg_climbs_one_stair_and_starts_the_next() {
         Phase::P1,
     );
 }
+
+/// H-STAIRS-2: at the top of the stairs the last leg lands beside the other, which then stays
+/// down: the phase-3 extension push ends after the lift window instead of pushing a standing
+/// wearer's hip into extension until the timeout; a foot landing flat (forefoot below V_lf)
+/// counts as the other foot's landing.
+#[test]
+fn phase_3_ends_when_the_wearer_stands_at_the_top() {
+    let config = exo_control::Config::default();
+    let mut rig = Rig::default_config();
+    rig.run(100, &f(0.1, 300.0, 300.0));
+    rig.run(200, &f(0.1, 0.0, 500.0));
+    rig.run(DEBOUNCE, &f(0.1, 400.0, 500.0));
+    assert_eq!(rig.diag().phase[Leg::Right as usize], Phase::P1.code());
+    for k in 1..=400 {
+        rig.step(&f(0.1 + 0.9 * k as f32 / 400.0, 400.0, 0.0));
+    }
+    rig.run(DEBOUNCE, &f(1.0, 400.0, 0.0));
+    assert_eq!(rig.diag().phase[Leg::Right as usize], Phase::P2.code());
+    rig.run(DEBOUNCE, &f(1.0, 400.0, 300.0));
+    assert_eq!(rig.diag().phase[Leg::Right as usize], Phase::P3.code());
+    let entered = rig.tick();
+    // The left foot stays on the top landing beside the right: standing.
+    let mut out = rig.step(&f(0.1, 300.0, 300.0));
+    while phase(&out, Leg::Right) == Phase::P3 {
+        out = rig.step(&f(0.1, 300.0, 300.0));
+    }
+    assert_eq!(
+        rig.tick(),
+        entered + u64::from(config.stairs.lift_window_ticks)
+    );
+    assert_eq!(phase(&out, Leg::Right), Phase::Idle);
+}

@@ -204,3 +204,32 @@ fn phase_1_without_lift_off_ends_after_the_lift_window() {
     );
     assert_eq!(phase(&out, Leg::Right), Phase::Idle);
 }
+
+/// H-WALK-4: a wearer who stops with a leg in phase 2 (its hip extension assist) is not pushed
+/// into hip extension while standing until the timeout: with the other foot down, phase 2 ends
+/// after the lift window; and a leg that starts a new step from phase 2 is released at once.
+#[test]
+fn phase_2_ends_when_the_wearer_stops_or_steps_again() {
+    let config = Config::default();
+    let mut rig = right_in_phase_1();
+    rig.run(100, &feet((300.0, 300.0), AIR));
+    expect_shift(&mut rig, &feet((300.0, 700.0), AIR), Phase::P1, Phase::P2);
+    let entered = rig.tick();
+    // The right foot lands, both feet stay down.
+    let mut out = rig.step(&feet(FLAT, FLAT));
+    while phase(&out, Leg::Right) == Phase::P2 {
+        out = rig.step(&feet(FLAT, FLAT));
+    }
+    assert_eq!(
+        rig.tick(),
+        entered + u64::from(config.walk.lift_window_ticks)
+    );
+    assert_eq!(phase(&out, Leg::Right), Phase::Idle);
+
+    let mut rig = right_in_phase_1();
+    rig.run(100, &feet((300.0, 300.0), AIR));
+    expect_shift(&mut rig, &feet((300.0, 700.0), AIR), Phase::P1, Phase::P2);
+    rig.run(100, &feet(FLAT, FLAT));
+    // The right foot lifts off again (a new step with the same leg).
+    expect_shift(&mut rig, &feet(FLAT, AIR), Phase::P2, Phase::Idle);
+}
