@@ -7,7 +7,8 @@
 //! 2. **compensation** ([`crate::compensation`]): velocity/acceleration estimates and the
 //!    impedance, admittance and inertia terms (`valid` = the joint's readings are valid,
 //!    `enabled` = the joint is not on the safe torque);
-//! 3. **task switch**: accepted only while the running sequence is in its safe phase;
+//! 3. **task switch**: accepted only while the running sequence is in its safe phase
+//!    (H-SWITCH-1);
 //! 4. **sequence** of the task ([`crate::sequence`]) → joint modes, rectangular assist
 //!    (through [`crate::ramp`], then faded before full extension and when the joint moves
 //!    against it, [`crate::safety`]) or PD tracking;

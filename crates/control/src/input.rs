@@ -1,4 +1,5 @@
-//! Input checks: validation of every field, sequence tracking and staleness, and recovery.
+//! Input checks: validation of every field, sequence tracking and staleness, and recovery
+//! (docs/safety/hazards.md H-SENSOR-1, H-STREAM-1).
 //!
 //! Each tick either a frame arrives ([`InputMonitor::on_frame`]) or it does not
 //! ([`InputMonitor::on_missing`]). The monitor decides which joints get the safe torque:

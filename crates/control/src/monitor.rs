@@ -17,11 +17,14 @@
 //! - **M5** no active-mode (rectangular assist) torque above `standing_torque_limit` on a wearer
 //!   standing still on both feet for more than `still_ticks`.
 //!
+//! It must never trip in normal use (H-MON-1).
+//!
 //! A violation latches: from that tick the task's *safe state* replaces the controller's
 //! command, until the task is switched to standby. The safe state is zero torque, except in
 //! walking support, where the wearer depends on the device: there it is a hold of the posture
 //! at the violation, with the support gains and at most `safe_hold_limit` (a latched zero torque
-//! would buckle a paraplegic wearer's stance knee). The envelope's rate limit still applies.
+//! would buckle a paraplegic wearer's stance knee, H-SUPPORT-2). The envelope's rate limit still
+//! applies.
 //!
 //! Velocities come from the monitor's own backward difference of the angles (or the measured
 //! velocity where a sensor gives it), low-passed at ≈ 16 Hz, not from the controller's

@@ -24,7 +24,9 @@
 //! Walking support's estimator is explored for its own invariants: at most one leg off the
 //! ground's support at a time, swing bounded by the swing span.
 //!
-//! The number of states and transitions explored is printed (`--nocapture`).
+//! Every non-zero assist seen on the way must be a row of the hazard log's assist trace
+//! (docs/safety/hazards.md), and every row must be seen. The number of states and transitions
+//! explored is printed (`--nocapture`).
 
 use exo_control::Config;
 use exo_control::frames::{JOINTS, Joint, JointMode, LEGS, Leg, Phase};
@@ -211,6 +213,8 @@ struct Report {
     transitions: usize,
     ticks: u64,
     violations: Vec<String>,
+    /// Every non-zero assist seen: (phase name, "hip"/"knee", "flexion"/"extension").
+    assists: HashSet<(&'static str, &'static str, &'static str)>,
 }
 
 /// Holds `input` for `ticks` from `state`; per tick checks time and posture. Returns the
@@ -235,6 +239,14 @@ fn hold<S: Explored>(
                     velocity: [0.0; JOINTS],
                 };
                 s.step(c, &si);
+                for j in Joint::ALL {
+                    let (_, a) = command_assist(&s, c, v, j);
+                    if a != 0.0 {
+                        let kind = if j.is_hip() { "hip" } else { "knee" };
+                        let dir = if a > 0.0 { "flexion" } else { "extension" };
+                        report.assists.insert((s.phase(j.leg()).name(), kind, dir));
+                    }
+                }
                 if let Some(why) = s.posture_violation(c, v) {
                     report
                         .violations
@@ -336,6 +348,50 @@ fn explore<S: Explored>(c: &Config, views: &[SensorView], leg: Leg) -> Report {
     report
 }
 
+/// The rows of the hazard log's assist trace for `task`: (phase, joint, direction).
+fn traced(task: &str) -> HashSet<(String, String, String)> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/safety/hazards.md");
+    let text = std::fs::read_to_string(path).expect("docs/safety/hazards.md");
+    let table = text
+        .split("## Assist trace")
+        .nth(1)
+        .expect("an assist trace section");
+    let mut rows = HashSet::new();
+    for line in table.lines().filter(|l| l.starts_with('|')) {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        if cells.len() > 6 && cells[1] == task {
+            rows.insert((cells[2].into(), cells[3].into(), cells[4].into()));
+            assert!(
+                cells[6].contains("H-"),
+                "an assist row without hazards: {line}"
+            );
+        }
+    }
+    rows
+}
+
+/// Every assist the exploration saw is a row of the assist trace, and every row was seen.
+fn check_trace(task: &str, report: &Report) {
+    let rows = traced(task);
+    let seen: HashSet<(String, String, String)> = report
+        .assists
+        .iter()
+        .map(|(p, j, d)| (p.to_string(), j.to_string(), d.to_string()))
+        .collect();
+    for a in &seen {
+        assert!(
+            rows.contains(a),
+            "{task}: assist {a:?} has no row in docs/safety/hazards.md's assist trace"
+        );
+    }
+    for r in &rows {
+        assert!(
+            seen.contains(r),
+            "{task}: trace row {r:?} never seen as an assist"
+        );
+    }
+}
+
 fn check(name: &str, report: &Report) {
     println!(
         "{name}: {} abstract states, {} transitions, {} ticks explored, {} violations",
@@ -374,7 +430,9 @@ fn standing_up_every_reachable_state_is_safe() {
             }
         }
     }
-    check("stand_up", &explore::<StandUp>(&c, &views, Leg::Right));
+    let report = explore::<StandUp>(&c, &views, Leg::Right);
+    check("stand_up", &report);
+    check_trace("stand_up", &report);
 }
 
 #[test]
@@ -397,10 +455,9 @@ fn walking_every_reachable_state_is_safe() {
         }
     }
     for leg in Leg::ALL {
-        check(
-            &format!("walk, {leg:?} leg"),
-            &explore::<Walking>(&c, &views, leg),
-        );
+        let report = explore::<Walking>(&c, &views, leg);
+        check(&format!("walk, {leg:?} leg"), &report);
+        check_trace("walk", &report);
     }
 }
 
@@ -422,10 +479,9 @@ fn stairs_every_reachable_state_is_safe() {
         }
     }
     for leg in Leg::ALL {
-        check(
-            &format!("stairs, {leg:?} leg"),
-            &explore::<Stairs>(&c, &views, leg),
-        );
+        let report = explore::<Stairs>(&c, &views, leg);
+        check(&format!("stairs, {leg:?} leg"), &report);
+        check_trace("stairs", &report);
     }
 }
 

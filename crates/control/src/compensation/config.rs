@@ -354,7 +354,8 @@ impl Default for InertiaConfig {
     }
 }
 
-/// Lower ends of Lee & Sankai 2005 Table 2 as fractions of the identified value (I, D, Mgl, C).
+/// Lower ends of Lee & Sankai 2005 Table 2 as fractions of the identified value (I, D, Mgl, C):
+/// no virtual impedance below the lowest setting the paper tried (H-COMP-2).
 const TABLE2_LOWER: [f64; 4] = [
     -0.020 / 0.170,
     -0.782 / 3.128,

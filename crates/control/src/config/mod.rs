@@ -120,7 +120,8 @@ impl Default for WearerConfig {
 }
 
 impl Config {
-    /// The defaults for a wearer of `body_mass` kg: every load-level FRF threshold (walking,
+    /// The defaults for a wearer of `body_mass` kg (H-CONFIG-2): every load-level FRF threshold
+    /// (walking,
     /// standing up, stairs) scaled by `body_mass / REFERENCE_BODY_MASS`, so each fires at the
     /// same fraction of body weight as the papers' thresholds do for the reference subject. The
     /// walking-support contact thresholds α, β (50 N) detect touch and release, not a load

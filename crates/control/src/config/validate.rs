@@ -3,7 +3,8 @@
 //! Besides the consistency rules (a minimum below its maximum, an assist inside the torque
 //! limit), every safety-relevant number has a hard ceiling here, so that a typing slip such as
 //! `torque_limit = 1e30` is refused instead of reaching the actuators. The ceilings are
-//! constants, not configuration, and each has a row in docs/safety/hazards.md.
+//! constants, not configuration, and each has a row in docs/safety/hazards.md (H-CONFIG-1;
+//! every assisting phase is time-bounded by [`MAX_ASSIST_TICKS`], H-TIME-1).
 
 use super::error::{
     Allowed, Bound, ConfigError, ConfigErrorKind as K, Field, check_each, check_finite,
