@@ -11,5 +11,7 @@ pub mod controller_process;
 pub mod model;
 pub mod run;
 pub mod scenario;
+pub mod scratch;
+pub mod signals;
 pub mod transport;
 pub mod wearer;

@@ -191,9 +191,11 @@ pub fn run(opts: &Options, mut on_tick: impl FnMut(u64, u64)) -> Result<Summary>
 
     // The profile the controller process reads: the one loader, exo_profile::load.
     let run_id = new_run_id();
-    let profile_path = std::env::temp_dir().join(format!("{}.toml", run_id.replace('/', "-")));
-    std::fs::write(&profile_path, &profile_toml)
-        .with_context(|| format!("writing {}", profile_path.display()))?;
+    let profile_file = crate::scratch::ScratchFile::create(
+        std::env::temp_dir().join(format!("{}.toml", run_id.replace('/', "-"))),
+        &profile_toml,
+    )?;
+    let profile_path = profile_file.path();
 
     let ports = SimPorts::create(&run_id)?;
     let meta = RunMetadata {
@@ -219,7 +221,7 @@ pub fn run(opts: &Options, mut on_tick: impl FnMut(u64, u64)) -> Result<Summary>
     let log = LogWriter::create(&opts.out, &meta)
         .with_context(|| format!("creating the log {}", opts.out.display()))?;
 
-    let mut child = spawn_controller(opts, &run_id, &profile_path)?;
+    let mut child = spawn_controller(opts, &run_id, profile_path)?;
     let mut summary = Summary {
         ticks: 0,
         ..Summary::default()
@@ -242,7 +244,7 @@ pub fn run(opts: &Options, mut on_tick: impl FnMut(u64, u64)) -> Result<Summary>
         let _ = child.kill();
         let _ = child.wait();
     }
-    let _ = std::fs::remove_file(&profile_path);
+    drop(profile_file);
     if let Err(e) = &result {
         log.event(&Event::Message {
             tick: summary.ticks,
@@ -296,6 +298,7 @@ fn spawn_controller(opts: &Options, run_id: &str, profile: &Path) -> Result<Chil
                 .to_string(),
         )
         .stdin(Stdio::null());
+    crate::signals::supervise(&mut cmd);
     cmd.spawn().with_context(|| {
         format!(
             "starting the controller process {}",
@@ -341,6 +344,7 @@ fn lockstep(
     // Wait for the controller's ports (its startup includes loading the profile).
     let startup = Instant::now() + Duration::from_secs(10);
     while !ports.peer_connected() {
+        crate::signals::check()?;
         if let Some(why) = child_exited(child) {
             bail!("{why} before connecting");
         }
@@ -388,8 +392,8 @@ fn lockstep(
                 summary.deadline_misses += 1;
             }
         }
-        if k % 64 == 0 && ports.termination_requested() {
-            bail!("interrupted at tick {k}");
+        if let Err(e) = crate::signals::check() {
+            bail!("{e} at tick {k}");
         }
 
         let st = model.state();

@@ -2,7 +2,9 @@
 //! readable table, or JSON with `--json`; bad input is an error (non-zero exit) that names the
 //! file and what is wrong.
 
-use anyhow::Context as _;
+use crate::exit::{Status, StatusExt};
+use crate::out::{out, outln};
+use crate::output::Output;
 use exo_design::butterworth::{lowpass, sos_response};
 use exo_design::calibrate::{SensorSeries, TrialTask};
 use exo_design::csv::Table;
@@ -84,9 +86,13 @@ pub enum Command {
         /// Profile to start from (default: the seed defaults).
         #[arg(long)]
         base: Option<PathBuf>,
-        /// Where to write the calibrated profile TOML (default: print it).
+        /// Where to write the calibrated profile TOML (default: print it). An existing file is
+        /// kept unless --force; never the trial log or the --base profile.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Replace an existing --out file.
+        #[arg(long)]
+        force: bool,
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
@@ -195,14 +201,15 @@ pub fn run(cmd: Command) -> anyhow::Result<ExitCode> {
             task,
             base,
             out,
+            force,
             json,
-        } => calibrate(&log, task, base.as_deref(), out.as_deref(), json),
+        } => calibrate(&log, task, base.as_deref(), out.as_deref(), force, json),
     }
 }
 
 fn print_json(v: &serde_json::Value) -> anyhow::Result<ExitCode> {
-    println!("{}", serde_json::to_string_pretty(v)?);
-    Ok(ExitCode::SUCCESS)
+    outln!("{}", serde_json::to_string_pretty(v)?);
+    Ok(Status::Success.into())
 }
 
 fn fmt_matrix(name: &str, m: &Mat) -> String {
@@ -242,15 +249,15 @@ fn identify(path: &std::path::Path, joint: &str, json: bool) -> anyhow::Result<E
             "rate_hz": x.rate_hz,
         }));
     }
-    println!("identification of seed 000 eq (1) from {}", path.display());
-    println!("  {} samples used at {:.1} Hz", x.samples, x.rate_hz);
-    println!("  {:<28} {:>12}", "parameter", "value");
-    println!("  {:<28} {:>12.5} kg m²", "inertia I", x.inertia);
-    println!("  {:<28} {:>12.5} N m s/rad", "viscous D", x.viscous);
-    println!("  {:<28} {:>12.5} N m", "gravity moment Mgl", x.gravity);
-    println!("  {:<28} {:>12.5} N m", "Coulomb friction C", x.coulomb);
-    println!("  {:<28} {:>12.5} N m", "residual RMS", x.residual_rms);
-    Ok(ExitCode::SUCCESS)
+    outln!("identification of seed 000 eq (1) from {}", path.display());
+    outln!("  {} samples used at {:.1} Hz", x.samples, x.rate_hz);
+    outln!("  {:<28} {:>12}", "parameter", "value");
+    outln!("  {:<28} {:>12.5} kg m²", "inertia I", x.inertia);
+    outln!("  {:<28} {:>12.5} N m s/rad", "viscous D", x.viscous);
+    outln!("  {:<28} {:>12.5} N m", "gravity moment Mgl", x.gravity);
+    outln!("  {:<28} {:>12.5} N m", "Coulomb friction C", x.coulomb);
+    outln!("  {:<28} {:>12.5} N m", "residual RMS", x.residual_rms);
+    Ok(Status::Success.into())
 }
 
 fn load_model(path: &std::path::Path) -> anyhow::Result<ModelFile> {
@@ -268,21 +275,21 @@ fn lq(path: &std::path::Path, json: bool) -> anyhow::Result<ExitCode> {
             "closed_loop_radius": d.dare.closed_loop_radius,
         }));
     }
-    println!("discrete LQ design for {} (u = −k x)", path.display());
+    outln!("discrete LQ design for {} (u = −k x)", path.display());
     if model.dt.is_some() {
-        println!(
+        outln!(
             "  continuous model discretised by zero-order hold, dt = {:?} s",
             model.dt
         );
     }
-    print!("{}", fmt_matrix("k", &d.dare.k));
-    print!("{}", fmt_matrix("p", &d.dare.p));
-    println!("DARE residual (max abs)      {:.3e}", d.dare.residual);
-    println!(
+    out!("{}", fmt_matrix("k", &d.dare.k));
+    out!("{}", fmt_matrix("p", &d.dare.p));
+    outln!("DARE residual (max abs)      {:.3e}", d.dare.residual);
+    outln!(
         "closed-loop spectral radius  {:.9}",
         d.dare.closed_loop_radius
     );
-    Ok(ExitCode::SUCCESS)
+    Ok(Status::Success.into())
 }
 
 fn kalman(path: &std::path::Path, json: bool) -> anyhow::Result<ExitCode> {
@@ -296,13 +303,13 @@ fn kalman(path: &std::path::Path, json: bool) -> anyhow::Result<ExitCode> {
             "error_radius": d.error_radius,
         }));
     }
-    println!("steady-state Kalman filter for {}", path.display());
-    println!("  x̂ = x⁻ + l (y − c x⁻);  p = a-priori error covariance");
-    print!("{}", fmt_matrix("l", &d.l));
-    print!("{}", fmt_matrix("p", &d.p));
-    println!("filter DARE residual (max abs)      {:.3e}", d.residual);
-    println!("error dynamics spectral radius      {:.9}", d.error_radius);
-    Ok(ExitCode::SUCCESS)
+    outln!("steady-state Kalman filter for {}", path.display());
+    outln!("  x̂ = x⁻ + l (y − c x⁻);  p = a-priori error covariance");
+    out!("{}", fmt_matrix("l", &d.l));
+    out!("{}", fmt_matrix("p", &d.p));
+    outln!("filter DARE residual (max abs)      {:.3e}", d.residual);
+    outln!("error dynamics spectral radius      {:.9}", d.error_radius);
+    Ok(Status::Success.into())
 }
 
 fn filter(order: usize, cutoff: f64, rate: f64, json: bool) -> anyhow::Result<ExitCode> {
@@ -310,25 +317,37 @@ fn filter(order: usize, cutoff: f64, rate: f64, json: bool) -> anyhow::Result<Ex
     if json {
         return print_json(&json!({ "sos": f.sos }));
     }
-    println!("Butterworth low-pass, order {order}, cutoff {cutoff} Hz, rate {rate} Hz");
-    println!(
+    outln!("Butterworth low-pass, order {order}, cutoff {cutoff} Hz, rate {rate} Hz");
+    outln!(
         "  {:>3} {:>15} {:>15} {:>15} {:>4} {:>15} {:>15}",
-        "sec", "b0", "b1", "b2", "a0", "a1", "a2"
+        "sec",
+        "b0",
+        "b1",
+        "b2",
+        "a0",
+        "a1",
+        "a2"
     );
     for (i, s) in f.sos.iter().enumerate() {
-        println!(
+        outln!(
             "  {:>3} {:>15.8e} {:>15.8e} {:>15.8e} {:>4} {:>15.8e} {:>15.8e}",
-            i, s[0], s[1], s[2], s[3], s[4], s[5]
+            i,
+            s[0],
+            s[1],
+            s[2],
+            s[3],
+            s[4],
+            s[5]
         );
     }
     let dc = sos_response(&f.sos, 0.0, rate).norm();
     let at_cut = sos_response(&f.sos, cutoff, rate).norm();
-    println!(
+    outln!(
         "  gain: DC {:.6}, at cutoff {:.4} dB",
         dc,
         20.0 * at_cut.log10()
     );
-    Ok(ExitCode::SUCCESS)
+    Ok(Status::Success.into())
 }
 
 fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
@@ -350,10 +369,10 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
         ("ic_fraction", a.ic_fraction),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            anyhow::bail!(
+            return Err(crate::exit::usage(format_args!(
                 "--{} must be a positive number, got {v}",
                 name.replace('_', "-")
-            );
+            )));
         }
     }
     let simple = SimplifiedModel {
@@ -361,9 +380,11 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
         ..SimplifiedModel::new(params, 0.0)
     };
     let min_vi = params.min_virtual_inertia();
-    let min_vi_num = numeric_min_virtual_inertia(&simple).context("eq (9) pole search")?;
+    let min_vi_num = numeric_min_virtual_inertia(&simple)
+        .map_err(|e| anyhow::Error::new(e).context("eq (9) pole search"))?;
     let ic_bound = params.ic_lower_bound();
-    let ic_bound_num = numeric_ic_lower_bound(&simple).context("eq (13) pole search")?;
+    let ic_bound_num = numeric_ic_lower_bound(&simple)
+        .map_err(|e| anyhow::Error::new(e).context("eq (13) pole search"))?;
     let ic_fig9 = -a.ic_fraction * (params.i_arm + params.i_h);
     let db = admittance_gain_db(&simple, ic_fig9, a.freq);
 
@@ -410,41 +431,50 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
             "admittance_gain_ic": ic_fig9,
         }));
     }
-    println!("seed 002 stability analyses");
-    println!("simplified model (Fig. 6–8, k_p = {} N m s/rad):", a.k_p);
-    println!(
+    outln!("seed 002 stability analyses");
+    outln!("simplified model (Fig. 6–8, k_p = {} N m s/rad):", a.k_p);
+    outln!(
         "  min virtual inertia eq (9)      {:>10.6} kg m²  (poles: {:.6}; eq (10) ≈ I_m = {})",
-        min_vi, min_vi_num, params.i_m
+        min_vi,
+        min_vi_num,
+        params.i_m
     );
-    println!(
+    outln!(
         "  I_c lower bound eq (13)         {:>10.6} kg m²  (poles: {:.6})",
-        ic_bound, ic_bound_num
+        ic_bound,
+        ic_bound_num
     );
-    println!(
+    outln!(
         "  |Y_e^h| at {} Hz, I_c = {:.4}   {:>+10.3} dB relative to I_c = 0 (Fig. 9)",
-        a.freq, ic_fig9, db
+        a.freq,
+        ic_fig9,
+        db
     );
-    println!(
+    outln!(
         "detailed model (Fig. 10, our controller, {:?} drive, {:?} encoder, sensor at port {:?}):",
-        detailed.drive, detailed.encoder, detailed.port
+        detailed.drive,
+        detailed.encoder,
+        detailed.port
     );
-    println!(
+    outln!(
         "  closed-loop spectral radius at I_c = 0: {:.6} -> {verdict}",
         t.radius_at_zero
     );
-    println!(
+    outln!(
         "  dominant pole at I_c = 0: z = {:.4}{:+.4}i ({:.1} Hz)",
-        t.dominant_pole_at_zero[0], t.dominant_pole_at_zero[1], t.dominant_pole_hz
+        t.dominant_pole_at_zero[0],
+        t.dominant_pole_at_zero[1],
+        t.dominant_pole_hz
     );
     match (t.alpha, t.ic) {
-        (Some(alpha), Some(ic)) => println!(
+        (Some(alpha), Some(ic)) => outln!(
             "  α_i threshold eq (20)           {alpha:>10.4}      (I_c = {ic:.4} kg m²; seed: ≈ 0.53)"
         ),
-        _ => println!(
+        _ => outln!(
             "  α_i threshold eq (20)           none (seed: ≈ 0.53); see docs/control/stability.md"
         ),
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Status::Success.into())
 }
 
 fn calibrate(
@@ -452,8 +482,15 @@ fn calibrate(
     task: Option<TaskArg>,
     base: Option<&std::path::Path>,
     out: Option<&std::path::Path>,
+    force: bool,
     json: bool,
 ) -> anyhow::Result<ExitCode> {
+    // Before any work: an output that would replace the trial, the base or an existing file
+    // is refused now, not after the calibration.
+    let inputs: Vec<&std::path::Path> = std::iter::once(path).chain(base).collect();
+    let output = out
+        .map(|o| Output::prepare(o, force, &inputs))
+        .transpose()?;
     let (series, logged_task): (SensorSeries, Option<TrialTask>) = if log_input::is_mcap(path) {
         let trial = log_input::series_from_log(path)?;
         if let Some(t) = &trial.truncated {
@@ -477,10 +514,12 @@ fn calibrate(
         (Some(TaskArg::StandUp), _) => TrialTask::StandUp,
         (Some(TaskArg::Stairs), _) => TrialTask::Stairs,
         (None, Some(t)) => t,
-        (None, None) => anyhow::bail!(
-            "{}: cannot tell which motion the trial shows; pass --task walk|stand-up|stairs",
-            path.display()
-        ),
+        (None, None) => {
+            return Err(crate::exit::usage(format_args!(
+                "{}: cannot tell which motion the trial shows; pass --task walk|stand-up|stairs",
+                path.display()
+            )));
+        }
     };
     let base_config = match base {
         Some(p) => exo_profile::load(p)?,
@@ -490,8 +529,13 @@ fn calibrate(
     let text = exo_profile::to_toml_string(&cal.config);
     // Round trip through the one profile reader: what we write must load.
     exo_profile::from_toml_str(&text, "<calibrated profile>")?;
-    if let Some(out) = out {
-        std::fs::write(out, &text).with_context(|| format!("cannot write {}", out.display()))?;
+    if let Some(output) = output {
+        std::fs::write(output.temp(), &text)
+            .map_err(|e| {
+                anyhow::Error::new(e).context(format!("writing {}", output.temp().display()))
+            })
+            .status(Status::Output)?;
+        output.publish()?;
     }
     if json {
         return print_json(&json!({
@@ -500,21 +544,24 @@ fn calibrate(
             "profile_path": out.map(|p| p.display().to_string()),
         }));
     }
-    println!(
+    outln!(
         "calibration of {:?} thresholds from {}",
         task,
         path.display()
     );
-    println!("  {:<40} {:>10} {:>10}  basis", "key", "value", "seed");
+    outln!("  {:<40} {:>10} {:>10}  basis", "key", "value", "seed");
     for f in &cal.findings {
-        println!(
+        outln!(
             "  {:<40} {:>10.3} {:>10.3}  {}",
-            f.key, f.value, f.seed, f.basis
+            f.key,
+            f.value,
+            f.seed,
+            f.basis
         );
     }
     match out {
-        Some(p) => println!("profile written to {}", p.display()),
-        None => print!("\n{text}"),
+        Some(p) => outln!("profile written to {}", p.display()),
+        None => out!("\n{text}"),
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Status::Success.into())
 }

@@ -1,10 +1,15 @@
 //! `exo`: the project's command line. Each subcommand lives in its own module and only parses
-//! arguments and prints; the work is done by the library crates.
+//! arguments and prints; the work is done by the library crates. Exit statuses follow one
+//! table (docs/exit-codes.md, [`exit::Status`]); output goes through [`out`], which never
+//! panics on a closed or full stdout.
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod design;
+mod exit;
+mod out;
+mod output;
 mod review;
 mod sim;
 
@@ -28,17 +33,22 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // First thing: from here on SIGINT/SIGTERM only set a flag that a run checks every tick
+    // (and at every stage before its loop), so a signal at any moment ends the run with a
+    // finalised log and no orphan controller. The controller process keeps iceoryx2's own
+    // handling (it is stopped by the simulator's command).
+    let controller_mode = std::env::args().any(|a| a == "--controller-process");
+    if !controller_mode {
+        exo_sim::signals::install();
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sim(args) => sim::run(args),
         Command::Review(args) => review::run(args),
         Command::Design(cmd) => design::run(cmd),
     };
-    match result {
+    match result.and_then(|code| out::flush().map(|()| code)) {
         Ok(code) => code,
-        Err(e) => {
-            eprintln!("exo: error: {e:#}");
-            ExitCode::FAILURE
-        }
+        Err(e) => exit::report(&e).into(),
     }
 }

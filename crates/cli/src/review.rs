@@ -2,11 +2,14 @@
 //! side. The metrics are computed by `exo_log::review`; this module reads, prints and chooses
 //! the exit code.
 //!
-//! Exit codes: 0 when every file was reviewed (an incomplete file is reviewed as far as it
-//! could be read, with a warning on stderr); 1 when a file had nothing readable, or could not
-//! be opened; 2 with `--strict` when a file was incomplete (the review is still printed).
+//! Exit statuses (docs/exit-codes.md): 0 when every file was reviewed (an incomplete file is
+//! reviewed as far as it could be read, with a warning on stderr); 3 when a file could not be
+//! opened or had no readable message; 5 with `--strict` when a file was incomplete (the review
+//! is still printed).
 
-use anyhow::Context;
+use crate::exit::{Status, StatusExt};
+use crate::out::{out, outln};
+use anyhow::{Context, anyhow};
 use exo_log::review::{self, Review};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -20,13 +23,10 @@ pub struct Args {
     /// Print JSON instead of text (one review, or `{a, b, differences}` for two files).
     #[arg(long)]
     pub json: bool,
-    /// Exit with code 2 if a log is truncated or damaged (the review is printed anyway).
+    /// Exit with status 5 if a log is truncated or damaged (the review is printed anyway).
     #[arg(long)]
     pub strict: bool,
 }
-
-/// Exit code for `--strict` when a log was incomplete.
-const INCOMPLETE: u8 = 2;
 
 fn load(path: &std::path::Path) -> anyhow::Result<Review> {
     let log = exo_log::read(path).with_context(|| format!("cannot review {}", path.display()))?;
@@ -37,6 +37,20 @@ fn load(path: &std::path::Path) -> anyhow::Result<Review> {
         );
     }
     let mut r = review::review(&log);
+    if r.messages.total() == 0 {
+        return Err(anyhow!(
+            "{}: no readable message, nothing to review{}",
+            path.display(),
+            log.truncated
+                .as_ref()
+                .map(|t| format!(" ({t})"))
+                .unwrap_or_default()
+        ))
+        .status(Status::BadInput);
+    }
+    for gap in &r.gaps {
+        eprintln!("exo review: warning: {}: {gap}", path.display());
+    }
     r.file = Some(path.display().to_string());
     Ok(r)
 }
@@ -52,27 +66,35 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     match reviews.as_slice() {
         [one] => {
             if args.json {
-                println!("{}", serde_json::to_string_pretty(one)?);
+                outln!("{}", serde_json::to_string_pretty(one)?);
             } else {
-                print!("{one}");
+                out!("{one}");
             }
         }
         [a, b] => {
             let c = review::compare(a, b);
+            for w in &c.warnings {
+                eprintln!("exo review: warning: {w}");
+            }
             if args.json {
-                println!("{}", serde_json::to_string_pretty(&c)?);
+                outln!("{}", serde_json::to_string_pretty(&c)?);
             } else {
-                println!("A = {}", args.files[0].display());
-                println!("B = {}", args.files[1].display());
-                println!();
-                print!("{c}");
+                outln!("A = {}", args.files[0].display());
+                outln!("B = {}", args.files[1].display());
+                outln!();
+                out!("{c}");
             }
         }
-        _ => anyhow::bail!("give one log to review or two to compare"),
+        _ => {
+            return Err(crate::exit::usage(
+                "give one log to review or two to compare",
+            ));
+        }
     }
     Ok(if args.strict && incomplete {
-        ExitCode::from(INCOMPLETE)
+        Status::Incomplete
     } else {
-        ExitCode::SUCCESS
-    })
+        Status::Success
+    }
+    .into())
 }

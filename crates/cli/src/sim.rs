@@ -5,10 +5,13 @@
 //! binary next to this executable, or this very executable as `exo sim --controller-process`
 //! (so `cargo run -p exo-cli --bin exo -- sim …` needs nothing else built).
 
-use anyhow::{Context, bail};
+use crate::exit::{Status, usage};
+use crate::out::outln;
+use crate::output::Output;
+use anyhow::Context;
 use exo_sim::run::{ControllerCommand, Options, RunFailed, Summary};
 use exo_sim::scenario::{Kind, RaceMode, Scenario, StairSpec};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -45,9 +48,12 @@ pub struct Args {
     /// Simulated duration, s (default: the scenario's own).
     #[arg(long)]
     pub duration: Option<f32>,
-    /// The MCAP log (default: out/SCENARIO.mcap).
+    /// The MCAP log (default: out/SCENARIO.mcap). An existing file is kept unless --force.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace an existing --out file (never a symbolic link, never the --profile).
+    #[arg(long)]
+    pub force: bool,
     /// Subject profile TOML (exo-profile); seed defaults without one.
     #[arg(long)]
     pub profile: Option<PathBuf>,
@@ -66,8 +72,8 @@ pub struct Args {
     /// Stair tread depth, m.
     #[arg(long)]
     pub step_depth: Option<f32>,
-    /// A silent controller is declared hung after this long, ms.
-    #[arg(long, default_value_t = 250)]
+    /// A silent controller is declared hung after this long, ms (at least 1).
+    #[arg(long, default_value_t = 250, value_parser = clap::value_parser!(u64).range(1..))]
     pub peer_timeout_ms: u64,
     /// Print the review as JSON instead of text.
     #[arg(long)]
@@ -87,7 +93,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.controller_process {
         let Some(run_id) = args.run_id.clone() else {
-            bail!("--controller-process needs --run-id");
+            return Err(usage("--controller-process needs --run-id"));
         };
         return Ok(exo_sim::controller_process::main_with(
             &exo_sim::controller_process::Args {
@@ -108,21 +114,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => RaceMode::Baseline,
     };
     let Some(kind) = Kind::parse(&name, race) else {
-        bail!(
+        return Err(usage(format_args!(
             "unknown scenario {name:?}; choose one of {}",
             Kind::NAMES.join(", ")
-        );
+        )));
     };
     let mut stairs = StairSpec::default();
     if let Some(h) = args.step_height {
         if !(0.02..=0.30).contains(&h) {
-            bail!("--step-height {h} m is outside 0.02–0.30 m");
+            return Err(usage(format_args!(
+                "--step-height {h} m is outside 0.02–0.30 m"
+            )));
         }
         stairs.step_height = h;
     }
     if let Some(d) = args.step_depth {
         if !(0.15..=0.60).contains(&d) {
-            bail!("--step-depth {d} m is outside 0.15–0.60 m");
+            return Err(usage(format_args!(
+                "--step-depth {d} m is outside 0.15–0.60 m"
+            )));
         }
         stairs.step_depth = d;
     }
@@ -134,27 +144,28 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let scenario = Scenario::new(kind, Some(stairs));
     let duration = args.duration.unwrap_or(scenario.default_duration);
-    if !(duration.is_finite() && duration > 0.0 && duration <= 3600.0) {
-        bail!("--duration must be in (0, 3600] s");
-    }
+    check_duration(duration)?;
     let config = match &args.profile {
         Some(p) => exo_profile::load(p)?,
         None => exo_control::Config::default(),
     };
-    let out = args
+    check_ipc_directory()?;
+    let out_path = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("out/{name}.mcap")));
+    let inputs: Vec<&Path> = args.profile.iter().map(PathBuf::as_path).collect();
+    let out = Output::prepare(&out_path, args.force, &inputs)?;
     let opts = Options {
         scenario,
         assist,
         duration,
-        out: out.clone(),
+        out: out.temp().to_owned(),
         config,
         seed: args.seed,
         realtime: args.realtime,
         controller: controller_command()?,
-        peer_timeout: Duration::from_millis(args.peer_timeout_ms.max(10)),
+        peer_timeout: Duration::from_millis(args.peer_timeout_ms),
         noise: true,
     };
 
@@ -168,27 +179,94 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
+    let interrupted = exo_sim::signals::received();
     match result {
-        Ok(summary) => {
-            print_summary(&summary, &opts);
-            print_review(&out, args.json)?;
-            Ok(ExitCode::SUCCESS)
+        Ok(summary) if interrupted.is_none() => {
+            let path = out.publish()?;
+            print_summary(&summary, &opts, &path)?;
+            print_review(&path, args.json)?;
+            Ok(Status::Success.into())
+        }
+        Ok(_) => {
+            // A signal after the last tick: the log is complete, the command still failed.
+            let path = out.publish()?;
+            eprintln!(
+                "exo sim: interrupted after the last tick; the log {} is complete",
+                path.display()
+            );
+            Ok(Status::Signal(interrupted.unwrap_or(0)).into())
         }
         Err(e) => {
-            if let Some(f) = e.downcast_ref::<RunFailed>() {
-                eprintln!("exo sim: {}", f.message);
+            let Some(f) = e.downcast_ref::<RunFailed>() else {
+                return Err(e);
+            };
+            eprintln!("exo sim: {}", f.message);
+            if f.summary.ticks == 0 {
+                eprintln!(
+                    "exo sim: no tick ran, so no log was written{}",
+                    if out_path.exists() {
+                        format!(" ({} is unchanged)", out_path.display())
+                    } else {
+                        String::new()
+                    }
+                );
+            } else {
+                let path = out.publish()?;
                 eprintln!(
                     "exo sim: the log {} is finalised ({} ticks); `exo review {}` reads it",
-                    f.log.display(),
+                    path.display(),
                     f.summary.ticks,
-                    f.log.display()
+                    path.display()
                 );
-                return Ok(ExitCode::FAILURE);
             }
-            Err(e)
+            Ok(match interrupted {
+                Some(signal) => Status::Signal(signal),
+                None => Status::Failed,
+            }
+            .into())
         }
     }
 }
+
+/// A duration must hold at least one 1 ms tick and at most an hour.
+fn check_duration(duration: f32) -> anyhow::Result<()> {
+    if !duration.is_finite() || !(0.001..=3600.0).contains(&duration) {
+        return Err(usage(format_args!(
+            "--duration {duration} s: a run is 0.001 s (one tick) to 3600 s"
+        )));
+    }
+    Ok(())
+}
+
+/// iceoryx2 keeps its node and service records under `/tmp/iceoryx2`, created with mode 0750
+/// by the first user who runs it. After a run as root, another user cannot enter it and
+/// iceoryx2 says only `InternalError`: say what is wrong and what to do instead.
+fn check_ipc_directory() -> anyhow::Result<()> {
+    let dir = Path::new(IOX2_ROOT);
+    let Ok(meta) = std::fs::metadata(dir) else {
+        return Ok(()); // iceoryx2 creates it
+    };
+    let probe = dir.join(format!(".exo-probe-{}", std::process::id()));
+    let writable = std::fs::read_dir(dir).is_ok()
+        && std::fs::File::create(&probe)
+            .map(|_| std::fs::remove_file(&probe))
+            .is_ok();
+    if writable {
+        return Ok(());
+    }
+    use std::os::unix::fs::MetadataExt;
+    Err(anyhow::anyhow!(
+        "iceoryx2's directory {IOX2_ROOT} belongs to uid {} (mode {:o}) and this user cannot \
+         write in it, probably after an exo run as root; when no exo run is going on, remove \
+         it as its owner (`rm -rf {IOX2_ROOT} /dev/shm/iox2_*`), or keep it shared between \
+         users with `chmod 1777 {IOX2_ROOT} {IOX2_ROOT}*/`",
+        meta.uid(),
+        meta.mode() & 0o7777
+    ))
+}
+
+/// iceoryx2's root directory (its default configuration on Linux).
+const IOX2_ROOT: &str = "/tmp/iceoryx2/";
 
 /// Finds the controller process to start (see the module doc).
 fn controller_command() -> anyhow::Result<ControllerCommand> {
@@ -227,8 +305,8 @@ fn progress_bar(ticks: u64) -> Option<indicatif::ProgressBar> {
     Some(bar)
 }
 
-fn print_summary(s: &Summary, opts: &Options) {
-    println!(
+fn print_summary(s: &Summary, opts: &Options, log: &Path) -> anyhow::Result<()> {
+    outln!(
         "exo sim {}: {} ticks ({:.1} s simulated) in {:.2} s wall, real-time factor {:.1}",
         exo_sim::run::scenario_name(opts.scenario.kind),
         s.ticks,
@@ -236,7 +314,7 @@ fn print_summary(s: &Summary, opts: &Options) {
         s.wall_s,
         s.realtime_factor
     );
-    println!(
+    outln!(
         "  assist {}, seed {}, lockstep misses {}, late frames {}",
         if opts.assist { "on" } else { "off" },
         opts.seed,
@@ -244,28 +322,29 @@ fn print_summary(s: &Summary, opts: &Options) {
         s.late_frames
     );
     if let Some([p50, p99, max]) = s.jitter_us {
-        println!(
+        outln!(
             "  realtime: tick jitter median {p50:.0} µs, p99 {p99:.0} µs, max {max:.0} µs; deadline misses {}",
             s.deadline_misses
         );
     }
     if let Some(l) = &s.log {
-        println!(
+        outln!(
             "  log {} ({:.1} MB, {} messages)",
-            l.path.display(),
+            log.display(),
             l.bytes as f64 / 1e6,
             l.messages.total()
         );
     }
+    Ok(())
 }
 
-fn print_review(path: &std::path::Path, json: bool) -> anyhow::Result<()> {
+fn print_review(path: &Path, json: bool) -> anyhow::Result<()> {
     let contents = exo_log::read(path).with_context(|| format!("reading {}", path.display()))?;
     let review = exo_log::review::review(&contents);
     if json {
-        println!("{}", serde_json::to_string_pretty(&review)?);
+        outln!("{}", serde_json::to_string_pretty(&review)?);
     } else {
-        println!("{review}");
+        outln!("{review}");
     }
     Ok(())
 }

@@ -81,7 +81,7 @@ fn review_compares_two_files() {
 }
 
 #[test]
-fn truncated_file_warns_and_is_reviewed_strict_exits_2() {
+fn truncated_file_warns_and_is_reviewed_strict_exits_5() {
     let p = log("cut.mcap", 6000, false);
     let bytes = std::fs::read(&p).unwrap();
     std::fs::write(&p, &bytes[..bytes.len() * 3 / 4]).unwrap();
@@ -96,7 +96,7 @@ fn truncated_file_warns_and_is_reviewed_strict_exits_2() {
     assert!(v["ticks"].as_u64().unwrap() > 0);
     assert!(v["truncated"].is_string());
     let out = exo(&["--strict".as_ref(), p.as_os_str()]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(out.status.code(), Some(5), "docs/exit-codes.md: incomplete");
 }
 
 #[test]
@@ -104,12 +104,52 @@ fn garbage_file_is_a_clear_error() {
     let p = tmp("garbage.mcap");
     std::fs::write(&p, b"definitely not an mcap file").unwrap();
     let out = exo(&[p.as_os_str()]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(3), "docs/exit-codes.md: bad input");
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("garbage.mcap") && err.contains("not an MCAP file"),
         "{err}"
     );
     let out = exo(&[tmp("does-not-exist.mcap").as_os_str()]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(3));
+}
+
+#[test]
+fn issue_11_a_log_with_no_readable_message_exits_3() {
+    // A finalised log with its metadata and no message (before: reviewed, exit 0).
+    let p = tmp("empty-run.mcap");
+    let w = exo_log::LogWriter::create(&p, &exo_log::RunMetadata::default()).unwrap();
+    w.finish().unwrap();
+    let out = exo(&[p.as_os_str()]);
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no readable message"), "{err}");
+}
+
+#[test]
+fn issue_11_comparing_logs_of_different_scenarios_warns() {
+    let a = log("scenario-a.mcap", 2000, true);
+    let b = tmp("scenario-b.mcap");
+    let meta = exo_log::RunMetadata {
+        scenario: "walk".into(),
+        ..exo_log::RunMetadata::default()
+    };
+    let w = exo_log::LogWriter::create(&b, &meta).unwrap();
+    for k in 0..2000 {
+        let (s, t, d, tr) = exo_log::synthetic::frames(k, false);
+        w.sensor(&s);
+        w.torque(&t);
+        w.diagnostics(&d);
+        w.truth(&tr);
+    }
+    w.finish().unwrap();
+    let out = exo(&["--json".as_ref(), a.as_os_str(), b.as_os_str()]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("different scenarios"), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["warnings"][0].as_str().unwrap().contains("walk"), "{v}");
+    // The same scenario: no warning.
+    let out = exo(&[a.as_os_str(), a.as_os_str()]);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("different scenarios"));
 }

@@ -106,6 +106,7 @@ pub fn lowpass(order: usize, cutoff_hz: f64, rate_hz: f64) -> Result<Butterworth
         s[1] *= scale;
         s[2] *= scale;
     }
+    check_coefficients(&sos, order, cutoff_hz, rate_hz)?;
     Ok(Butterworth {
         order,
         cutoff_hz,
@@ -113,6 +114,38 @@ pub fn lowpass(order: usize, cutoff_hz: f64, rate_hz: f64) -> Result<Butterworth
         sos,
         poles,
     })
+}
+
+/// Every coefficient must be a normal number in f32 (the controller's arithmetic) as well as
+/// in f64, or zero: a cutoff far below the sample rate makes the gain underflow (order 16 at
+/// 1 Hz of 1 kHz: b0 ≈ 1e-40, subnormal in f32, so the filter's output is flushed or wrong) or
+/// the poles' arithmetic cancel to NaN (1e-6 Hz of 1 kHz), and such a filter must not be
+/// printed as if it were one.
+fn check_coefficients(sos: &[[f64; 6]], order: usize, cutoff_hz: f64, rate_hz: f64) -> Result<()> {
+    const NAMES: [&str; 6] = ["b0", "b1", "b2", "a0", "a1", "a2"];
+    for (i, s) in sos.iter().enumerate() {
+        for (name, &c) in NAMES.iter().zip(s) {
+            let single = c as f32;
+            let usable = c == 0.0 || (c.is_normal() && single.is_normal());
+            if !usable {
+                return Err(DesignError::Filter(format!(
+                    "order {order} at cutoff {cutoff_hz} Hz and rate {rate_hz} Hz gives \
+                     coefficient {name} = {c:e} in section {i}, which is {} in the controller's \
+                     f32 arithmetic; raise the cutoff relative to the rate (cutoff/rate = {:e}) \
+                     or lower the order",
+                    if c.is_nan() {
+                        "not a number"
+                    } else if single == 0.0 || !single.is_finite() {
+                        "out of range"
+                    } else {
+                        "subnormal"
+                    },
+                    cutoff_hz / rate_hz
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Frequency response of a cascade of sections at `freq_hz`, sample rate `rate_hz`.
@@ -157,5 +190,25 @@ mod tests {
         assert_eq!(f.sos.len(), 1);
         assert!((f.sos[0][0] - b0).abs() < 1e-15);
         assert!((f.sos[0][4] - (k - 1.0) / (k + 1.0)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn issue_11_cutoffs_giving_nan_or_subnormal_f32_coefficients_are_refused() {
+        // Before: NaN coefficients (`null` in the JSON) at 1e-6 Hz and below, exit 0; order 16
+        // at 1 Hz gave b0 ≈ 1e-40, subnormal in f32, with no warning.
+        for (order, cutoff) in [(2, 1e-6), (4, 1e-9), (16, 1.0), (8, 1e-3)] {
+            let e = lowpass(order, cutoff, 1000.0).unwrap_err().to_string();
+            assert!(e.contains("coefficient"), "{order} {cutoff}: {e}");
+        }
+        // The controller's own filters stay designable.
+        for (order, cutoff) in [(4, 4.0), (2, 50.0), (1, 0.5), (16, 100.0)] {
+            let f = lowpass(order, cutoff, 1000.0).expect("valid");
+            assert!(
+                f.sos
+                    .iter()
+                    .flatten()
+                    .all(|c| *c == 0.0 || (*c as f32).is_normal())
+            );
+        }
     }
 }

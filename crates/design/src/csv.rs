@@ -2,8 +2,12 @@
 //! calibration trials): a header line naming the columns, then one row of numbers per sample.
 //!
 //! Strict because a silently skipped row or a NaN would bias an identification without anyone
-//! noticing: every malformed line is an error naming the line and column. Blank lines and lines
-//! starting with `#` are skipped (comments).
+//! noticing: every malformed value of a column the tool uses is an error naming the line and
+//! column, and a row with the wrong number of fields is an error. Columns the tool does not use
+//! are ignored, whatever they hold (a text column of notes, a trial label). Blank lines and
+//! lines starting with `#` are skipped (comments); a UTF-8 byte-order mark is accepted.
+//! Values are comma-separated with a decimal point: a semicolon- or tab-separated export (the
+//! spreadsheet default in many locales) is named as such, not reported as a missing column.
 
 use crate::error::{DesignError, Result};
 use std::path::Path;
@@ -15,8 +19,11 @@ pub struct Table {
     pub origin: String,
     /// Column names from the header, trimmed.
     pub names: Vec<String>,
-    /// Columns of values, one Vec per name, all the same length.
+    /// Columns of values, one Vec per name, all the same length (NaN where a cell is not a
+    /// finite number; [`Table::column`] refuses such a column and names the cell).
     pub columns: Vec<Vec<f64>>,
+    /// Per column, the first cell that is not a finite number: (file line, its text).
+    bad: Vec<Option<(usize, String)>>,
     /// The file line number of each row (1-based), for messages.
     pub lines: Vec<usize>,
 }
@@ -37,6 +44,7 @@ impl Table {
             origin: origin.to_owned(),
             message,
         };
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut rows = text
             .lines()
             .enumerate()
@@ -45,6 +53,17 @@ impl Table {
         let Some((_, header)) = rows.next() else {
             return Err(err("empty file: expected a header line".to_owned()));
         };
+        if !header.contains(',') {
+            for (sep, what) in [(';', "semicolons"), ('\t', "tabs")] {
+                if header.contains(sep) {
+                    return Err(err(format!(
+                        "the header is separated by {what}, not commas: this reader takes \
+                         comma-separated values with a decimal point (export as CSV with `,` \
+                         between fields and `.` in numbers)"
+                    )));
+                }
+            }
+        }
         let names: Vec<String> = header.split(',').map(|s| s.trim().to_owned()).collect();
         for (i, n) in names.iter().enumerate() {
             if n.is_empty() {
@@ -60,6 +79,7 @@ impl Table {
             }
         }
         let mut columns = vec![Vec::new(); names.len()];
+        let mut bad: Vec<Option<(usize, String)>> = vec![None; names.len()];
         let mut lines = Vec::new();
         for (line, row) in rows {
             let fields: Vec<&str> = row.split(',').collect();
@@ -70,19 +90,13 @@ impl Table {
                     names.len()
                 )));
             }
-            for ((field, col), name) in fields.iter().zip(columns.iter_mut()).zip(&names) {
-                let v: f64 = field.trim().parse().map_err(|_| {
-                    err(format!(
-                        "line {line}, column `{name}`: `{}` is not a number",
-                        field.trim()
-                    ))
-                })?;
-                if !v.is_finite() {
-                    return Err(err(format!(
-                        "line {line}, column `{name}`: {v} is not a finite number"
-                    )));
+            for ((field, col), first_bad) in fields.iter().zip(columns.iter_mut()).zip(&mut bad) {
+                let field = field.trim();
+                let v = field.parse::<f64>().ok().filter(|v| v.is_finite());
+                if v.is_none() && first_bad.is_none() {
+                    *first_bad = Some((line, field.to_owned()));
                 }
-                col.push(v);
+                col.push(v.unwrap_or(f64::NAN));
             }
             lines.push(line);
         }
@@ -90,23 +104,35 @@ impl Table {
             origin: origin.to_owned(),
             names,
             columns,
+            bad,
             lines,
         })
     }
 
-    /// The column named `name`, or an error that lists what the file has.
+    /// The column named `name`: an error that lists what the file has if it is missing, or
+    /// names the first cell that is not a finite number.
     pub fn column(&self, name: &str) -> Result<&[f64]> {
-        self.names
-            .iter()
-            .position(|n| n == name)
-            .map(|i| self.columns[i].as_slice())
-            .ok_or_else(|| DesignError::Data {
-                origin: self.origin.clone(),
-                message: format!(
-                    "missing column `{name}` (the header has: {})",
-                    self.names.join(", ")
-                ),
-            })
+        let err = |message: String| DesignError::Data {
+            origin: self.origin.clone(),
+            message,
+        };
+        let i = self.names.iter().position(|n| n == name).ok_or_else(|| {
+            err(format!(
+                "missing column `{name}` (the header has: {})",
+                self.names.join(", ")
+            ))
+        })?;
+        if let Some((line, text)) = &self.bad[i] {
+            let what = if text.parse::<f64>().is_ok() {
+                "is not a finite number"
+            } else {
+                "is not a number"
+            };
+            return Err(err(format!(
+                "line {line}, column `{name}`: `{text}` {what}"
+            )));
+        }
+        Ok(&self.columns[i])
     }
 
     /// Checks that all of `names` are present, naming every missing one at once.
@@ -204,11 +230,20 @@ mod tests {
             ("", "empty"),
             ("1,2\n3,4", "header"),
             ("t,x\n0,1,2", "line 2"),
-            ("t,x\n0,abc", "`abc`"),
-            ("t,x\n0,NaN", "finite"),
             ("t,t\n0,1", "twice"),
         ] {
             let e = Table::parse(text, "f.csv").unwrap_err().to_string();
+            assert!(e.contains(needle), "{text:?}: {e}");
+        }
+        for (text, needle) in [
+            (
+                "t,x\n0,1\n1,abc",
+                "line 3, column `x`: `abc` is not a number",
+            ),
+            ("t,x\n0,NaN", "`NaN` is not a finite number"),
+        ] {
+            let t = Table::parse(text, "f.csv").expect("parses");
+            let e = t.column("x").unwrap_err().to_string();
             assert!(e.contains(needle), "{text:?}: {e}");
         }
         let t = Table::parse("t,x\n0,1", "f.csv").expect("valid");
@@ -217,6 +252,27 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("`angle`, `torque`"), "{e}");
+    }
+
+    #[test]
+    fn issue_11_a_bom_is_accepted_and_an_unused_text_column_ignored() {
+        let t = Table::parse("\u{feff}t,x,note\n0,1,start\n1,2,end of trial\n", "f.csv")
+            .expect("valid");
+        assert_eq!(t.names[0], "t", "the BOM is not part of the first name");
+        assert_eq!(t.column("x").expect("x"), &[1.0, 2.0]);
+        let e = t.column("note").unwrap_err().to_string();
+        assert!(e.contains("line 2, column `note`: `start`"), "{e}");
+    }
+
+    #[test]
+    fn issue_11_a_semicolon_or_tab_separated_file_is_named_as_such() {
+        for (text, what) in [
+            ("t;angle;torque\n0;0,1;1\n", "semicolons"),
+            ("t\tx\n0\t1\n", "tabs"),
+        ] {
+            let e = Table::parse(text, "f.csv").unwrap_err().to_string();
+            assert!(e.contains(what) && e.contains("comma"), "{e}");
+        }
     }
 
     #[test]

@@ -23,6 +23,13 @@ use nalgebra::{Matrix4, Vector4};
 
 /// Standard deviation of the Gaussian smoothing kernel, s.
 pub const SMOOTHING_SIGMA_S: f64 = 0.015;
+/// Shortest sample step accepted, s (1 MHz): the smoothing kernel spans 8σ/dt samples, so a
+/// step of 1e-10 s asked for a 9 GB kernel, and 1e-203 s overflowed its length.
+pub const MIN_STEP_S: f64 = 1e-6;
+/// Longest sample step accepted, s (20 Hz): the 1.33 Hz excitation needs at least 15 samples a
+/// period, and σ = 15 ms smoothing is meaningless on coarser data.
+pub const MAX_STEP_S: f64 = 0.05;
+
 /// Fewest samples accepted (1 s at 1 kHz): fewer cannot hold one period of the 0.33 Hz
 /// excitation's neighbours, let alone separate four parameters.
 pub const MIN_SAMPLES: usize = 1000;
@@ -131,17 +138,23 @@ pub fn identify(traj: &Trajectory) -> Result<Identified> {
         return Err(err(format!("sample {} is not finite", i % n.max(1))));
     }
     let dt = traj.dt;
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(err(format!("bad sample step {dt}")));
+    if !(dt.is_finite() && (MIN_STEP_S..=MAX_STEP_S).contains(&dt)) {
+        return Err(err(format!(
+            "sample step {dt:e} s is outside {MIN_STEP_S:e}..={MAX_STEP_S} s (a sample rate of \
+             20 Hz to 1 MHz); check the time column's unit (seconds)"
+        )));
+    }
+    // Checked in f64 before anything is allocated: the kernel must fit the data.
+    let kernel_len = 2.0 * (4.0 * SMOOTHING_SIGMA_S / dt).ceil() + 1.0;
+    let needed = (MIN_SAMPLES as f64).max(kernel_len + 3.0);
+    if (n as f64) < needed {
+        return Err(err(format!(
+            "too few samples: {n} at a step of {dt:e} s (need at least {needed:.0}: the \
+             {SMOOTHING_SIGMA_S} s smoothing kernel alone spans {kernel_len:.0} samples)"
+        )));
     }
     let kernel = gaussian_kernel(dt);
     let half = kernel.len() / 2;
-    if n < MIN_SAMPLES.max(kernel.len() + 3) {
-        return Err(err(format!(
-            "too few samples: {n} (need at least {})",
-            MIN_SAMPLES.max(kernel.len() + 3)
-        )));
-    }
     // Smoothed angle θ_s[i] ↔ raw index i + half.
     let theta_s = smooth(&traj.angle, &kernel);
     // Central differences of the smoothed angle: index j ↔ θ_s[j + 1] ↔ raw j + 1 + half.
@@ -252,4 +265,30 @@ pub fn identify(traj: &Trajectory) -> Result<Identified> {
 pub fn identify_csv(path: &std::path::Path) -> Result<Identified> {
     let table = Table::load(path)?;
     identify(&Trajectory::from_table(&table)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trajectory(dt: f64, n: usize) -> Trajectory {
+        Trajectory {
+            origin: "t.csv".into(),
+            dt,
+            angle: (0..n).map(|i| (i as f64 * 0.01).sin()).collect(),
+            torque: vec![0.0; n],
+        }
+    }
+
+    #[test]
+    fn issue_11_a_tiny_time_step_is_an_error_before_any_kernel_is_built() {
+        // Before: 1e-10 s allocated 9.4 GB, 1e-12 s aborted, 1e-203 s panicked.
+        for dt in [1e-10, 1e-12, 1e-203, 5e-324, 1.0, f64::INFINITY] {
+            let e = identify(&trajectory(dt, 2000)).unwrap_err().to_string();
+            assert!(e.contains("sample step"), "{dt}: {e}");
+        }
+        // In range, but the kernel is longer than the data: the count is checked first.
+        let e = identify(&trajectory(2e-6, 2000)).unwrap_err().to_string();
+        assert!(e.contains("too few samples") && e.contains("kernel"), "{e}");
+    }
 }

@@ -74,6 +74,32 @@ pub struct Comparison {
     pub b: Review,
     /// b relative to a.
     pub differences: Differences,
+    /// What makes the comparison doubtful: runs of different scenarios, ticks missing from a log.
+    pub warnings: Vec<String>,
+}
+
+/// Why two reviews may not be comparable.
+fn warnings(a: &Review, b: &Review) -> Vec<String> {
+    let mut w = Vec::new();
+    let name = |r: &Review| r.scenario.clone().unwrap_or_else(|| "unknown".into());
+    if a.scenario != b.scenario {
+        w.push(format!(
+            "the logs are of different scenarios (A: {}, B: {}); their differences compare \
+             different motions",
+            name(a),
+            name(b)
+        ));
+    }
+    for (which, r) in [("A", a), ("B", b)] {
+        if !r.gaps.is_empty() {
+            w.push(format!(
+                "log {which} has {} gap(s), {:.3} s missing; its metrics cover what was read",
+                r.gaps.len(),
+                r.lost_s
+            ));
+        }
+    }
+    w
 }
 
 fn map_delta(a: &BTreeMap<String, f64>, b: &BTreeMap<String, f64>) -> BTreeMap<String, Delta> {
@@ -118,6 +144,7 @@ pub fn compare(a: &Review, b: &Review) -> Comparison {
         });
     }
     Comparison {
+        warnings: warnings(a, b),
         a: a.clone(),
         b: b.clone(),
         differences: Differences {

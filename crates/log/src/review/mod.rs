@@ -73,6 +73,55 @@ pub struct PhaseSegment {
     pub duration_s: f64,
 }
 
+/// Ticks missing from the log (a damaged chunk the reader skipped, or a cut): the primary
+/// channel jumps from `after_tick` to `next_tick`. Phases are not bridged across a gap: a
+/// segment ends at `after_tick`, the next starts at `next_tick`, and a change of phase across
+/// it is not reported as a transition (its tick is unknown).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Gap {
+    /// Last tick before the gap.
+    pub after_tick: u64,
+    /// First tick after it.
+    pub next_tick: u64,
+    /// Ticks missing.
+    pub ticks_lost: u64,
+    /// Time missing, s.
+    pub seconds_lost: f64,
+}
+
+impl std::fmt::Display for Gap {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "ticks {}..{} are missing ({} ticks, {:.3} s lost); phases are not bridged across \
+             the gap",
+            self.after_tick + 1,
+            self.next_tick - 1,
+            self.ticks_lost,
+            self.seconds_lost
+        )
+    }
+}
+
+/// The gaps of a sorted tick series.
+fn gaps_of(ticks: &[u64]) -> Vec<Gap> {
+    ticks
+        .windows(2)
+        .filter(|w| w[1] > w[0] + 1)
+        .map(|w| Gap {
+            after_tick: w[0],
+            next_tick: w[1],
+            ticks_lost: w[1] - w[0] - 1,
+            seconds_lost: (w[1] - w[0] - 1) as f64 / metrics::SAMPLE_RATE_HZ,
+        })
+        .collect()
+}
+
+/// True if some gap lies between ticks `a` and `b` (`a` < `b`).
+fn across_gap(gaps: &[Gap], a: u64, b: u64) -> bool {
+    gaps.iter().any(|g| g.after_tick >= a && g.next_tick <= b)
+}
+
 /// Activation level of seed 000 eq (1), A = (1/T_p) ∫_{t_s}^{t_s+T_p} E(t) dt, with the muscle
 /// torque |τ_m| as the activation proxy E: for each occurrence of the phase the mean |τ_m| of
 /// each joint of the leg, then averaged over the occurrences (seed 000 §4.2 averages 10 steps).
@@ -126,6 +175,10 @@ pub struct Review {
     pub messages: ChannelCounts,
     /// What could not be read, if anything ([`LogContents::truncated`]).
     pub truncated: Option<String>,
+    /// Stretches of ticks missing from the primary channel, in order.
+    pub gaps: Vec<Gap>,
+    /// Time missing in all gaps, s (`duration_s` spans them).
+    pub lost_s: f64,
     /// Per fault name: ticks set, onsets, first tick. Faults never set are absent.
     pub faults: BTreeMap<String, FaultSummary>,
     /// Number of lockstep-miss events.
@@ -185,7 +238,12 @@ pub fn review(log: &LogContents) -> Review {
         _ => 0,
     };
 
-    let (faults, phase_transitions) = faults_and_transitions(&log.torques);
+    let mut sorted = primary.clone();
+    sorted.sort_unstable();
+    sorted.dedup();
+    let gaps = gaps_of(&sorted);
+    let lost_s = gaps.iter().map(|g| g.seconds_lost).sum();
+    let (faults, phase_transitions) = faults_and_transitions(&log.torques, &gaps);
     let misses: Vec<LockstepMissEntry> = log
         .events
         .iter()
@@ -256,11 +314,13 @@ pub fn review(log: &LogContents) -> Review {
         duration_s: ticks as f64 / metrics::SAMPLE_RATE_HZ,
         messages,
         truncated: log.truncated.clone(),
+        phase_timeline: phase_timeline(&log.torques, &gaps),
+        gaps,
+        lost_s,
         faults,
         lockstep_misses: misses.len() as u64,
         lockstep_miss_list: misses.into_iter().take(MAX_LISTED_MISSES).collect(),
         phase_transitions,
-        phase_timeline: phase_timeline(&log.torques),
         effort_nm,
         activation_nm,
         rms_angular_velocity: omega,
@@ -279,6 +339,7 @@ fn phase_name(code: u8) -> String {
 
 fn faults_and_transitions(
     torques: &[TorqueFrame],
+    gaps: &[Gap],
 ) -> (BTreeMap<String, FaultSummary>, Vec<PhaseTransitionEntry>) {
     let mut faults: BTreeMap<String, FaultSummary> = BTreeMap::new();
     let mut transitions = Vec::new();
@@ -294,8 +355,11 @@ fn faults_and_transitions(
                 });
             e.ticks += 1;
         }
+        let gap = prev.is_some_and(|p| p.tick < f.tick && across_gap(gaps, p.tick, f.tick));
         for ev in derive_events(prev, f) {
             match ev {
+                // Its tick is unknown: somewhere in the gap.
+                Event::PhaseTransition { .. } if gap => {}
                 Event::PhaseTransition {
                     tick,
                     leg,
@@ -322,7 +386,7 @@ fn faults_and_transitions(
     (faults, transitions)
 }
 
-fn phase_timeline(torques: &[TorqueFrame]) -> BTreeMap<String, Vec<PhaseSegment>> {
+fn phase_timeline(torques: &[TorqueFrame], gaps: &[Gap]) -> BTreeMap<String, Vec<PhaseSegment>> {
     let mut out = BTreeMap::new();
     for leg in Leg::ALL {
         let mut segs: Vec<PhaseSegment> = Vec::new();
@@ -330,7 +394,11 @@ fn phase_timeline(torques: &[TorqueFrame]) -> BTreeMap<String, Vec<PhaseSegment>
         for f in torques {
             let code = f.phase[leg as usize];
             match cur {
-                Some((c, start, _)) if c == code => cur = Some((c, start, f.tick)),
+                Some((c, start, end))
+                    if c == code && !(end < f.tick && across_gap(gaps, end, f.tick)) =>
+                {
+                    cur = Some((c, start, f.tick))
+                }
                 _ => {
                     if let Some((c, s, e)) = cur {
                         segs.push(segment(c, s, e));
@@ -488,6 +556,10 @@ fn activation(log: &LogContents, series: &Series) -> Vec<ActivationEntry> {
                 close(&mut run, &mut acc);
                 continue;
             };
+            // An occurrence does not go on across missing ticks.
+            if i > 0 && series.ticks[i] > series.ticks[i - 1] + 1 {
+                close(&mut run, &mut acc);
+            }
             let code = phases[leg as usize];
             if run.as_ref().is_some_and(|r| r.0 != code) {
                 close(&mut run, &mut acc);

@@ -49,6 +49,9 @@ impl Display for Review {
         if let Some(t) = &self.truncated {
             writeln!(f, "WARNING: incomplete log: {t}")?;
         }
+        for g in &self.gaps {
+            writeln!(f, "WARNING: {g}")?;
+        }
         if self.faults.is_empty() {
             writeln!(f, "faults: none")?;
         } else {
@@ -198,6 +201,9 @@ impl Display for Comparison {
             if let Some(t) = &r.truncated {
                 writeln!(f, "WARNING: {name} is incomplete: {t}")?;
             }
+        }
+        for w in &self.warnings {
+            writeln!(f, "WARNING: {w}")?;
         }
         writeln!(
             f,
