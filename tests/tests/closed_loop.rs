@@ -296,9 +296,11 @@ fn the_same_seed_gives_the_same_log() {
     let b = run(CONTROLLER, "det-b", Kind::Walk, true, 1.0, 7);
     a.result.as_ref().expect("run a");
     b.result.as_ref().expect("run b");
-    assert_eq!(a.log.sensors, b.log.sensors);
-    assert_eq!(a.log.torques, b.log.torques);
-    assert_eq!(a.log.truths, b.log.truths);
+    // docs/determinism.md: every message and the metadata, except the wall-clock keys.
+    assert_eq!(
+        exo_log::same_run(&a.log, &b.log, exo_log::WALL_CLOCK_KEYS),
+        Ok(())
+    );
 }
 
 #[test]

@@ -99,6 +99,7 @@ fn cargo(
     profile: Option<&Path>,
     replay: Option<&scenario::ScenarioFiles>,
 ) -> Result<Command> {
+    crate::toolchain::require_target(crate::toolchain::THUMB)?;
     let profile = match profile {
         Some(p) => p.to_path_buf(),
         None => board.default_profile(),

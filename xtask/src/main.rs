@@ -17,12 +17,14 @@
 mod compare;
 mod cost;
 mod firmware;
+mod fuzz;
 mod image;
 mod paths;
 mod qemu;
 mod reference;
 mod scenario;
 mod size;
+mod toolchain;
 
 /// The firmware's overrun rules, compiled here too so the host reference applies the very same.
 #[path = "../../firmware/src/overrun.rs"]
@@ -38,7 +40,8 @@ const USAGE: &str = "usage:
   cargo xtask fw build [--board qemu|stm32|all] [--profile PATH]
   cargo xtask fw size [--profile PATH]
   cargo xtask fw clippy
-  cargo xtask qemu [--profile PATH]";
+  cargo xtask qemu [--profile PATH]
+  cargo xtask fuzz [--for DURATION] [--target NAME|all] [--engine auto|libfuzzer|mutator]";
 
 /// Parsed command-line options.
 #[derive(Debug, Default)]
@@ -98,6 +101,7 @@ fn run() -> Result<()> {
             let o = parse_options(&to_owned(rest))?;
             qemu::prove(o.profile.as_deref())
         }
+        ["fuzz", rest @ ..] => fuzz::run(&to_owned(rest)),
         _ => bail!("{USAGE}"),
     }
 }

@@ -257,9 +257,9 @@ fn check_ipc_directory() -> anyhow::Result<()> {
     use std::os::unix::fs::MetadataExt;
     Err(anyhow::anyhow!(
         "iceoryx2's directory {IOX2_ROOT} belongs to uid {} (mode {:o}) and this user cannot \
-         write in it, probably after an exo run as root; when no exo run is going on, remove \
-         it as its owner (`rm -rf {IOX2_ROOT} /dev/shm/iox2_*`), or keep it shared between \
-         users with `chmod 1777 {IOX2_ROOT} {IOX2_ROOT}*/`",
+         write in it, probably after an exo run as root; when no exo run is going on, remove it \
+         and iceoryx2's shared memory as root (`rm -rf {IOX2_ROOT} /dev/shm/iox2_*`), or run \
+         as the user who owns it",
         meta.uid(),
         meta.mode() & 0o7777
     ))

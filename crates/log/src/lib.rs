@@ -14,6 +14,7 @@
 //! Foxglove and the Python `mcap` library read the files natively. Every channel and field is
 //! described in `docs/log-format.md`.
 
+pub mod determinism;
 mod error;
 mod event;
 mod meta;
@@ -24,6 +25,7 @@ pub mod schema;
 pub mod synthetic;
 mod writer;
 
+pub use determinism::{WALL_CLOCK_KEYS, same_run};
 pub use error::LogError;
 pub use event::{Event, derive_events};
 pub use meta::RunMetadata;

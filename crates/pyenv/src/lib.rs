@@ -105,10 +105,16 @@ fn make() -> Result<PythonEnv, PyEnvError> {
             python: PathBuf::from(python),
         });
     }
-    let requirements_path = requirements_file();
-    let requirements = fs::read_to_string(&requirements_path)
-        .map_err(|e| io_error("reading the requirements", &requirements_path, e))?;
-    let dir = env_dir();
+    let base = std::env::var_os("EXO_PYTHON_BASE").unwrap_or_else(|| "python3".into());
+    create(&env_dir(), Path::new(&base), &requirements_file())
+}
+
+/// Creates (or reuses) the environment in `dir` with interpreter `base`, pinned by the
+/// requirements file at `requirements_path`.
+fn create(dir: &Path, base: &Path, requirements_path: &Path) -> Result<PythonEnv, PyEnvError> {
+    let requirements = fs::read_to_string(requirements_path)
+        .map_err(|e| io_error("reading the requirements", requirements_path, e))?;
+    let dir = dir.to_path_buf();
     let parent = dir.parent().unwrap_or(Path::new("."));
     fs::create_dir_all(parent).map_err(|e| io_error("creating the target directory", parent, e))?;
     let lock_path = parent.join("pyenv.lock");
@@ -124,10 +130,9 @@ fn make() -> Result<PythonEnv, PyEnvError> {
     if dir.exists() {
         fs::remove_dir_all(&dir).map_err(|e| io_error("removing the old environment", &dir, e))?;
     }
-    let base = std::env::var_os("EXO_PYTHON_BASE").unwrap_or_else(|| "python3".into());
     run(
         "python3 -m venv",
-        Command::new(&base).arg("-m").arg("venv").arg(&dir),
+        Command::new(base).arg("-m").arg("venv").arg(&dir),
     )?;
     run(
         "pip install -r python/requirements.txt",
@@ -140,7 +145,7 @@ fn make() -> Result<PythonEnv, PyEnvError> {
                 "--disable-pip-version-check",
                 "-r",
             ])
-            .arg(&requirements_path),
+            .arg(requirements_path),
     )?;
     // The stamp is written last: an interrupted install is redone on the next run.
     fs::write(&stamp, &requirements).map_err(|e| io_error("writing the stamp", &stamp, e))?;
@@ -168,6 +173,21 @@ fn run(step: &'static str, command: &mut Command) -> Result<(), PyEnvError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn issue_11_a_missing_python3_or_venv_gives_a_clear_error() {
+        let dir = std::env::temp_dir().join(format!("exo-pyenv-missing-{}", std::process::id()));
+        for base in ["/no/such/python3", "/bin/false"] {
+            let e = create(&dir.join("env"), Path::new(base), &requirements_file()).unwrap_err();
+            let text = e.to_string();
+            assert_eq!(e.step, "python3 -m venv", "{text}");
+            assert!(
+                text.contains("apt-get install python3-venv") && text.contains("EXO_PYTHON"),
+                "{text}"
+            );
+        }
+        let _ = fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn the_environment_has_every_pinned_package_at_its_version() {
