@@ -421,7 +421,7 @@ pub fn calibrate(series: &SensorSeries, task: TrialTask, base: &Config) -> Resul
     }
     c.validate().map_err(|e| DesignError::Data {
         origin: o.to_owned(),
-        message: format!("the calibrated thresholds break a configuration rule: {e:?}"),
+        message: format!("the calibrated thresholds break a configuration rule: {e}"),
     })?;
     Ok(Calibration {
         config: c,

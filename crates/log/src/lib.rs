@@ -20,6 +20,7 @@ mod event;
 mod meta;
 mod proto;
 mod reader;
+mod record_check;
 pub mod review;
 pub mod schema;
 pub mod synthetic;

@@ -94,6 +94,11 @@ pub fn read_bytes(buf: &[u8]) -> Result<LogContents, LogError> {
         ));
     }
     let mut st = State::default();
+    // Records whose length fields overrun them end the readable part (record_check.rs).
+    let magic = mcap::MAGIC.len();
+    let (good, damage) = crate::record_check::checked_prefix(&buf[magic..]);
+    let buf = &buf[..magic + good];
+    st.problems.extend(damage);
     let records =
         mcap::read::LinearReader::new_with_options(buf, mcap::read::Options::IgnoreEndMagic.into())
             .map_err(|e| unreadable(&format!("not a readable MCAP file: {e}")))?;
@@ -172,8 +177,14 @@ fn read_chunk(st: &mut State, header: mcap::records::ChunkHeader, data: &[u8]) {
     let at = header.message_start_time as f64 * 1e-9;
     match decompress_chunk(&header, data) {
         Ok(records) => {
-            // `sans_magic` bounds every record length by the decompressed buffer.
-            let mut it = mcap::read::LinearReader::sans_magic(&records);
+            // `sans_magic` bounds every record length by the decompressed buffer, and
+            // record_check every length field inside a record.
+            let (good, damage) = crate::record_check::checked_prefix(&records);
+            if let Some(d) = damage {
+                st.problems
+                    .push(format!("a chunk starting at log time {at:.3} s: {d}"));
+            }
+            let mut it = mcap::read::LinearReader::sans_magic(&records[..good]);
             loop {
                 let Ok(next) = guarded_next(&mut it) else {
                     st.problems.push(panicked(st.messages));

@@ -4,22 +4,66 @@
 //! ```text
 //! exo-fuzz run TARGET|all --for SECONDS [--seed N] [--findings DIR]
 //! exo-fuzz seeds TARGET --out DIR
+//! exo-fuzz replay TARGET FILE...
 //! ```
 //!
 //! `run` prints one line per target: executions, rate, findings, the slowest input. A finding
-//! (a panic) is saved to `DIR/TARGET/finding-<hash>` with its message beside it, and the exit
-//! status is 1.
+//! (a panic, or a single allocation over [`ALLOCATION_LIMIT`] — the class of bug where a
+//! damaged length field is believed) is saved to `DIR/TARGET/finding-<hash>` with its message
+//! beside it, and the exit status is 1.
 
 use exo_fuzz::mutator::{Rng, mutate};
 use exo_fuzz::{TARGETS, Target, seeds::seeds, target};
+use std::alloc::{GlobalAlloc, Layout, System};
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
+
+/// Largest single allocation an input may cause (libFuzzer's `-malloc_limit_mb` in spirit):
+/// no target needs more than a few MiB for inputs of at most 1 MiB.
+const ALLOCATION_LIMIT: usize = 256 << 20;
+
+/// The largest allocation requested since the last reset.
+static LARGEST: AtomicUsize = AtomicUsize::new(0);
+
+/// The system allocator, watching the size of each request.
+struct Watch;
+
+// SAFETY: every call is forwarded unchanged to the system allocator; the only addition is an
+// atomic maximum, which allocates nothing.
+unsafe impl GlobalAlloc for Watch {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        LARGEST.fetch_max(layout.size(), Ordering::Relaxed);
+        // SAFETY: the caller's contract for `alloc` is passed on as it is.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` was allocated by `System` with `layout` (every allocation is).
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        LARGEST.fetch_max(layout.size(), Ordering::Relaxed);
+        // SAFETY: as for `alloc`.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        LARGEST.fetch_max(new_size, Ordering::Relaxed);
+        // SAFETY: as for `alloc`; `ptr` and `layout` come from this allocator.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Watch = Watch;
 
 /// The message of the last panic (the hook records it instead of printing it).
 static PANIC: Mutex<String> = Mutex::new(String::new());
+
+/// Findings saved per target and run (the first ones; the count goes on).
+const MAX_FINDINGS: usize = 20;
 
 /// Mutated inputs kept beside the seeds, for variety.
 const KEPT: usize = 256;
@@ -54,14 +98,23 @@ fn fuzz(t: &Target, budget: Duration, seed: u64, findings_dir: &Path) -> Outcome
             x
         });
         let began = Instant::now();
+        LARGEST.store(0, Ordering::Relaxed);
         let result = std::panic::catch_unwind(|| (t.run)(&input));
+        let largest = LARGEST.load(Ordering::Relaxed);
         let took = began.elapsed();
         out.slowest = out.slowest.max(took);
         out.executions += 1;
-        if result.is_err() {
-            let message = PANIC.lock().map(|m| m.clone()).unwrap_or_default();
+        let finding = match result {
+            Err(_) => Some(PANIC.lock().map(|m| m.clone()).unwrap_or_default()),
+            Ok(()) if largest > ALLOCATION_LIMIT => Some(format!(
+                "an input of {} bytes made an allocation of {largest} bytes",
+                input.len()
+            )),
+            Ok(()) => None,
+        };
+        if let Some(message) = finding {
             let known = out.findings.iter().any(|(_, m)| *m == message);
-            if !known {
+            if !known && out.findings.len() < MAX_FINDINGS {
                 let path = save(findings_dir, t.name, &input, &message);
                 out.findings.push((path, message));
             }
@@ -97,7 +150,7 @@ fn save(dir: &Path, target: &str, input: &[u8], message: &str) -> PathBuf {
 fn usage() -> ! {
     eprintln!(
         "usage:\n  exo-fuzz run TARGET|all --for SECONDS [--seed N] [--findings DIR]\n  \
-         exo-fuzz seeds TARGET --out DIR\ntargets: {}",
+         exo-fuzz seeds TARGET --out DIR\n  exo-fuzz replay TARGET FILE...\ntargets: {}",
         TARGETS
             .iter()
             .map(|t| t.name)
@@ -129,6 +182,33 @@ fn main() {
                     eprintln!("exo-fuzz: cannot write the seeds to {}: {e}", out.display());
                     std::process::exit(1);
                 }
+            }
+        }
+        Some("replay") => {
+            let Some(t) = args.get(1).and_then(|n| target(n)) else {
+                usage()
+            };
+            let mut bad = 0;
+            for file in &args[2..] {
+                let input = std::fs::read(file).unwrap_or_else(|e| {
+                    eprintln!("exo-fuzz: {file}: {e}");
+                    std::process::exit(2)
+                });
+                LARGEST.store(0, Ordering::Relaxed);
+                let ok = std::panic::catch_unwind(|| (t.run)(&input)).is_ok();
+                let largest = LARGEST.load(Ordering::Relaxed);
+                let verdict = if !ok {
+                    "PANIC"
+                } else if largest > ALLOCATION_LIMIT {
+                    "HUGE ALLOCATION"
+                } else {
+                    "ok"
+                };
+                println!("{file}: {verdict} (largest allocation {largest} bytes)");
+                bad += usize::from(verdict != "ok");
+            }
+            if bad > 0 {
+                std::process::exit(1);
             }
         }
         Some("run") => {
