@@ -94,13 +94,18 @@ impl Output {
 
     /// Moves the temporary file to the output's path. Without `--force`, a file that appeared
     /// at the path meanwhile (another run) is not replaced: the error says where this
-    /// command's file was kept.
+    /// command's file was kept. A failed publish never deletes the temporary file.
     pub fn publish(mut self) -> anyhow::Result<PathBuf> {
         self.done = true;
         if self.force {
             std::fs::rename(&self.temp, &self.path)
                 .with_context(|| {
-                    format!("moving {} to {}", self.temp.display(), self.path.display())
+                    format!(
+                        "moving {} to {}; the output is kept as {}",
+                        self.temp.display(),
+                        self.path.display(),
+                        self.temp.display()
+                    )
                 })
                 .status(Status::Output)?;
         } else {
@@ -119,14 +124,28 @@ impl Output {
                         ),
                     ));
                 }
+                // A file system without hard links: a rename, if the name is still free
+                // (the check and the rename are not atomic there).
+                Err(_) if !self.path.exists() => {
+                    std::fs::rename(&self.temp, &self.path)
+                        .with_context(|| {
+                            format!(
+                                "moving {} to {}; the output is kept as {}",
+                                self.temp.display(),
+                                self.path.display(),
+                                self.temp.display()
+                            )
+                        })
+                        .status(Status::Output)?;
+                }
                 Err(e) => {
-                    self.done = false;
                     return Err(tag(
                         Status::Output,
                         anyhow::Error::new(e).context(format!(
-                            "publishing {} as {}",
+                            "publishing {} as {}; the output is kept as {}",
                             self.temp.display(),
-                            self.path.display()
+                            self.path.display(),
+                            self.temp.display()
                         )),
                     ));
                 }

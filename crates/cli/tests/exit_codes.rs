@@ -483,3 +483,55 @@ fn issue_11_sigint_and_sigterm_at_any_point_stop_the_run_finalise_the_log_and_th
         }
     }
 }
+
+#[test]
+fn issue_11_a_non_root_user_after_a_root_run_gets_a_clear_message_about_tmp_iceoryx2() {
+    // Needs root to play both users (CI runs as root); iceoryx2 makes /tmp/iceoryx2 with mode
+    // 0750 for the first user who runs it, which a root run leaves behind.
+    let root = Command::new("id")
+        .arg("-u")
+        .output()
+        .map(|o| o.stdout == b"0\n");
+    let setpriv = Path::new("/usr/bin/setpriv").exists();
+    if !(root.unwrap_or(false) && setpriv) {
+        eprintln!("skipped: needs root and setpriv to run as another user");
+        return;
+    }
+    let ipc = Path::new("/tmp/iceoryx2");
+    if !ipc.exists() {
+        let o = exo(&[
+            "sim",
+            "walk",
+            "--duration",
+            "0.001",
+            "--force",
+            "--out",
+            "/tmp/exo-root-run.mcap",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    use std::os::unix::fs::PermissionsExt;
+    let mode = std::fs::metadata(ipc)
+        .expect("iceoryx2 dir")
+        .permissions()
+        .mode();
+    if mode & 0o002 != 0 {
+        eprintln!("skipped: /tmp/iceoryx2 is writable by everyone here (mode {mode:o})");
+        return;
+    }
+    let d = dir("nobody");
+    std::fs::set_permissions(&d, std::fs::Permissions::from_mode(0o777)).expect("chmod");
+    let out = d.join("x.mcap");
+    let o = Command::new("setpriv")
+        .args(["--reuid=65534", "--regid=65534", "--clear-groups", EXO])
+        .args(["sim", "walk", "--duration", "0.01", "--out", s(&out)])
+        .output()
+        .expect("setpriv runs");
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("/tmp/iceoryx2/ belongs to uid 0") && err.contains("rm -rf"),
+        "{err}"
+    );
+    assert!(!err.contains("InternalError"), "{err}");
+}
