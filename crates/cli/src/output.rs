@@ -98,16 +98,7 @@ impl Output {
     pub fn publish(mut self) -> anyhow::Result<PathBuf> {
         self.done = true;
         if self.force {
-            std::fs::rename(&self.temp, &self.path)
-                .with_context(|| {
-                    format!(
-                        "moving {} to {}; the output is kept as {}",
-                        self.temp.display(),
-                        self.path.display(),
-                        self.temp.display()
-                    )
-                })
-                .status(Status::Output)?;
+            self.rename()?;
         } else {
             match std::fs::hard_link(&self.temp, &self.path) {
                 Ok(()) => {
@@ -126,18 +117,7 @@ impl Output {
                 }
                 // A file system without hard links: a rename, if the name is still free
                 // (the check and the rename are not atomic there).
-                Err(_) if !self.path.exists() => {
-                    std::fs::rename(&self.temp, &self.path)
-                        .with_context(|| {
-                            format!(
-                                "moving {} to {}; the output is kept as {}",
-                                self.temp.display(),
-                                self.path.display(),
-                                self.temp.display()
-                            )
-                        })
-                        .status(Status::Output)?;
-                }
+                Err(_) if !self.path.exists() => self.rename()?,
                 Err(e) => {
                     return Err(tag(
                         Status::Output,
@@ -152,6 +132,22 @@ impl Output {
             }
         }
         Ok(self.path.clone())
+    }
+}
+
+impl Output {
+    /// The atomic replace of `--force` (and the fallback without hard links).
+    fn rename(&self) -> anyhow::Result<()> {
+        std::fs::rename(&self.temp, &self.path)
+            .with_context(|| {
+                format!(
+                    "moving {} to {}; the output is kept as {}",
+                    self.temp.display(),
+                    self.path.display(),
+                    self.temp.display()
+                )
+            })
+            .status(Status::Output)
     }
 }
 

@@ -52,20 +52,8 @@ fn inputs(d: &Path) -> Inputs {
         s(&trial),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    // Seed 000 eq (1) with Table 1 values under a three-sine excitation, 1 kHz, 12 s.
-    let mut csv = String::from("t,angle,torque\n");
-    for k in 0..12_000 {
-        let t = k as f64 * 1e-3;
-        let (mut th, mut w, mut a) = (0.0, 0.0, 0.0);
-        for (f, amp) in [(0.33, 0.35), (0.67, 0.25), (1.33, 0.12)] {
-            let om = 2.0 * std::f64::consts::PI * f;
-            th += amp * (om * t).sin();
-            w += amp * om * (om * t).cos();
-            a -= amp * om * om * (om * t).sin();
-        }
-        let tau = 0.17 * a + 3.13 * w + 3.31 * f64::sin(th) + 0.57 * w.signum();
-        csv.push_str(&format!("{t:.3},{th:.9},{tau:.9}\n"));
-    }
+    // Lee & Sankai 2005 eq (1) with their Table 1 values, 12 s at 1 kHz.
+    let csv = exo_fuzz::seeds::identification_csv(12_000);
     let csv_path = d.join("ident.csv");
     std::fs::write(&csv_path, csv).expect("csv");
     let model =

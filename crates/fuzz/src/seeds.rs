@@ -39,8 +39,10 @@ fn mcap_logs() -> Vec<Vec<u8>> {
     out
 }
 
-/// Seed 000 eq (1) under a three-sine excitation, `n` samples at 1 kHz.
-fn identification_csv(n: usize) -> Vec<u8> {
+/// An identification CSV (`t,angle,torque`): Lee & Sankai 2005 eq (1) with their Table 1
+/// parameters (I 0.17, D 3.13, Mgl 3.31, C 0.57) under a 0.33/0.67/1.33 Hz excitation, `n`
+/// samples at 1 kHz. Also the tests' input of `exo design identify`.
+pub fn identification_csv(n: usize) -> Vec<u8> {
     let mut s = String::from("t,angle,torque\n");
     for k in 0..n {
         let t = k as f64 * 1e-3;
