@@ -41,7 +41,21 @@ fn main() -> ExitCode {
     if !controller_mode {
         exo_sim::signals::install();
     }
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // Help and version go to stdout through `out` (a closed or full stdout is handled
+        // like any other output); usage errors to stderr with clap's status, 2.
+        Err(e) if !e.use_stderr() => {
+            return match out::write(format_args!("{e}")).and_then(|()| out::flush()) {
+                Ok(()) => exit::Status::Success.into(),
+                Err(err) => exit::report(&err).into(),
+            };
+        }
+        Err(e) => {
+            eprint!("{e}");
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+        }
+    };
     let result = match cli.command {
         Command::Sim(args) => sim::run(args),
         Command::Review(args) => review::run(args),

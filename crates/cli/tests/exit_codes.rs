@@ -79,6 +79,9 @@ fn every_command(i: &Inputs, d: &Path) -> Vec<Vec<String>> {
         vec!["design", "identify", s(&i.csv)],
         vec!["design", "lq", s(&i.model)],
         vec!["design", "calibrate", s(&i.trial)],
+        vec!["--help"],
+        vec!["design", "--help"],
+        vec!["--version"],
         vec![
             "sim",
             "walk",
