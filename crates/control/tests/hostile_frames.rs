@@ -171,15 +171,13 @@ fn check(
     out: &TorqueFrame,
     f: &SensorFrame,
 ) {
-    for j in 0..JOINTS {
-        let t = out.torque[j];
+    for (j, (&t, &before)) in out.torque.iter().zip(prev).enumerate() {
         let limit = c.safety.torque_limit[j];
         let step = c.safety.rate_limit[j] * DT;
         assert!(
-            t.is_finite() && t.abs() <= limit && (t - prev[j]).abs() <= step * (1.0 + 1e-5) + 1e-6,
-            "{name}, frame {i}, joint {j}: torque {t} after {} (limit {limit}, step {step}); \
-             frame {f:?}",
-            prev[j]
+            t.is_finite() && t.abs() <= limit && (t - before).abs() <= step * (1.0 + 1e-5) + 1e-6,
+            "{name}, frame {i}, joint {j}: torque {t} after {before} (limit {limit}, step \
+             {step}); frame {f:?}"
         );
     }
 }
