@@ -20,7 +20,7 @@ pub struct Args {
     /// Log file to review; with a second file, the two runs are compared (B relative to A).
     #[arg(value_name = "FILE.mcap", num_args = 1..=2, required = true)]
     pub files: Vec<PathBuf>,
-    /// Print JSON instead of text (one review, or `{a, b, differences}` for two files).
+    /// Print JSON instead of text (one review, or `{a, b, differences, warnings}` for two files).
     #[arg(long)]
     pub json: bool,
     /// Exit with status 5 if a log is truncated or damaged (the review is printed anyway).
