@@ -30,6 +30,14 @@ pub const MIN_STEP_S: f64 = 1e-6;
 /// period, and σ = 15 ms smoothing is meaningless on coarser data.
 pub const MAX_STEP_S: f64 = 0.05;
 
+/// Largest |angle| accepted, rad: a joint never turns a full turn (a larger value is a unit
+/// mistake, degrees for radians, or damage).
+pub const MAX_ANGLE_RAD: f64 = std::f64::consts::TAU;
+/// Largest |torque| accepted, N m: far above any human joint or exoskeleton actuator, far
+/// below where the squares of eq (8) overflow (a torque of 8e187 N m in a fuzzed CSV gave
+/// "parameters" of 1e182 and an infinite residual, reported as a result).
+pub const MAX_TORQUE_NM: f64 = 1e4;
+
 /// Fewest samples accepted (1 s at 1 kHz): fewer cannot hold one period of the 0.33 Hz
 /// excitation's neighbours, let alone separate four parameters.
 pub const MIN_SAMPLES: usize = 1000;
@@ -136,6 +144,22 @@ pub fn identify(traj: &Trajectory) -> Result<Identified> {
         .position(|v| !v.is_finite())
     {
         return Err(err(format!("sample {} is not finite", i % n.max(1))));
+    }
+    for (what, values, max, unit) in [
+        (
+            "angle",
+            &traj.angle,
+            MAX_ANGLE_RAD,
+            "rad (radians, not degrees?)",
+        ),
+        ("torque", &traj.torque, MAX_TORQUE_NM, "N m"),
+    ] {
+        if let Some(i) = values.iter().position(|v| v.abs() > max) {
+            return Err(err(format!(
+                "{what} sample {i} is {:e}: outside ±{max} {unit}",
+                values[i]
+            )));
+        }
     }
     let dt = traj.dt;
     if !(dt.is_finite() && (MIN_STEP_S..=MAX_STEP_S).contains(&dt)) {
@@ -250,12 +274,18 @@ pub fn identify(traj: &Trajectory) -> Result<Identified> {
         let e = tau_s[j + 1] - phi(j).dot(&x);
         ss += e * e;
     }
+    let residual_rms = (ss / rows.len() as f64).sqrt();
+    if !(x.iter().all(|v| v.is_finite()) && residual_rms.is_finite()) {
+        return Err(err(
+            "the least-squares solution is not finite: the data are degenerate".to_owned(),
+        ));
+    }
     Ok(Identified {
         inertia: x[0],
         viscous: x[1],
         gravity: x[2],
         coulomb: x[3],
-        residual_rms: (ss / rows.len() as f64).sqrt(),
+        residual_rms,
         samples: rows.len(),
         rate_hz: 1.0 / dt,
     })
@@ -287,6 +317,15 @@ mod tests {
             let e = identify(&trajectory(dt, 2000)).unwrap_err().to_string();
             assert!(e.contains("sample step"), "{dt}: {e}");
         }
+        // A torque of 8e187 N m (found by the fuzzer) and an angle in degrees.
+        let mut t = trajectory(1e-3, 2000);
+        t.torque[78] = 7.96e187;
+        let e = identify(&t).unwrap_err().to_string();
+        assert!(e.contains("torque sample 78"), "{e}");
+        let mut t = trajectory(1e-3, 2000);
+        t.angle[5] = 90.0;
+        let e = identify(&t).unwrap_err().to_string();
+        assert!(e.contains("not degrees"), "{e}");
         // In range, but the kernel is longer than the data: the count is checked first.
         let e = identify(&trajectory(2e-6, 2000)).unwrap_err().to_string();
         assert!(e.contains("too few samples") && e.contains("kernel"), "{e}");

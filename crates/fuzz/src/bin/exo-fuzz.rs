@@ -93,7 +93,14 @@ fn fuzz(t: &Target, budget: Duration, seed: u64, findings_dir: &Path) -> Outcome
     let mut queue: Vec<Vec<u8>> = corpus.clone();
     while start.elapsed() < budget {
         let input = queue.pop().unwrap_or_else(|| {
-            let mut x = corpus[rng.below(corpus.len())].clone();
+            // Three times in four from a seed: kept inputs drift towards the shallow ones
+            // (cut before the magic, say) without coverage to tell them apart.
+            let from = if rng.below(4) == 0 {
+                rng.below(corpus.len())
+            } else {
+                rng.below(seeds_len)
+            };
+            let mut x = corpus[from].clone();
             mutate(&mut rng, &mut x, &corpus, t.dictionary);
             x
         });
