@@ -12,5 +12,7 @@ pub mod foxglove;
 pub mod model;
 pub mod run;
 pub mod scenario;
+pub mod scratch;
+pub mod signals;
 pub mod transport;
 pub mod wearer;

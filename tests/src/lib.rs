@@ -47,7 +47,9 @@ pub fn run(program: &str, name: &str, kind: Kind, assist: bool, duration: f32, s
         seed,
         realtime: false,
         controller: controller(program),
-        peer_timeout: Duration::from_millis(250),
+        // Long enough that a loaded machine never looks hung; a dead controller is seen at once
+        // from its exit status whatever this is.
+        peer_timeout: Duration::from_secs(5),
         noise: true,
     };
     let result = exo_sim::run::run(&opts, |_, _| {});

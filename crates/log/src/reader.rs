@@ -272,6 +272,15 @@ pub fn stream_from(
             st.problems.push(cut_short(&st, "a record"));
             break;
         }
+        if !crate::record_check::record_fits(op, &body) {
+            st.problems.push(format!(
+                "record {op:#04x} at byte {} has a field longer than the record (a damaged \
+                 length) after {} messages; reading stopped there",
+                at - 9 - size,
+                st.messages
+            ));
+            break;
+        }
         let Ok(parsed) =
             std::panic::catch_unwind(|| mcap::parse_record(op, &body).map(Record::into_owned))
         else {
@@ -355,8 +364,14 @@ fn read_chunk(st: &mut State<'_>, header: mcap::records::ChunkHeader, data: &[u8
     let at = header.message_start_time as f64 * 1e-9;
     match decompress_chunk(&header, data) {
         Ok(records) => {
-            // `sans_magic` bounds every record length by the decompressed buffer.
-            let mut it = mcap::read::LinearReader::sans_magic(&records);
+            // `sans_magic` bounds every record length by the decompressed buffer, and
+            // record_check every length field inside a record.
+            let (good, damage) = crate::record_check::checked_prefix(&records);
+            if let Some(d) = damage {
+                st.problems
+                    .push(format!("a chunk starting at log time {at:.3} s: {d}"));
+            }
+            let mut it = mcap::read::LinearReader::sans_magic(&records[..good]);
             loop {
                 let Ok(next) = guarded_next(&mut it) else {
                     st.problems.push(panicked(st.messages));
