@@ -70,6 +70,10 @@ pub fn same_run(a: &LogContents, b: &LogContents, excluded: &[&str]) -> Result<(
         .into_iter()
         .map(|(k, v)| (k.to_owned(), v))
         .chain(m.extra.iter().cloned())
+        .chain(
+            c.start_unix_ns
+                .map(|t| (crate::meta::START_UNIX_NS.to_owned(), t.to_string())),
+        )
         .filter(|(k, _)| !excluded.contains(&k.as_str()))
         .collect();
         v.sort();

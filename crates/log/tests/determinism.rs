@@ -40,34 +40,21 @@ fn issue_11_the_same_run_differs_only_in_the_documented_wall_clock_keys() {
         ["start_unix_ns"],
         "docs/determinism.md lists these"
     );
-    let a = write(
-        "a.mcap",
-        vec![kv("start_unix_ns", "1"), kv("duration_s", "0.5")],
-        None,
-    );
-    let b = write(
-        "b.mcap",
-        vec![kv("start_unix_ns", "2"), kv("duration_s", "0.5")],
-        None,
-    );
+    // The writer records the wall-clock start itself: two writes a few ms apart differ in it.
+    let a = write("a.mcap", vec![kv("duration_s", "0.5")], None);
+    std::thread::sleep(std::time::Duration::from_millis(2));
+    let b = write("b.mcap", vec![kv("duration_s", "0.5")], None);
+    assert_ne!(a.start_unix_ns, b.start_unix_ns);
     assert_eq!(same_run(&a, &b, WALL_CLOCK_KEYS), Ok(()));
     // Without the exclusion the wall-clock key is a difference, and it is named.
     let e = same_run(&a, &b, &[]).unwrap_err();
     assert!(e.contains("start_unix_ns"), "{e}");
     // Any other metadata difference counts.
-    let c = write(
-        "c.mcap",
-        vec![kv("start_unix_ns", "1"), kv("duration_s", "0.6")],
-        None,
-    );
+    let c = write("c.mcap", vec![kv("duration_s", "0.6")], None);
     let e = same_run(&a, &c, WALL_CLOCK_KEYS).unwrap_err();
     assert!(e.contains("duration_s"), "{e}");
     // So does one bit of one message.
-    let d = write(
-        "d.mcap",
-        vec![kv("start_unix_ns", "1"), kv("duration_s", "0.5")],
-        Some(321),
-    );
+    let d = write("d.mcap", vec![kv("duration_s", "0.5")], Some(321));
     let e = same_run(&a, &d, WALL_CLOCK_KEYS).unwrap_err();
     assert_eq!(e, "/torque: message 321 differs");
 }
