@@ -73,12 +73,12 @@ fn embed_profile(manifest: &Path, out: &Path) {
     write(&out.join("config.postcard"), &bytes);
 }
 
-/// QEMU board: embeds `EXO_REPLAY` (raw `SensorFrame` bytes) and `EXO_EVENTS` (optional test
-/// events: pairs of little-endian `u32` (tick, kind), ascending by tick; kind 1 = burn 1.5 ms to
-/// overrun the tick, kind 2 = the tick's sensor frame does not arrive).
+/// QEMU board: embeds `EXO_REPLAY` (raw `SensorFrame` bytes) and `EXO_INJECTIONS` (optional:
+/// the faults to inject, in the byte format of `exo_runtime::replay_script`, checked here with
+/// its own decoder).
 fn embed_replay(out: &Path) {
     println!("cargo:rerun-if-env-changed=EXO_REPLAY");
-    println!("cargo:rerun-if-env-changed=EXO_EVENTS");
+    println!("cargo:rerun-if-env-changed=EXO_INJECTIONS");
     let Some(replay) = env::var_os("EXO_REPLAY").filter(|p| !p.is_empty()) else {
         fail(
             "the QEMU board replays a recorded sensor sequence: set EXO_REPLAY to a file of raw \
@@ -100,33 +100,21 @@ fn embed_replay(out: &Path) {
     }
     write(&out.join("replay.bin"), &bytes);
 
-    let events = match env::var_os("EXO_EVENTS").filter(|p| !p.is_empty()) {
+    let injections = match env::var_os("EXO_INJECTIONS").filter(|p| !p.is_empty()) {
         Some(p) => {
             let p = PathBuf::from(p);
             println!("cargo:rerun-if-changed={}", p.display());
-            let b = fs::read(&p)
-                .unwrap_or_else(|e| fail(&format!("cannot read EXO_EVENTS {}: {e}", p.display())));
-            let words: Vec<u32> = b
-                .chunks(4)
-                .map(|c| u32::from_le_bytes(c.try_into().unwrap_or([0xFF; 4])))
-                .collect();
-            let ok = b.len() % 8 == 0
-                && words.chunks(2).all(|e| matches!(e[1], 1 | 2))
-                && words
-                    .chunks(2)
-                    .zip(words.chunks(2).skip(1))
-                    .all(|(a, b)| a[0] < b[0]);
-            if !ok {
-                fail(&format!(
-                    "EXO_EVENTS {} is not a list of (tick, kind 1|2) u32 pairs with ascending ticks",
-                    p.display()
-                ));
+            let b = fs::read(&p).unwrap_or_else(|e| {
+                fail(&format!("cannot read EXO_INJECTIONS {}: {e}", p.display()))
+            });
+            if let Err(e) = exo_runtime::replay_script::check_injections(&b) {
+                fail(&format!("EXO_INJECTIONS {}: {e}", p.display()));
             }
             b
         }
         None => Vec::new(),
     };
-    write(&out.join("events.bin"), &events);
+    write(&out.join("injections.bin"), &injections);
 }
 
 fn copy(from: &Path, to: &Path) {

@@ -19,7 +19,6 @@
 
 mod board;
 mod embedded_config;
-mod overrun;
 mod runtime;
 mod stack;
 

@@ -5,13 +5,13 @@
 //! tick's timing depend on nothing but the tick itself, and lets the overrun test be exact: the
 //! SysTick exception is pending again at the end of a tick exactly when the next tick was due.
 
-use crate::board::{Acquired, Board, TickReport};
-use crate::overrun::OverrunSupervisor;
+use crate::board::{Board, TickReport};
 use core::cell::RefCell;
 use cortex_m::interrupt::Mutex;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::{SCB, SYST};
 use exo_control::Controller;
+use exo_runtime::{TickDriver, TickOutcome};
 
 /// The tick rate, Hz.
 pub const TICK_HZ: u32 = 1000;
@@ -20,12 +20,8 @@ pub const TICK_HZ: u32 = 1000;
 #[derive(Debug)]
 pub struct App<B: Board> {
     board: B,
-    controller: Controller,
-    supervisor: OverrunSupervisor,
-    /// Ticks run since start.
-    ticks: u64,
-    /// SysTick reload value (counts per tick minus one).
-    reload: u32,
+    /// The controller, the overrun rules and the tick count (`exo_runtime`).
+    driver: TickDriver,
     /// Stack high-water mark of the boot, bytes.
     boot_stack: u32,
 }
@@ -36,14 +32,10 @@ static APP: Mutex<RefCell<Option<App<crate::board::Active>>>> = Mutex::new(RefCe
 
 /// Hands the application to the control task (before [`run`] starts it).
 pub fn install(board: crate::board::Active, controller: Controller) {
-    let reload = <crate::board::Active as Board>::CORE_CLOCK_HZ / TICK_HZ - 1;
     cortex_m::interrupt::free(|cs| {
         *APP.borrow(cs).borrow_mut() = Some(App {
             board,
-            controller,
-            supervisor: OverrunSupervisor::new(),
-            ticks: 0,
-            reload,
+            driver: TickDriver::new(controller),
             boot_stack: 0,
         });
     });
@@ -52,7 +44,7 @@ pub fn install(board: crate::board::Active, controller: Controller) {
 /// Starts the 1 kHz task and idles; never returns. `boot_stack` is the stack the boot used
 /// (reported at the end of a QEMU run).
 pub fn run(mut syst: SYST, boot_stack: u32) -> ! {
-    let reload = <crate::board::Active as Board>::CORE_CLOCK_HZ / TICK_HZ - 1;
+    let reload = crate::board::tick_reload(<crate::board::Active as Board>::CORE_CLOCK_HZ);
     cortex_m::interrupt::free(|cs| {
         if let Some(app) = APP.borrow(cs).borrow_mut().as_mut() {
             app.boot_stack = boot_stack;
@@ -82,42 +74,17 @@ pub fn run_tick() {
 impl<B: Board> App<B> {
     /// One tick. Nothing here formats text: logs are the board's business, off the tick path.
     fn tick(&mut self) {
-        let frame = match self.board.acquire(self.ticks) {
-            Acquired::Frame(f) => Some(f),
-            Acquired::Missing => None,
-            Acquired::End => {
-                // The sensor source has ended (the QEMU replay): report and stop.
-                let report = TickReport {
-                    ticks: self.ticks,
-                    overruns: self.supervisor.total,
-                    boot_stack: self.boot_stack,
-                };
-                self.board.finish(&report)
-            }
-        };
-        let before = SYST::get_current();
-        let mut torque = match &frame {
-            Some(f) => self.controller.step(f),
-            None => self.controller.stale_tick(),
-        };
-        let after = SYST::get_current();
-        self.supervisor.apply(&mut torque);
-        self.board.command(&torque);
-        let cost = elapsed_counts(before, after, self.reload);
-        self.board
-            .record(&torque, self.controller.diagnostics(), cost);
-        self.board.injection_point(self.ticks);
+        if self.driver.run_tick(&mut self.board) == TickOutcome::Ended {
+            // The sensor source has ended (the QEMU replay): report and stop.
+            let report = TickReport {
+                ticks: self.driver.ticks(),
+                overruns: self.driver.supervisor().total,
+                boot_stack: self.boot_stack,
+            };
+            self.board.finish(&report)
+        }
+        self.board.injection_point(self.driver.ticks());
         self.board.feed_watchdog();
-        self.supervisor.end_tick(SCB::is_pendst_pending());
-        self.ticks = self.ticks.wrapping_add(1);
-    }
-}
-
-/// SysTick counts elapsed from `before` to `after` (it counts down and wraps at `reload`).
-fn elapsed_counts(before: u32, after: u32, reload: u32) -> u32 {
-    if after <= before {
-        before - after
-    } else {
-        before + (reload + 1 - after)
+        self.driver.end_tick(SCB::is_pendst_pending());
     }
 }

@@ -1,17 +1,27 @@
 //! The host controller process: the host build of the exo controller in its own process
 //! (binary `exo-controller`, or `exo sim --controller-process`).
 //!
-//! Started by `exo sim`, it opens the run's iceoryx2 services, then for each sensor frame `k`
-//! runs `Controller::step` and publishes torque frame `k` (and the diagnostics of the tick).
-//! Sequence numbers are checked here too: a duplicated or older frame is counted and not
-//! answered (the simulator already has, or has given up on, that answer), a gap is counted and
-//! the newest frame is answered. If the simulator goes quiet for longer than the peer timeout
-//! the process exits with status 2 and says so, instead of waiting forever.
+//! Started by `exo sim`, it opens the run's iceoryx2 services and is a thin adapter over
+//! `exo_runtime::TickDriver`, the tick owner the firmware runs too: every sensor frame that
+//! arrives is one tick (`Controller::step`), answered with its torque frame and the
+//! diagnostics of the tick. Frames are passed on exactly as they arrive, in order: a
+//! duplicated or older frame reaches the controller, which flags it (`SeqRepeat`) and holds
+//! the joints it cannot trust; a gap is the controller's `SeqGap`.
+//!
+//! In lockstep (the default) a tick waits for its frame as long as the peer timeout allows,
+//! so there are no stale ticks and the run is deterministic. With `--tick-timeout-us` (what
+//! `exo sim --realtime` passes: 1000 µs) every tick period that passes without a frame is a
+//! `Controller::stale_tick`, whose torque frame is published too; and a tick that ends with the
+//! next frame already waiting has overrun (the firmware's rule: the next tick was due), with
+//! the firmware's overrun consequences. If the simulator goes quiet for longer than the peer
+//! timeout the process exits with status 2 and says so, instead of waiting forever.
 
-use crate::transport::{Command, ControllerPorts, SeqChecker, SeqStatus, poll_until};
+use crate::transport::{Command, ControllerPorts, SeqChecker, poll_until};
 use anyhow::{Context, Result};
 use clap::Parser;
 use exo_control::{Config, Controller};
+use exo_frames::SensorFrame;
+use exo_runtime::TickDriver;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -32,6 +42,10 @@ pub struct Args {
     /// How long to wait for the simulator's services and first frame, ms.
     #[arg(long, default_value_t = 10_000)]
     pub startup_timeout_ms: u64,
+    /// Realtime: a tick period without a sensor frame is a stale tick, µs (0: lockstep, a
+    /// tick always waits for its frame).
+    #[arg(long, default_value_t = 0)]
+    pub tick_timeout_us: u64,
 }
 
 /// Exit status when the simulator disappeared.
@@ -58,63 +72,93 @@ fn run(args: &Args) -> Result<ExitCode> {
         Some(path) => exo_profile::load(path)?,
         None => Config::default(),
     };
-    let mut controller = Controller::new(&config)
+    let controller = Controller::new(&config)
         .map_err(|e| anyhow::anyhow!("the profile's configuration is invalid: {e:?}"))?;
+    let mut driver = TickDriver::new(controller);
     let ports = ControllerPorts::open(&args.run_id, Duration::from_millis(args.startup_timeout_ms))
         .context("connecting to the simulator")?;
 
+    let tick_timeout =
+        (args.tick_timeout_us > 0).then(|| Duration::from_micros(args.tick_timeout_us));
+    let peer_timeout = Duration::from_millis(args.peer_timeout_ms);
+    // Sequence statistics for the exit report only: the frames themselves all go to the
+    // controller.
     let mut seq = SeqChecker::default();
+    // A frame received while checking whether the last tick overran.
+    let mut waiting: Option<SensorFrame> = None;
     let mut first = true;
+    let mut last_frame_at = Instant::now();
+    let mut next_tick_due: Option<Instant> = None;
+    let mut stale = 0u64;
     loop {
-        let timeout = if first {
-            Duration::from_millis(args.startup_timeout_ms)
-        } else {
-            Duration::from_millis(args.peer_timeout_ms)
-        };
-        let deadline = Instant::now() + timeout;
-        let mut stop = false;
-        let frame = poll_until(deadline, || {
-            if ports.try_command()? == Some(Command::Stop) {
-                stop = true;
-                return Ok(Some(None));
+        let frame = match waiting.take() {
+            Some(f) => Some(f),
+            None => {
+                let silence = if first {
+                    Duration::from_millis(args.startup_timeout_ms)
+                } else {
+                    peer_timeout
+                };
+                // Realtime: wait until the tick is due; lockstep: until the peer is gone.
+                let deadline = match (tick_timeout, next_tick_due) {
+                    (Some(_), Some(due)) => due.min(last_frame_at + silence),
+                    _ => last_frame_at + silence,
+                };
+                let mut stop = false;
+                let got = poll_until(deadline, || {
+                    if ports.try_command()? == Some(Command::Stop) {
+                        stop = true;
+                        return Ok(Some(None));
+                    }
+                    Ok(ports.try_sensor()?.map(Some))
+                })?;
+                if stop {
+                    report(&seq, &driver, stale);
+                    return Ok(ExitCode::SUCCESS);
+                }
+                match got {
+                    Some(Some(f)) => Some(f),
+                    _ if last_frame_at.elapsed() >= silence => {
+                        eprintln!(
+                            "exo-controller: no sensor frame from the simulator for {silence:?} \
+                             (last seq {:?}): the simulator is gone or hung; exiting",
+                            seq.last()
+                        );
+                        report(&seq, &driver, stale);
+                        return Ok(ExitCode::from(EXIT_PEER_GONE));
+                    }
+                    // Realtime: the tick came and went without a frame.
+                    _ => None,
+                }
             }
-            Ok(ports.try_sensor()?.map(Some))
-        })?;
-        if stop {
-            report(&seq);
-            return Ok(ExitCode::SUCCESS);
-        }
-        let Some(Some(mut frame)) = frame else {
-            eprintln!(
-                "exo-controller: no sensor frame from the simulator for {timeout:?} \
-                 (last seq {:?}): the simulator is gone or hung; exiting",
-                seq.last()
-            );
-            report(&seq);
-            return Ok(ExitCode::from(EXIT_PEER_GONE));
         };
-        first = false;
-        // Behind (realtime, a busy machine): answer only the newest frame; the skipped ones
-        // show as a sequence gap. In lockstep there is never more than one frame waiting.
-        while let Some(newer) = ports.try_sensor()? {
-            frame = newer;
-        }
-        match seq.check(frame.seq) {
-            SeqStatus::InOrder | SeqStatus::Gap { .. } => {
-                let torque = controller.step(&frame);
-                ports.send(&torque, controller.diagnostics())?;
+        match &frame {
+            Some(f) => {
+                let _ = seq.check(f.seq);
+                first = false;
+                last_frame_at = Instant::now();
             }
-            // Already answered or given up on by the simulator: answering again would only
-            // put a second frame with an old seq in its queue.
-            SeqStatus::Duplicate | SeqStatus::OutOfOrder => {}
+            None => stale += 1,
         }
+        let torque = driver.compute(frame.as_ref());
+        ports.send(&torque, driver.controller().diagnostics())?;
+        // The next tick was already due if its frame is waiting (only ever in realtime, when
+        // behind: in lockstep the simulator waits for this answer first).
+        waiting = ports.try_sensor()?;
+        driver.end_tick(tick_timeout.is_some() && waiting.is_some());
+        next_tick_due = tick_timeout.map(|t| match (frame.is_some(), next_tick_due) {
+            (false, Some(due)) => due + t,
+            _ => last_frame_at + t,
+        });
     }
 }
 
-fn report(seq: &SeqChecker) {
-    if seq.lost + seq.duplicates + seq.out_of_order > 0 {
+fn report(seq: &SeqChecker, driver: &TickDriver, stale: u64) {
+    let overruns = u64::from(driver.supervisor().total);
+    if seq.lost + seq.duplicates + seq.out_of_order + stale + overruns > 0 {
         eprintln!(
-            "exo-controller: sensor frames lost {}, duplicated {}, out of order {}",
+            "exo-controller: sensor frames lost {}, duplicated {}, out of order {}; stale ticks \
+             {stale}, overruns {overruns}",
             seq.lost, seq.duplicates, seq.out_of_order
         );
     }

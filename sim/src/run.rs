@@ -296,6 +296,10 @@ fn spawn_controller(opts: &Options, run_id: &str, profile: &Path) -> Result<Chil
                 .to_string(),
         )
         .stdin(Stdio::null());
+    if opts.realtime {
+        // A tick period without a frame is a stale tick for the controller (exo_runtime).
+        cmd.arg("--tick-timeout-us").arg("1000");
+    }
     cmd.spawn().with_context(|| {
         format!(
             "starting the controller process {}",

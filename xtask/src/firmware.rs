@@ -1,6 +1,6 @@
 //! Building the firmware images: cargo for thumbv7em in `firmware/`, then `.bin` and `.hex`.
 
-use crate::{image, paths, scenario};
+use crate::{image, paths, proof_script};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -59,13 +59,13 @@ pub struct Built {
     pub profile: PathBuf,
 }
 
-/// Builds a board's image. The QEMU image embeds the standard scenario, generated first.
+/// Builds a board's image. The QEMU image embeds the standard replay script, generated first.
 pub fn build_board(board: Board, profile: Option<&Path>) -> Result<Built> {
     match board {
         Board::Stm32 => build(board, profile, None),
         Board::Qemu => {
             let out = paths::board_out(board.name());
-            let sc = scenario::standard();
+            let sc = proof_script::standard();
             let files = sc.write(&out)?;
             build(board, profile, Some(&files))
         }
@@ -75,7 +75,7 @@ pub fn build_board(board: Board, profile: Option<&Path>) -> Result<Built> {
 /// Runs clippy (`-D warnings`) on the firmware for one board.
 pub fn clippy(board: Board) -> Result<()> {
     let files = match board {
-        Board::Qemu => Some(scenario::standard().write(&paths::board_out(board.name()))?),
+        Board::Qemu => Some(proof_script::standard().write(&paths::board_out(board.name()))?),
         Board::Stm32 => None,
     };
     let status = cargo(board, "clippy", None, files.as_ref())?
@@ -97,7 +97,7 @@ fn cargo(
     board: Board,
     subcommand: &str,
     profile: Option<&Path>,
-    replay: Option<&scenario::ScenarioFiles>,
+    replay: Option<&proof_script::ScriptFiles>,
 ) -> Result<Command> {
     let profile = match profile {
         Some(p) => p.to_path_buf(),
@@ -124,10 +124,10 @@ fn cargo(
     match replay {
         Some(f) => {
             cmd.env("EXO_REPLAY", &f.replay)
-                .env("EXO_EVENTS", &f.events);
+                .env("EXO_INJECTIONS", &f.injections);
         }
         None => {
-            cmd.env_remove("EXO_REPLAY").env_remove("EXO_EVENTS");
+            cmd.env_remove("EXO_REPLAY").env_remove("EXO_INJECTIONS");
         }
     }
     Ok(cmd)
@@ -137,7 +137,7 @@ fn cargo(
 pub fn build(
     board: Board,
     profile: Option<&Path>,
-    replay: Option<&scenario::ScenarioFiles>,
+    replay: Option<&proof_script::ScriptFiles>,
 ) -> Result<Built> {
     let mut cmd = cargo(board, "build", profile, replay)?;
     let profile = std::fs::canonicalize(match profile {

@@ -5,7 +5,7 @@
 //! - `cargo xtask fw clippy`: clippy `-D warnings` on the firmware, for both boards.
 //! - `cargo xtask fw size`: flash, static RAM and maximum stack of both images; exits non-zero
 //!   when a budget is exceeded.
-//! - `cargo xtask qemu`: the QEMU proof: a recorded scenario of walking, standing up, stairs,
+//! - `cargo xtask qemu`: the QEMU proof: a replay script of walking, standing up, stairs,
 //!   safety-envelope faults, compensation and injected overruns runs on the QEMU image and on
 //!   the host build of exo-control; every torque and diagnostics frame must match bit for bit.
 //!   Also reports the instruction count of `step` per tick and task.
@@ -19,17 +19,10 @@ mod cost;
 mod firmware;
 mod image;
 mod paths;
+mod proof_script;
 mod qemu;
 mod reference;
-mod scenario;
 mod size;
-
-/// The firmware's overrun rules, compiled here too so the host reference applies the very same.
-#[path = "../../firmware/src/overrun.rs"]
-#[allow(dead_code)]
-mod overrun;
-#[cfg(test)]
-mod overrun_tests;
 
 use anyhow::{Result, bail};
 use std::path::PathBuf;

@@ -1,7 +1,7 @@
-//! `cargo xtask qemu`: run the QEMU image over the scenario and compare with the host build.
+//! `cargo xtask qemu`: run the QEMU image over the replay script and compare with the host build.
 
 use crate::firmware::{self, Board};
-use crate::{compare, cost, paths, reference, scenario};
+use crate::{compare, cost, paths, proof_script, reference};
 use anyhow::{Context, Result, bail};
 use exo_frames::{FromBytes, TorqueFrame};
 use std::io::Read;
@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// Wall-clock limit of one QEMU run (the scenario takes a few seconds).
+/// Wall-clock limit of one QEMU run (the script takes a few seconds).
 const TIMEOUT: Duration = Duration::from_secs(300);
 
 /// What one QEMU run reported and wrote.
@@ -84,7 +84,7 @@ fn run_qemu(elf: &Path, dir: &Path, args: &[&str]) -> Result<(bool, String)> {
     Ok((status.success(), out))
 }
 
-/// Runs the image over its embedded scenario to the end.
+/// Runs the image over its embedded script to the end.
 pub fn run_image(elf: &Path, dir: &Path) -> Result<QemuRun> {
     let (ok, out) = run_qemu(elf, dir, &[])?;
     print!("{out}");
@@ -165,12 +165,12 @@ fn read(dir: &Path, name: &str) -> Result<Vec<u8>> {
 /// The whole proof. Exits with an error on the first difference.
 pub fn prove(profile: Option<&Path>) -> Result<()> {
     let out = paths::board_out(Board::Qemu.name());
-    let sc = scenario::standard();
+    let sc = proof_script::standard();
     let files = sc.write(&out)?;
     let built = firmware::build(Board::Qemu, profile, Some(&files))?;
     println!(
-        "scenario: {} frames, {} segments, {} injected overruns; profile {}",
-        sc.frames.len(),
+        "replay script: {} frames, {} segments, {} injected overruns; profile {}",
+        sc.len(),
         sc.segments.len(),
         sc.overruns(),
         built.profile.display()
@@ -210,12 +210,8 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
             host.config_bytes.len()
         );
     }
-    if run.ticks != sc.frames.len() as u64 {
-        bail!(
-            "the firmware ran {} ticks of {}",
-            run.ticks,
-            sc.frames.len()
-        );
+    if run.ticks != sc.len() as u64 {
+        bail!("the firmware ran {} ticks of {}", run.ticks, sc.len());
     }
     if run.overruns as usize != sc.overruns() {
         bail!(
@@ -238,7 +234,7 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
     println!(
         "QEMU proof: {} torque and diagnostics frames bit-identical to the host build; \
          Config bit-identical; {} overruns detected as injected; stack {} bytes running, {} at boot",
-        sc.frames.len(),
+        sc.len(),
         run.overruns,
         run.stack_bytes,
         run.boot_stack_bytes

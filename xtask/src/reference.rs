@@ -1,10 +1,14 @@
-//! The host reference: the same exo-control, built for the host, on the same frames.
+//! The host reference: the same exo-control, built for the host, on the same frames, driven
+//! by the same `exo_runtime::TickDriver` as the image: a thin adapter that replays the script
+//! and acts out its injections as the image does.
 
-use crate::overrun::OverrunSupervisor;
-use crate::scenario::{Scenario, TickEvent};
+use crate::proof_script::ProofScript;
 use anyhow::{Context, Result, bail};
 use exo_control::{Config, Controller};
 use exo_frames::{DiagnosticsFrame, FaultFlags, Phase, TorqueFrame};
+use exo_runtime::driver::StepTimer;
+use exo_runtime::replay_script::{Injection, ReplayScript};
+use exo_runtime::{Acquired, SensorInput, Telemetry, TickDriver, TickOutcome, TorqueOutput};
 use std::path::Path;
 
 /// What the host computed.
@@ -14,45 +18,72 @@ pub struct HostRun {
     pub config: Config,
     /// Its postcard encoding (the firmware reports its decoded copy re-encoded).
     pub config_bytes: Vec<u8>,
-    /// One torque frame per scenario frame, after the firmware's overrun rules.
+    /// One torque frame per script frame, after the firmware's overrun rules.
     pub torques: Vec<TorqueFrame>,
-    /// One diagnostics frame per scenario frame.
+    /// One diagnostics frame per script frame.
     pub diagnostics: Vec<DiagnosticsFrame>,
 }
 
-/// Runs the controller over the scenario as the firmware does: `stale_tick` where the frame is
-/// lost, `step` otherwise, and the overrun rules with an overrun at each overrun event (the
-/// firmware burns 1.5 ms in that tick).
-pub fn run(profile: &Path, sc: &Scenario) -> Result<HostRun> {
+/// The script as the image's sensors and outputs.
+struct Replay<'a> {
+    script: &'a ReplayScript,
+    torques: Vec<TorqueFrame>,
+    diagnostics: Vec<DiagnosticsFrame>,
+}
+
+impl SensorInput for Replay<'_> {
+    fn acquire(&mut self, tick: u64) -> Acquired {
+        let i = tick as usize;
+        match self.script.frames.get(i) {
+            None => Acquired::End,
+            Some(_) if self.script.injection_at(i) == Some(Injection::Missing) => Acquired::Missing,
+            Some(f) => Acquired::Frame(*f),
+        }
+    }
+}
+
+impl TorqueOutput for Replay<'_> {
+    fn command(&mut self, frame: &TorqueFrame) {
+        self.torques.push(*frame);
+    }
+}
+
+impl Telemetry for Replay<'_> {
+    fn record(&mut self, _: &TorqueFrame, diagnostics: &DiagnosticsFrame, _: u32) {
+        self.diagnostics.push(*diagnostics);
+    }
+}
+
+impl StepTimer for Replay<'_> {}
+
+/// Runs the controller over the script as the image does: `stale_tick` where the frame is
+/// lost, `step` otherwise, and an overrun at each overrun injection (the image burns 1.5 ms
+/// in that tick).
+pub fn run(profile: &Path, sc: &ProofScript) -> Result<HostRun> {
     let config = exo_profile::load(profile)?;
     let config_bytes = postcard::to_allocvec(&config).context("encoding the config")?;
-    let mut controller = Controller::new(&config)
+    let controller = Controller::new(&config)
         .map_err(|e| anyhow::anyhow!("profile {} rejected: {e:?}", profile.display()))?;
-    let mut supervisor = OverrunSupervisor::new();
-    let mut torques = Vec::with_capacity(sc.frames.len());
-    let mut diagnostics = Vec::with_capacity(sc.frames.len());
-    for (i, frame) in sc.frames.iter().enumerate() {
-        let event = sc.event_at(i);
-        let mut t = if event == Some(TickEvent::Missing) {
-            controller.stale_tick()
-        } else {
-            controller.step(frame)
-        };
-        supervisor.apply(&mut t);
-        torques.push(t);
-        diagnostics.push(*controller.diagnostics());
-        supervisor.end_tick(event == Some(TickEvent::Overrun));
+    let mut driver = TickDriver::new(controller);
+    let mut replay = Replay {
+        script: &sc.script,
+        torques: Vec::with_capacity(sc.len()),
+        diagnostics: Vec::with_capacity(sc.len()),
+    };
+    while driver.run_tick(&mut replay) == TickOutcome::Ran {
+        let i = driver.ticks() as usize;
+        driver.end_tick(sc.script.injection_at(i) == Some(Injection::Overrun));
     }
     Ok(HostRun {
         config,
         config_bytes,
-        torques,
-        diagnostics,
+        torques: replay.torques,
+        diagnostics: replay.diagnostics,
     })
 }
 
-/// Checks that the scenario exercises what its segments claim, on the host run.
-pub fn check_expectations(sc: &Scenario, run: &HostRun) -> Result<()> {
+/// Checks that the script exercises what its segments claim, on the host run.
+pub fn check_expectations(sc: &ProofScript, run: &HostRun) -> Result<()> {
     let compensation_on = run.config.compensation != Default::default();
     let mut problems = Vec::new();
     for seg in &sc.segments {
@@ -117,7 +148,7 @@ pub fn check_expectations(sc: &Scenario, run: &HostRun) -> Result<()> {
     }
     if !problems.is_empty() {
         bail!(
-            "the scenario does not exercise what it claims on the host build:\n  {}",
+            "the script does not exercise what it claims on the host build:\n  {}",
             problems.join("\n  ")
         );
     }

@@ -1,7 +1,7 @@
 //! `cargo xtask fw size`: flash, static RAM and stack of both images, against the budgets.
 
 use crate::firmware::{self, Board};
-use crate::{image, paths, qemu, scenario};
+use crate::{image, paths, proof_script, qemu};
 use anyhow::{Result, bail};
 use std::path::Path;
 
@@ -18,11 +18,12 @@ pub fn run(profile: Option<&Path>) -> Result<()> {
     let stm32_sizes = image::sizes(&std::fs::read(&stm32.elf)?)?;
 
     let out = paths::board_out(Board::Qemu.name());
-    let sc = scenario::standard();
+    let sc = proof_script::standard();
     let files = sc.write(&out)?;
     let qemu_img = firmware::build(Board::Qemu, profile, Some(&files))?;
     let qemu_sizes = image::sizes(&std::fs::read(&qemu_img.elf)?)?;
-    let replay = std::fs::metadata(&files.replay)?.len() + std::fs::metadata(&files.events)?.len();
+    let replay =
+        std::fs::metadata(&files.replay)?.len() + std::fs::metadata(&files.injections)?.len();
     let run = qemu::run_image(&qemu_img.elf, &out.join("size-run"))?;
     let stack = u64::from(run.stack_bytes);
     let boot_stack = u64::from(run.boot_stack_bytes);

@@ -81,6 +81,10 @@ pub struct Args {
     /// Internal: startup timeout of the controller process, ms.
     #[arg(long, hide = true, default_value_t = 10_000)]
     pub startup_timeout_ms: u64,
+    /// Internal: realtime tick period after which a missing frame is a stale tick, µs
+    /// (controller process only; 0 = lockstep).
+    #[arg(long, hide = true, default_value_t = 0)]
+    pub tick_timeout_us: u64,
 }
 
 /// Runs `exo sim`.
@@ -95,6 +99,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 profile: args.profile.clone(),
                 peer_timeout_ms: args.peer_timeout_ms,
                 startup_timeout_ms: args.startup_timeout_ms,
+                tick_timeout_us: args.tick_timeout_us,
             },
         ));
     }

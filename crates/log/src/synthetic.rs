@@ -20,6 +20,7 @@ use exo_frames::{
     DiagnosticsFrame, Fault, JOINTS, Joint, JointMode, Phase, SensorFrame, Task, TorqueFrame,
     TruthFrame,
 };
+use exo_runtime::synthetic::Pose;
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -108,18 +109,16 @@ pub fn frames(k: u64, assist: bool) -> (SensorFrame, TorqueFrame, DiagnosticsFra
     };
     let applied: [f32; JOINTS] =
         core::array::from_fn(|j| 0.2 * muscle[j] * if assist { 1.0 } else { 0.0 });
-    let sensor = SensorFrame {
-        seq: k,
-        tick: k,
+    // The sensor frame through the one frame builder (exo_runtime::synthetic).
+    let sensor = Pose {
         angle: core::array::from_fn(|j| angle[j] + noise(j)),
         velocity: core::array::from_fn(|j| velocity[j] + 10.0 * noise(j + 4)),
-        interaction_torque: core::array::from_fn(|j| muscle[j] - applied[j] + noise(j + 8)),
-        frf_heel: phases.map(|p| if p == 0 { 420.0 } else { 60.0 }),
-        frf_toe: phases.map(|p| if p == 0 { 150.0 } else { 650.0 }),
         velocity_measured: 0,
-        task: Task::Walk.code(),
-        reserved: [0; 6],
-    };
+        torque: core::array::from_fn(|j| muscle[j] - applied[j] + noise(j + 8)),
+        heel: phases.map(|p| if p == 0 { 420.0 } else { 60.0 }),
+        toe: phases.map(|p| if p == 0 { 150.0 } else { 650.0 }),
+    }
+    .frame(Task::Walk.code(), k, k);
     let modes = [
         JointMode::Active.code(),
         JointMode::Free.code(),

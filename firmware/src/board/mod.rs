@@ -1,8 +1,9 @@
 //! Board support: the hardware, reached only through small traits.
 //!
-//! The control task ([`crate::runtime`]) sees a [`Board`]: a [`SensorSource`] that yields this
-//! tick's [`SensorFrame`], [`MotorDrivers`] that take the [`TorqueFrame`], a [`Watchdog`] and
-//! a [`Telemetry`] sink. A board with discrete sensors builds its frame with [`compose`] from
+//! The control task ([`crate::runtime`]) sees a [`Board`]: the tick driver's traits from
+//! `exo_runtime` (a [`SensorInput`] that yields this tick's [`SensorFrame`], a [`TorqueOutput`]
+//! to the motor drivers, a [`Telemetry`] sink, a [`StepTimer`]), plus [`MotorDrivers`] for the
+//! fault handlers' zero torque and a [`Watchdog`]. A board with discrete sensors builds its frame with [`compose`] from
 //! the per-sensor traits [`FrfSensors`], [`JointAngleSensors`], [`TorqueSensors`] and
 //! [`TaskSelector`], so the unit conversion of each sensor lives in one place; a replaying board
 //! yields recorded frames whole (their sequence numbers included, faults and all).
@@ -10,7 +11,9 @@
 //! Exactly one board is compiled, chosen by cargo feature, and named [`Active`].
 
 use exo_control::Config;
-use exo_frames::{DiagnosticsFrame, JOINTS, LEGS, SensorFrame, TorqueFrame};
+use exo_frames::{JOINTS, LEGS, SensorFrame};
+pub use exo_runtime::driver::StepTimer;
+pub use exo_runtime::{SensorInput, Telemetry, TorqueOutput};
 
 #[cfg(feature = "board-qemu")]
 mod qemu;
@@ -51,30 +54,8 @@ pub trait TaskSelector {
     fn task(&mut self) -> u8;
 }
 
-/// What the sensors delivered for one tick.
-#[derive(Clone, Copy, Debug)]
-pub enum Acquired {
-    /// This tick's frame.
-    Frame(SensorFrame),
-    /// No frame arrived in time (the controller's `stale_tick` handles it).
-    #[cfg_attr(not(feature = "board-qemu"), allow(dead_code))]
-    Missing,
-    /// The source has ended (a finished replay).
-    #[cfg_attr(not(feature = "board-qemu"), allow(dead_code))]
-    End,
-}
-
-/// Yields the sensor frame of each tick.
-pub trait SensorSource {
-    /// The frame for tick `tick`.
-    fn acquire(&mut self, tick: u64) -> Acquired;
-}
-
-/// The motor drivers of the four joints.
-pub trait MotorDrivers {
-    /// Commands the torques of this frame.
-    fn command(&mut self, frame: &TorqueFrame);
-
+/// The motor drivers' path that works without the board value.
+pub trait MotorDrivers: TorqueOutput {
     /// Zero torque now, from any context (fault and panic handlers), without the board value:
     /// goes straight to the hardware, cannot fail, and is safe to call more than once.
     fn emergency_zero_torque();
@@ -84,13 +65,6 @@ pub trait MotorDrivers {
 pub trait Watchdog {
     /// Restarts the watchdog countdown; called once per completed tick.
     fn feed_watchdog(&mut self);
-}
-
-/// Where the results of each tick go besides the motors (a log stream, statistics).
-pub trait Telemetry {
-    /// Records one tick: the frame commanded, the controller internals, and the cost of `step`
-    /// in SysTick counts. Must not format text: it runs on the tick path.
-    fn record(&mut self, torque: &TorqueFrame, diagnostics: &DiagnosticsFrame, step_counts: u32);
 }
 
 /// The end-of-run summary.
@@ -135,7 +109,7 @@ impl HaltReason {
 }
 
 /// A whole board.
-pub trait Board: SensorSource + MotorDrivers + Watchdog + Telemetry + Sized {
+pub trait Board: SensorInput + MotorDrivers + Watchdog + Telemetry + StepTimer + Sized {
     /// The core clock SysTick counts, Hz.
     const CORE_CLOCK_HZ: u32;
 
@@ -169,6 +143,21 @@ pub trait Board: SensorSource + MotorDrivers + Watchdog + Telemetry + Sized {
     /// Reports `reason` and stops (QEMU: exits with failure; STM32: logs and waits for the
     /// watchdog reset). Callers command zero torque first.
     fn halt(reason: HaltReason) -> !;
+}
+
+/// SysTick counts since `start` (it counts down and wraps at `reload`): the boards' step timer.
+pub fn systick_elapsed(start: u32, reload: u32) -> u32 {
+    let now = cortex_m::peripheral::SYST::get_current();
+    if now <= start {
+        start - now
+    } else {
+        start + (reload + 1 - now)
+    }
+}
+
+/// SysTick reload of a 1 kHz tick on a core clock.
+pub const fn tick_reload(core_clock_hz: u32) -> u32 {
+    core_clock_hz / crate::runtime::TICK_HZ - 1
 }
 
 /// Builds a sensor frame from discrete sensors: `seq` and `tick` are the board's own count.

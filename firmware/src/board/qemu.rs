@@ -1,8 +1,8 @@
 //! QEMU board: `qemu-system-arm -machine mps2-an386 -cpu cortex-m4` (Cortex-M4F, FPU on).
 //!
-//! - Sensors replay the sequence of raw [`SensorFrame`] bytes embedded at build time
-//!   (`EXO_REPLAY`), one frame per tick, recorded `seq` anomalies included; the run ends with
-//!   the sequence.
+//! - Sensors replay the script of raw [`SensorFrame`] bytes embedded at build time
+//!   (`EXO_REPLAY`), one frame per tick, planted `seq` anomalies included, with the injections
+//!   of `EXO_INJECTIONS` acted out; the run ends with the script.
 //! - Actuators write each [`TorqueFrame`] (48 bytes) to `torques.bin` in QEMU's working
 //!   directory through semihosting; the [`DiagnosticsFrame`] of each tick goes to
 //!   `diagnostics.bin` and the cost of `step` (SysTick counts, little-endian `u32`) to
@@ -15,24 +15,21 @@
 //!   [`calibrate`] measures that ratio at boot with a loop of known length.
 
 use super::{
-    Acquired, Board, HaltReason, MotorDrivers, SensorSource, Telemetry, TickReport, Watchdog,
+    Board, HaltReason, MotorDrivers, SensorInput, StepTimer, Telemetry, TickReport, TorqueOutput,
+    Watchdog,
 };
 use core::sync::atomic::{AtomicUsize, Ordering};
 use cortex_m::peripheral::SYST;
 use cortex_m_semihosting::{debug, hprintln, nr};
 use exo_control::Config;
-use exo_frames::{
-    DiagnosticsFrame, FromBytes, IntoBytes, JOINTS, JointMode, SensorFrame, TorqueFrame,
-};
+use exo_frames::{DiagnosticsFrame, IntoBytes, JOINTS, JointMode, TorqueFrame};
+use exo_runtime::Acquired;
+use exo_runtime::replay_script::{FrameCursor, Injection, InjectionCursor};
 
 /// The replayed sensor sequence (whole frames: `build.rs` checks the length).
 static REPLAY: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/replay.bin"));
-/// Test events: little-endian `u32` pairs (tick, kind), ascending by tick (`build.rs` checks).
-static EVENTS: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/events.bin"));
-/// Event kind: burn 1.5 ms after commanding the torque, so the tick overruns.
-const EVENT_OVERRUN: u32 = 1;
-/// Event kind: the tick's sensor frame does not arrive (it is dropped from the replay).
-const EVENT_MISSING: u32 = 2;
+/// The faults to inject, in `exo_runtime::replay_script`'s format (`build.rs` checks it).
+static INJECTIONS: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/injections.bin"));
 
 /// Loops burnt at an overrun event: 1.5 M instructions, 1.5 ms at `-icount shift=0`.
 const OVERRUN_BURN_LOOPS: u32 = 750_000;
@@ -71,10 +68,10 @@ const WATCHDOG_COUNTS: u32 = 25_000_000 / 1000 * 5;
 /// The QEMU mps2-an386 board.
 #[derive(Debug)]
 pub struct QemuBoard {
-    /// Next replay frame.
-    next: usize,
-    /// Next entry of [`EVENTS`].
-    event_next: usize,
+    /// The replay.
+    frames: FrameCursor<'static>,
+    /// The injections.
+    injections: InjectionCursor<'static>,
     /// The fault to provoke, if any.
     test_fault: Option<TestFault>,
     diagnostics_fd: Option<usize>,
@@ -171,52 +168,37 @@ fn parse_test_fault(cmdline: &[u8]) -> Option<TestFault> {
     })
 }
 
-impl QemuBoard {
-    /// The event of kind `kind` at `tick`, consumed if present. Events are sorted by tick and
-    /// each tick is visited once, in order, so a cursor suffices.
-    fn take_event(&mut self, tick: u64, kind: u32) -> bool {
-        let at = self.event_next * 8;
-        let Some(pair) = EVENTS.get(at..at + 8) else {
-            return false;
-        };
-        let word = |i: usize| u32::from_le_bytes([pair[i], pair[i + 1], pair[i + 2], pair[i + 3]]);
-        if u64::from(word(0)) == tick && word(4) == kind {
-            self.event_next += 1;
-            true
-        } else {
-            false
-        }
-    }
-}
-
-impl SensorSource for QemuBoard {
+impl SensorInput for QemuBoard {
     fn acquire(&mut self, tick: u64) -> Acquired {
-        let size = core::mem::size_of::<SensorFrame>();
-        let Some(start) = self.next.checked_mul(size) else {
+        let Some(frame) = self.frames.next_frame() else {
             return Acquired::End;
         };
-        let Some(bytes) = REPLAY.get(start..start + size) else {
-            return Acquired::End;
-        };
-        self.next += 1;
-        if self.take_event(tick, EVENT_MISSING) {
+        if self.injections.take(tick, Injection::Missing) {
             return Acquired::Missing;
         }
-        match SensorFrame::read_from_bytes(bytes) {
-            Ok(f) => Acquired::Frame(f),
-            Err(_) => Acquired::Missing,
-        }
+        Acquired::Frame(frame)
     }
 }
 
-impl MotorDrivers for QemuBoard {
+impl StepTimer for QemuBoard {
+    fn start(&mut self) -> u32 {
+        SYST::get_current()
+    }
+    fn stop(&mut self, start: u32) -> u32 {
+        super::systick_elapsed(start, super::tick_reload(Self::CORE_CLOCK_HZ))
+    }
+}
+
+impl TorqueOutput for QemuBoard {
     fn command(&mut self, frame: &TorqueFrame) {
         let fd = TORQUE_FD.load(Ordering::Relaxed);
         if fd != usize::MAX {
             write_all(fd, frame.as_bytes());
         }
     }
+}
 
+impl MotorDrivers for QemuBoard {
     fn emergency_zero_torque() {
         // The "motors" are the torque file: the last frame in it is a zero, all-safe frame
         // with a zero seq, which the host comparison reports as a difference.
@@ -267,8 +249,8 @@ impl Board for QemuBoard {
         let mut buf = [0u8; 128];
         let test_fault = parse_test_fault(command_line(&mut buf));
         Self {
-            next: 0,
-            event_next: 0,
+            frames: FrameCursor::new(REPLAY),
+            injections: InjectionCursor::new(INJECTIONS),
             test_fault,
             diagnostics_fd: open_write(b"diagnostics.bin\0"),
             cost_fd: open_write(b"cost.bin\0"),
@@ -290,7 +272,7 @@ impl Board for QemuBoard {
         hprintln!(
             "exo-fw boot board=mps2-an386 frames={} config_bytes={} calib_10k={} calib_20k={} \
              controller_bytes={} test_fault={:?}",
-            REPLAY.len() / core::mem::size_of::<SensorFrame>(),
+            FrameCursor::new(REPLAY).len(),
             crate::embedded_config::CONFIG_BYTES.len(),
             short,
             long,
@@ -302,7 +284,7 @@ impl Board for QemuBoard {
     fn idle() {}
 
     fn injection_point(&mut self, tick: u64) {
-        if self.take_event(tick, EVENT_OVERRUN) {
+        if self.injections.take(tick, Injection::Overrun) {
             spin(OVERRUN_BURN_LOOPS);
         }
         match self.test_fault {

@@ -24,13 +24,14 @@
 //! drivers disabled. Logs: defmt over RTT, only from `idle` and the halt paths.
 
 use super::{
-    Acquired, Board, FrfSensors, HaltReason, JointAngleSensors, MotorDrivers, SensorSource,
-    TaskSelector, Telemetry, TickReport, TorqueSensors, Watchdog, compose,
+    Board, FrfSensors, HaltReason, JointAngleSensors, MotorDrivers, SensorInput, StepTimer,
+    TaskSelector, Telemetry, TickReport, TorqueOutput, TorqueSensors, Watchdog, compose,
 };
 use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::SYST;
 use exo_control::Config;
 use exo_frames::{DiagnosticsFrame, JOINTS, LEGS, TorqueFrame};
+use exo_runtime::Acquired;
 use stm32f4xx_hal::adc::Adc;
 use stm32f4xx_hal::adc::config::{AdcConfig, Clock, SampleTime};
 use stm32f4xx_hal::gpio::{
@@ -148,7 +149,7 @@ impl TaskSelector for Discovery {
     }
 }
 
-impl SensorSource for Discovery {
+impl SensorInput for Discovery {
     fn acquire(&mut self, tick: u64) -> Acquired {
         // Blocking conversions cannot miss: every tick has its frame.
         self.seq = self.seq.wrapping_add(1);
@@ -165,14 +166,25 @@ fn duty_for(torque: f32, max_duty: u16) -> u16 {
     (fraction * f32::from(max_duty)) as u16
 }
 
-impl MotorDrivers for Discovery {
+impl StepTimer for Discovery {
+    fn start(&mut self) -> u32 {
+        SYST::get_current()
+    }
+    fn stop(&mut self, start: u32) -> u32 {
+        super::systick_elapsed(start, super::tick_reload(Self::CORE_CLOCK_HZ))
+    }
+}
+
+impl TorqueOutput for Discovery {
     fn command(&mut self, frame: &TorqueFrame) {
         for (ch, t) in self.pwm.iter_mut().zip(frame.torque) {
             ch.set_duty(duty_for(t, self.max_duty));
         }
         self.enable.set_high();
     }
+}
 
+impl MotorDrivers for Discovery {
     fn emergency_zero_torque() {
         // SAFETY: stealing the register blocks is sound here: this runs in a fault or panic
         // handler that never returns to the code owning them, and each access is a single

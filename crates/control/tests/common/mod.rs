@@ -57,13 +57,6 @@ pub fn phase(out: &TorqueFrame, leg: Leg) -> Phase {
     Phase::from_code(out.phase[leg as usize]).expect("valid phase code")
 }
 
-/// A frame with the given task, angles and FRF (heel, toe) per foot.
-pub fn frame(task: Task, angle: [f32; 4], heel: [f32; 2], toe: [f32; 2]) -> SensorFrame {
-    SensorFrame {
-        angle,
-        frf_heel: heel,
-        frf_toe: toe,
-        task: task.code(),
-        ..SensorFrame::default()
-    }
-}
+/// A frame with the given task, angles and FRF (heel, toe) per foot: the one synthetic frame
+/// builder, `exo_runtime::synthetic`.
+pub use exo_runtime::synthetic::frame;
