@@ -24,6 +24,6 @@ pub fn impedance_torque<K: JointKind>(
     let phi = c.gravity_sign * angle + c.gravity_hip_coupling * hip_angle + c.gravity_offset;
     (c.inertia - c.virtual_inertia) * acceleration
         + (c.viscous - c.virtual_viscous) * velocity
-        + (c.gravity - c.virtual_gravity) * c.gravity_sign * libm::sinf(phi)
+        + (c.gravity - c.virtual_gravity) * c.gravity_sign * super::sine::sin(phi)
         + (c.coulomb - c.virtual_coulomb) * libm::tanhf(velocity / c.coulomb_smoothing)
 }

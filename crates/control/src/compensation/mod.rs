@@ -30,6 +30,7 @@ pub mod estimator;
 pub mod impedance;
 pub mod inertia;
 pub mod observer;
+pub mod sine;
 
 pub use config::{
     AdmittanceConfig, CompensationConfig, CompensationConfigError, EstimateSource, EstimatorConfig,
