@@ -35,6 +35,11 @@ fn main() {
     if stm32 {
         println!("cargo:rustc-link-arg=-Tdefmt.x");
     }
+    if qemu {
+        // cortex-m-rt's `device` feature: the QEMU board defines its own interrupt vectors
+        // (board/qemu.rs) and has no handler names to PROVIDE.
+        write(&out.join("device.x"), b"/* interrupt vectors: firmware/src/board/qemu.rs */\n");
+    }
 
     embed_profile(&manifest, &out);
     if qemu {

@@ -10,9 +10,6 @@ use exo_control::Config;
 /// The postcard encoding of the profile, as produced by `build.rs`.
 pub static CONFIG_BYTES: &[u8] = CONFIG;
 const CONFIG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/config.postcard"));
-/// Length of [`CONFIG_BYTES`], for buffers that hold a re-encoding.
-#[cfg_attr(not(feature = "board-qemu"), allow(dead_code))]
-pub const CONFIG_LEN: usize = CONFIG.len();
 
 /// Decodes the compiled-in configuration (already validated by `build.rs`; checked again by
 /// `Controller::new`).

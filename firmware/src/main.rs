@@ -18,9 +18,12 @@
 #![no_main]
 
 mod board;
+mod cell;
 mod embedded_config;
 mod runtime;
 mod stack;
+#[cfg(feature = "board-qemu")]
+mod telemetry;
 
 use board::{Board, MotorDrivers};
 use cortex_m_rt::{ExceptionFrame, entry, exception};
@@ -39,7 +42,7 @@ fn main() -> ! {
     // the depth of the running image (main + the tick), reported apart from the boot's.
     let boot_stack = stack::high_water_mark();
     stack::repaint_below_sp();
-    runtime::run(core.SYST, boot_stack)
+    runtime::run(core.SYST, core.SCB, boot_stack)
 }
 
 /// Brings the board up, decodes the compiled-in configuration and hands the application to
@@ -47,7 +50,13 @@ fn main() -> ! {
 #[inline(never)]
 fn boot(syst: &mut cortex_m::peripheral::SYST) {
     let mut board = board::Active::init();
-    let config = match embedded_config::load() {
+    // Processor-in-the-loop: the host's profile, uploaded over the link; else the one compiled
+    // in. Either is checked again by `Controller::new`.
+    let decoded = match board.receive_profile() {
+        Some(bytes) => postcard::from_bytes(bytes),
+        None => embedded_config::load(),
+    };
+    let config = match decoded {
         Ok(c) => c,
         Err(_) => board.fail(board::HaltReason::Config),
     };

@@ -1,13 +1,17 @@
 //! The 1 kHz task: acquire, step, command, supervise.
 //!
-//! The task is the SysTick exception, reloaded every 1 ms of the core clock. The whole tick runs
-//! in the handler; `main` only idles (`wfi`). Keeping one interrupt and no other work makes the
-//! tick's timing depend on nothing but the tick itself, and lets the overrun test be exact: the
-//! SysTick exception is pending again at the end of a tick exactly when the next tick was due.
+//! The task is the SysTick exception, at the highest configurable priority (0), reloaded every
+//! 1 ms of the core clock; under processor-in-the-loop the SysTick timer does not interrupt
+//! and the link's receive handler pends the exception once per sensor frame instead. The whole
+//! tick runs in the handler; `main` only idles (`wfi`). The link's interrupts run at a lower
+//! priority, so the tick preempts them and they add nothing to its timing; the tick owns its
+//! state outright ([`HandlerCell`]), so no critical section masks interrupts around it. The
+//! overrun test stays exact: the SysTick exception is pending again at the end of a tick
+//! exactly when the next tick was due (or, frame-paced, its frame already arrived).
 
 use crate::board::{Board, TickReport};
-use core::cell::RefCell;
-use cortex_m::interrupt::Mutex;
+use crate::cell::HandlerCell;
+use cortex_m::peripheral::scb::SystemHandler;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::{SCB, SYST};
 use exo_control::Controller;
@@ -28,32 +32,38 @@ pub struct App<B: Board> {
 
 /// The application, owned by the SysTick handler once `main` has put it here. Borrowed in place
 /// each tick (never moved out), so the ~3 KB controller is not copied onto the handler's stack.
-static APP: Mutex<RefCell<Option<App<crate::board::Active>>>> = Mutex::new(RefCell::new(None));
+static APP: HandlerCell<App<crate::board::Active>> = HandlerCell::new();
 
 /// Hands the application to the control task (before [`run`] starts it).
 pub fn install(board: crate::board::Active, controller: Controller) {
-    cortex_m::interrupt::free(|cs| {
-        *APP.borrow(cs).borrow_mut() = Some(App {
-            board,
-            driver: TickDriver::new(controller),
-            boot_stack: 0,
-        });
+    APP.install(App {
+        board,
+        driver: TickDriver::new(controller),
+        boot_stack: 0,
     });
 }
 
 /// Starts the 1 kHz task and idles; never returns. `boot_stack` is the stack the boot used
 /// (reported at the end of a QEMU run).
-pub fn run(mut syst: SYST, boot_stack: u32) -> ! {
+pub fn run(mut syst: SYST, mut scb: SCB, boot_stack: u32) -> ! {
     let reload = crate::board::tick_reload(<crate::board::Active as Board>::CORE_CLOCK_HZ);
-    cortex_m::interrupt::free(|cs| {
-        if let Some(app) = APP.borrow(cs).borrow_mut().as_mut() {
+    // SAFETY: the tick's handler is not running yet (SysTick is off), and SysTick alone runs at
+    // this priority: raising it breaks no priority-based critical section.
+    unsafe { scb.set_priority(SystemHandler::SysTick, 0) };
+    // SAFETY: SysTick is still off: nothing else touches the application.
+    unsafe {
+        APP.with(|app| {
             app.boot_stack = boot_stack;
-        }
-    });
+            app.board.start_link();
+        });
+    }
     syst.set_clock_source(SystClkSource::Core);
     syst.set_reload(reload);
     syst.clear_current();
-    syst.enable_interrupt();
+    if !<crate::board::Active as Board>::frame_paced() {
+        syst.enable_interrupt();
+    }
+    // Frame-paced, the counter still runs: it times `step`.
     syst.enable_counter();
     loop {
         <crate::board::Active as Board>::idle();
@@ -61,19 +71,18 @@ pub fn run(mut syst: SYST, boot_stack: u32) -> ! {
     }
 }
 
-/// Body of the SysTick handler: one tick. The critical section costs a `cpsid`/`cpsie` pair;
-/// SysTick is the only interrupt, and NMI/HardFault are not masked by it.
+/// Body of the SysTick handler: one tick.
 pub fn run_tick() {
-    cortex_m::interrupt::free(|cs| {
-        if let Some(app) = APP.borrow(cs).borrow_mut().as_mut() {
-            app.tick();
-        }
-    });
+    // SAFETY: called only from the SysTick handler, which owns APP and does not preempt itself.
+    unsafe {
+        APP.with(|app| app.tick());
+    }
 }
 
 impl<B: Board> App<B> {
     /// One tick. Nothing here formats text: logs are the board's business, off the tick path.
     fn tick(&mut self) {
+        self.board.tick_entry();
         if self.driver.run_tick(&mut self.board) == TickOutcome::Ended {
             // The sensor source has ended (the QEMU replay): report and stop.
             let report = TickReport {

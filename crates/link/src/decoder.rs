@@ -39,6 +39,9 @@ pub struct Decoder<const N: usize = MAX_ENCODED> {
     /// Skipping to the next delimiter after an overflow.
     skipping: bool,
     last_seq: Option<u16>,
+    /// Type, link_seq and end of the payload of the last intact frame, while its bytes are
+    /// still in the buffer.
+    last: Option<(u8, u16, usize)>,
     stats: LinkStats,
 }
 
@@ -56,6 +59,7 @@ impl<const N: usize> Decoder<N> {
             len: 0,
             skipping: false,
             last_seq: None,
+            last: None,
             stats: LinkStats {
                 frames: 0,
                 bad_crc: 0,
@@ -72,10 +76,22 @@ impl<const N: usize> Decoder<N> {
         &self.stats
     }
 
+    /// The last intact frame again, until the next byte arrives (for a caller that must keep
+    /// the payload beyond the borrow of [`Decoder::push`]).
+    pub fn last_frame(&self) -> Option<FrameRef<'_>> {
+        let (msg_type, link_seq, end) = self.last?;
+        Some(FrameRef {
+            msg_type,
+            link_seq,
+            payload: self.buf.get(HEADER_BYTES..end)?,
+        })
+    }
+
     /// Feeds one byte; returns a frame when this byte completed an intact one. The frame
     /// borrows the receiver until the next call.
     pub fn push(&mut self, byte: u8) -> Option<FrameRef<'_>> {
         if byte != 0 {
+            self.last = None;
             if self.skipping {
                 return None;
             }
@@ -130,6 +146,7 @@ impl<const N: usize> Decoder<N> {
             }
         }
         self.last_seq = Some(link_seq);
+        self.last = Some((self.buf[1], link_seq, body));
         self.stats.frames = self.stats.frames.saturating_add(1);
         Some(FrameRef {
             msg_type: self.buf[1],

@@ -16,6 +16,8 @@ pub use exo_runtime::driver::StepTimer;
 pub use exo_runtime::{SensorInput, Telemetry, TorqueOutput};
 
 #[cfg(feature = "board-qemu")]
+mod cmsdk_uart;
+#[cfg(feature = "board-qemu")]
 mod qemu;
 #[cfg(feature = "board-stm32")]
 mod stm32;
@@ -115,6 +117,25 @@ pub trait Board: SensorInput + MotorDrivers + Watchdog + Telemetry + StepTimer +
 
     /// Sets up clocks, pins, drivers (torque off) and the watchdog.
     fn init() -> Self;
+
+    /// The subject profile the host uploads at boot (postcard bytes), if this board takes it
+    /// over the link (processor-in-the-loop); `None`: the profile compiled in.
+    fn receive_profile(&mut self) -> Option<&'static [u8]> {
+        None
+    }
+
+    /// True if a tick runs per sensor frame received (processor-in-the-loop) instead of on the
+    /// SysTick timer.
+    fn frame_paced() -> bool {
+        false
+    }
+
+    /// Starts the link's interrupts, below the tick's priority (called once, just before the
+    /// tick starts). Nothing by default.
+    fn start_link(&mut self) {}
+
+    /// Called first thing in every tick (the QEMU board measures the start latency here).
+    fn tick_entry(&mut self) {}
 
     /// Logs what the image runs with, once at boot (off the tick path). `syst` is free to use:
     /// the 1 kHz task has not started.

@@ -10,6 +10,15 @@
 //!   `config.bin`, so the host can check the image runs the very same `Config`.
 //! - The watchdog is the AN386's CMSDK APB watchdog at `0x4000_8000`: its first expiry raises
 //!   NMI (handled in `main.rs`: zero torque, report, exit with failure), a second one resets.
+//! - UART0 (CMSDK APB UART, [`super::cmsdk_uart`]) carries the exo link (`exo-link`):
+//!   telemetry out (sensor, torque, diagnostics frames every `telemetry=N`-th tick, events),
+//!   host messages in, through interrupts below the tick's priority ([`crate::telemetry`]).
+//! - `mode=pil` on the semihosting command line: processor-in-the-loop. The image announces
+//!   itself (`Hello`), takes the subject profile from the host (`Profile`, echoed back
+//!   re-encoded), then ticks once per sensor frame received (the receive interrupt pends the
+//!   SysTick exception; the SysTick timer itself does not interrupt), answering each with its
+//!   torque and diagnostics frames, until the host sends `Stop`. No watchdog in this mode: the
+//!   pace is the host's, not the image's.
 //! - The core clock (and so SysTick) is the AN386's 25 MHz. With `-icount shift=0` QEMU's
 //!   virtual clock advances 1 ns per instruction, so one SysTick count is 40 instructions;
 //!   [`calibrate`] measures that ratio at boot with a loop of known length.
@@ -18,11 +27,17 @@ use super::{
     Board, HaltReason, MotorDrivers, SensorInput, StepTimer, Telemetry, TickReport, TorqueOutput,
     Watchdog,
 };
-use core::sync::atomic::{AtomicUsize, Ordering};
+use super::cmsdk_uart as uart;
+use crate::cell::{HandlerCell, TakeOnce};
+use crate::telemetry::{self, Receiver, Record, Sender, SensorFrames, Transmitter};
+use core::sync::atomic::{AtomicBool, AtomicU32, AtomicUsize, Ordering};
+use cortex_m::peripheral::NVIC;
 use cortex_m::peripheral::SYST;
 use cortex_m_semihosting::{debug, hprintln, nr};
 use exo_control::Config;
-use exo_frames::{DiagnosticsFrame, IntoBytes, JOINTS, JointMode, TorqueFrame};
+use exo_frames::{DiagnosticsFrame, IntoBytes, JOINTS, JointMode, SensorFrame, TorqueFrame};
+use exo_link::message::{Hello, board, pacing};
+use exo_link::{Decoder, Message, MessageType};
 use exo_runtime::Acquired;
 use exo_runtime::replay_script::{FrameCursor, Injection, InjectionCursor};
 
@@ -49,6 +64,81 @@ enum TestFault {
 
 /// Semihosting file of the torque frames; kept where the fault handlers can reach it.
 static TORQUE_FD: AtomicUsize = AtomicUsize::new(usize::MAX);
+/// Processor-in-the-loop mode (`mode=pil`).
+static PIL: AtomicBool = AtomicBool::new(false);
+/// Ticks run (for the end-of-run report of a processor-in-the-loop run, ended from `idle`).
+static TICKS: AtomicU32 = AtomicU32::new(0);
+/// Overruns counted, for the same report.
+static OVERRUNS: AtomicU32 = AtomicU32::new(0);
+/// The link's transmitter, owned by the UART0 transmit interrupt.
+static TRANSMITTER: HandlerCell<Transmitter> = HandlerCell::new();
+/// The link's receiver, owned by the UART0 receive interrupt.
+static RECEIVER: HandlerCell<Receiver> = HandlerCell::new();
+/// Priority of the link's interrupts: below the tick (SysTick at 0, the highest), so the tick
+/// preempts them and they never delay it.
+const LINK_PRIORITY: u8 = 0x80;
+
+/// The AN386's 32 external interrupts: UART0 receive (0) and transmit (1); the rest unused.
+#[unsafe(link_section = ".vector_table.interrupts")]
+#[unsafe(no_mangle)]
+static __INTERRUPTS: [unsafe extern "C" fn(); 32] = {
+    let mut v: [unsafe extern "C" fn(); 32] = [DefaultHandler; 32];
+    v[0] = UART0RX;
+    v[1] = UART0TX;
+    v
+};
+
+unsafe extern "C" {
+    /// cortex-m-rt's handler of unexpected interrupts.
+    fn DefaultHandler();
+}
+
+/// UART0 receive: bytes into the link's decoder; a complete sensor frame pends the tick
+/// (processor-in-the-loop).
+#[allow(non_snake_case)] // the vector's name
+extern "C" fn UART0RX() {
+    // SAFETY: this handler owns RECEIVER (installed before its interrupt was enabled).
+    unsafe {
+        RECEIVER.with(|rx| {
+            while let Some(b) = uart::try_read() {
+                if rx.push(b) == telemetry::Received::Sensor && PIL.load(Ordering::Relaxed) {
+                    cortex_m::peripheral::SCB::set_pendst();
+                }
+            }
+        });
+    }
+    uart::clear_rx();
+    // The transmitter may have replies to send.
+    NVIC::pend(uart::Irq::Tx);
+}
+
+/// UART0 transmit: the next bytes of the queued records, while the UART takes them.
+#[allow(non_snake_case)] // the vector's name
+extern "C" fn UART0TX() {
+    uart::clear_tx();
+    // SAFETY: this handler owns TRANSMITTER (installed before its interrupt was enabled).
+    unsafe {
+        TRANSMITTER.with(|tx| {
+            while !uart::tx_full() {
+                match tx.next_byte() {
+                    Some(b) => {
+                        let _ = uart::try_write(b);
+                    }
+                    None => break,
+                }
+            }
+        });
+    }
+}
+
+/// Writes a message with the polled UART (boot, before the interrupts are on).
+fn send_polled(msg: &Message<'_>, link_seq: u16, buf: &mut [u8]) {
+    if let Ok(n) = msg.encode(link_seq, buf) {
+        for b in &buf[..n] {
+            uart::write_blocking(*b);
+        }
+    }
+}
 
 /// CMSDK APB watchdog registers (ARM DDI 0479, §4.5).
 mod wdog {
@@ -66,16 +156,24 @@ mod wdog {
 const WATCHDOG_COUNTS: u32 = 25_000_000 / 1000 * 5;
 
 /// The QEMU mps2-an386 board.
-#[derive(Debug)]
 pub struct QemuBoard {
     /// The replay.
-    frames: FrameCursor<'static>,
+    replay: FrameCursor<'static>,
     /// The injections.
     injections: InjectionCursor<'static>,
     /// The fault to provoke, if any.
     test_fault: Option<TestFault>,
     diagnostics_fd: Option<usize>,
     cost_fd: Option<usize>,
+    latency_fd: Option<usize>,
+    /// The tick's end of the link's transmit queue.
+    telemetry: Option<Sender>,
+    /// Received sensor frames (processor-in-the-loop).
+    frames: Option<SensorFrames>,
+    /// SysTick counts from the tick's due time to its start (timer pacing).
+    entry_latency: u32,
+    /// This tick's sensor frame, for telemetry.
+    last_sensor: Option<SensorFrame>,
 }
 
 /// Opens (creating or truncating) a host file for binary writing; `name` ends in a NUL.
@@ -147,6 +245,26 @@ fn command_line(buf: &mut [u8]) -> &[u8] {
     &buf[..len]
 }
 
+/// True if `word` is one of the command line's words.
+fn has_word(cmdline: &[u8], word: &[u8]) -> bool {
+    cmdline.split(|b| *b == b' ').any(|w| w == word)
+}
+
+/// The decimal number after `prefix` in one of the command line's words.
+fn parse_number(cmdline: &[u8], prefix: &[u8]) -> Option<u64> {
+    cmdline.split(|b| *b == b' ').find_map(|w| {
+        let digits = w.strip_prefix(prefix)?;
+        let mut n: u64 = 0;
+        for d in digits {
+            if !d.is_ascii_digit() {
+                return None;
+            }
+            n = n.checked_mul(10)?.checked_add(u64::from(d - b'0'))?;
+        }
+        (!digits.is_empty()).then_some(n)
+    })
+}
+
 /// Finds `fault=hang@N`, `fault=hardfault@N` or `fault=panic@N` among the command line's words.
 fn parse_test_fault(cmdline: &[u8]) -> Option<TestFault> {
     cmdline.split(|b| *b == b' ').find_map(|word| {
@@ -168,14 +286,31 @@ fn parse_test_fault(cmdline: &[u8]) -> Option<TestFault> {
     })
 }
 
+impl core::fmt::Debug for QemuBoard {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("QemuBoard")
+            .field("test_fault", &self.test_fault)
+            .finish_non_exhaustive()
+    }
+}
+
 impl SensorInput for QemuBoard {
     fn acquire(&mut self, tick: u64) -> Acquired {
-        let Some(frame) = self.frames.next_frame() else {
+        if PIL.load(Ordering::Relaxed) {
+            // Ticks run only when a frame arrived; a tick without one is a stale tick.
+            return match self.frames.as_mut().and_then(|q| q.dequeue()) {
+                Some(f) => Acquired::Frame(f),
+                None => Acquired::Missing,
+            };
+        }
+        let Some(frame) = self.replay.next_frame() else {
             return Acquired::End;
         };
         if self.injections.take(tick, Injection::Missing) {
+            self.last_sensor = None;
             return Acquired::Missing;
         }
+        self.last_sensor = Some(frame);
         Acquired::Frame(frame)
     }
 }
@@ -225,12 +360,33 @@ impl Watchdog for QemuBoard {
 }
 
 impl Telemetry for QemuBoard {
-    fn record(&mut self, _torque: &TorqueFrame, diagnostics: &DiagnosticsFrame, step_counts: u32) {
+    fn record(&mut self, torque: &TorqueFrame, diagnostics: &DiagnosticsFrame, step_counts: u32) {
         if let Some(fd) = self.diagnostics_fd {
             write_all(fd, diagnostics.as_bytes());
         }
         if let Some(fd) = self.cost_fd {
             write_all(fd, &step_counts.to_le_bytes());
+        }
+        if let Some(fd) = self.latency_fd {
+            write_all(fd, &self.entry_latency.to_le_bytes());
+        }
+        TICKS.fetch_add(1, Ordering::Relaxed);
+        if torque.faults & exo_frames::Fault::Overrun.bit() != 0 {
+            OVERRUNS.fetch_add(1, Ordering::Relaxed);
+        }
+        let every = telemetry::DECIMATION.load(Ordering::Relaxed);
+        if let Some(tx) = self.telemetry.as_mut()
+            && every > 0
+            && diagnostics.tick % u64::from(every) == 0
+        {
+            // A board's telemetry carries its sensor frames; under processor-in-the-loop the
+            // host sent them.
+            if let Some(sensor) = self.last_sensor.take().filter(|_| !PIL.load(Ordering::Relaxed)) {
+                tx.send(Record::Sensor(sensor));
+            }
+            tx.send(Record::Torque(*torque));
+            tx.send(Record::Diagnostics(*diagnostics));
+            NVIC::pend(uart::Irq::Tx);
         }
     }
 }
@@ -242,31 +398,94 @@ impl Board for QemuBoard {
         if let Some(fd) = open_write(b"torques.bin\0") {
             TORQUE_FD.store(fd, Ordering::Relaxed);
         }
-        reg_write(wdog::LOCK, wdog::UNLOCK_KEY);
-        reg_write(wdog::LOAD, WATCHDOG_COUNTS);
-        reg_write(wdog::CONTROL, wdog::INTEN_RESEN);
-        reg_write(wdog::LOCK, 0);
         let mut buf = [0u8; 128];
-        let test_fault = parse_test_fault(command_line(&mut buf));
+        let cmdline = command_line(&mut buf);
+        let test_fault = parse_test_fault(cmdline);
+        let pil = has_word(cmdline, b"mode=pil");
+        if !pil {
+            reg_write(wdog::LOCK, wdog::UNLOCK_KEY);
+            reg_write(wdog::LOAD, WATCHDOG_COUNTS);
+            reg_write(wdog::CONTROL, wdog::INTEN_RESEN);
+            reg_write(wdog::LOCK, 0);
+        }
+        PIL.store(pil, Ordering::Relaxed);
+        if let Some(n) = parse_number(cmdline, b"telemetry=") {
+            telemetry::DECIMATION.store(n as u32, Ordering::Relaxed);
+        }
+        uart::init();
+        let (telemetry, frames) = match telemetry::split() {
+            Some((sender, transmitter, receiver, frames)) => {
+                TRANSMITTER.install(transmitter);
+                RECEIVER.install(receiver);
+                (Some(sender), Some(frames))
+            }
+            None => (None, None),
+        };
         Self {
-            frames: FrameCursor::new(REPLAY),
+            replay: FrameCursor::new(REPLAY),
             injections: InjectionCursor::new(INJECTIONS),
             test_fault,
             diagnostics_fd: open_write(b"diagnostics.bin\0"),
             cost_fd: open_write(b"cost.bin\0"),
+            latency_fd: (!pil).then(|| open_write(b"latency.bin\0")).flatten(),
+            telemetry,
+            frames,
+            entry_latency: 0,
+            last_sensor: None,
         }
     }
 
-    fn boot_report(&mut self, config: &Config, syst: &mut SYST) {
-        // Exactly the embedded length: a re-encoding of another length is itself a mismatch.
-        let mut buf = [0u8; crate::embedded_config::CONFIG_LEN];
-        match postcard::to_slice(config, &mut buf) {
-            Ok(bytes) => {
-                if let Some(fd) = open_write(b"config.bin\0") {
-                    write_all(fd, bytes);
-                }
+    fn receive_profile(&mut self) -> Option<&'static [u8]> {
+        if !PIL.load(Ordering::Relaxed) {
+            return None;
+        }
+        let mut wire = [0u8; 32];
+        let hello = Hello {
+            board: board::QEMU_AN386,
+            pacing: pacing::FRAME,
+            decimation: telemetry::DECIMATION.load(Ordering::Relaxed) as u16,
+            core_clock_hz: Self::CORE_CLOCK_HZ,
+        };
+        send_polled(&Message::Hello(hello), 0, &mut wire);
+        // Polled: the link's interrupts start with the tick. The profile is the first message;
+        // anything else before it is skipped (and counted by the decoder).
+        static DECODER: TakeOnce<Decoder<{ exo_link::MAX_ENCODED }>> =
+            TakeOnce::new(Decoder::new());
+        let decoder: &'static mut Decoder<{ exo_link::MAX_ENCODED }> = DECODER.take()?;
+        loop {
+            let Some(b) = uart::try_read() else {
+                continue;
+            };
+            if decoder
+                .push(b)
+                .is_some_and(|f| f.msg_type == MessageType::Profile.code())
+            {
+                break;
             }
+        }
+        let decoder: &'static Decoder<{ exo_link::MAX_ENCODED }> = decoder;
+        decoder.last_frame().map(|f| f.payload)
+    }
+
+    fn boot_report(&mut self, config: &Config, syst: &mut SYST) {
+        // Statics, not locals: the boot's stack stays small.
+        static ENCODED: TakeOnce<[u8; exo_link::MAX_PAYLOAD]> =
+            TakeOnce::new([0; exo_link::MAX_PAYLOAD]);
+        static WIRE: TakeOnce<[u8; exo_link::MAX_ENCODED]> =
+            TakeOnce::new([0; exo_link::MAX_ENCODED]);
+        let (Some(buf), Some(wire)) = (ENCODED.take(), WIRE.take()) else {
+            self.fail(HaltReason::Config)
+        };
+        let bytes = match postcard::to_slice(config, buf) {
+            Ok(bytes) => bytes,
             Err(_) => self.fail(HaltReason::Config),
+        };
+        if PIL.load(Ordering::Relaxed) {
+            // The profile the image runs, re-encoded from its decoded copy: the host compares it
+            // with what it sent, bit for bit.
+            send_polled(&Message::Profile(bytes), 1, wire);
+        } else if let Some(fd) = open_write(b"config.bin\0") {
+            write_all(fd, bytes);
         }
         let (short, long) = calibrate(syst);
         hprintln!(
@@ -281,7 +500,43 @@ impl Board for QemuBoard {
         );
     }
 
-    fn idle() {}
+    fn frame_paced() -> bool {
+        PIL.load(Ordering::Relaxed)
+    }
+
+    fn start_link(&mut self) {
+        let nvic_priority = |irq| {
+            // SAFETY: changing a priority can break priority-based critical sections; none
+            // exist for these two interrupts, which are not enabled yet.
+            unsafe {
+                let mut p = cortex_m::Peripherals::steal();
+                p.NVIC.set_priority(irq, LINK_PRIORITY);
+                NVIC::unmask(irq);
+            }
+        };
+        nvic_priority(uart::Irq::Rx);
+        nvic_priority(uart::Irq::Tx);
+        uart::enable_interrupts();
+    }
+
+    fn tick_entry(&mut self) {
+        // SysTick reloads (and the tick becomes due) when it wraps to `reload`; the counts
+        // since then are the tick's start latency.
+        let reload = super::tick_reload(Self::CORE_CLOCK_HZ);
+        self.entry_latency = reload - SYST::get_current().min(reload);
+    }
+
+    fn idle() {
+        if telemetry::STOP.load(Ordering::Acquire) {
+            hprintln!(
+                "exo-fw done ticks={} overruns={} stack_bytes={} boot_stack_bytes=0",
+                TICKS.load(Ordering::Relaxed),
+                OVERRUNS.load(Ordering::Relaxed),
+                crate::stack::high_water_mark(),
+            );
+            debug::exit(debug::EXIT_SUCCESS);
+        }
+    }
 
     fn injection_point(&mut self, tick: u64) {
         if self.injections.take(tick, Injection::Overrun) {

@@ -1,0 +1,246 @@
+//! The image's end of the exo link (`exo-link`): telemetry records queued by the tick and
+//! sent by the link's transmit interrupt, received frames decoded by its receive interrupt.
+//!
+//! The tick never encodes, formats or waits: it moves a record into a lock-free
+//! single-producer single-consumer queue (`heapless::spsc`) and returns. The transmit handler,
+//! at a lower priority than the tick, encodes one record at a time (COBS + CRC) and feeds the
+//! UART. A full queue drops the record and counts it; the count goes out as a
+//! `TelemetryDropped` event as soon as there is room again, so no drop is ever silent.
+//!
+//! Received bytes go through `exo_link::Decoder` in the receive handler: sensor frames
+//! (processor-in-the-loop) into a queue the tick reads, the rest handled there (stop,
+//! telemetry rate, parameter sets answered "unsupported": applying parameters at run time is
+//! the tuning work's).
+
+use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame};
+use exo_link::message::{EventCode, EventRecord, ParamsAck, TelemetryRate, params_status};
+use exo_link::{Decoder, Message, frame::encoded_len_max};
+use crate::cell::TakeOnce;
+use heapless::spsc::{Consumer, Producer, Queue};
+
+/// Records the transmit queue holds (one less than this).
+pub const TX_DEPTH: usize = 8;
+/// Sensor frames the receive queue holds (one less than this).
+pub const RX_DEPTH: usize = 4;
+/// Receive buffer: the largest message received while running (a parameter set).
+pub const RX_BUFFER: usize = 512;
+/// Transmit buffer: the largest record on the wire (a diagnostics frame).
+const TX_BUFFER: usize = encoded_len_max(core::mem::size_of::<DiagnosticsFrame>());
+
+/// One record for the host.
+#[derive(Clone, Copy, Debug)]
+#[allow(clippy::large_enum_variant)] // records live in a fixed queue, never boxed
+pub enum Record {
+    /// The sensor frame of a tick.
+    Sensor(SensorFrame),
+    /// The torque frame of a tick.
+    Torque(TorqueFrame),
+    /// The diagnostics of a tick.
+    Diagnostics(DiagnosticsFrame),
+    /// An event.
+    Event(EventRecord),
+    /// The answer to a parameter set.
+    ParamsAck(ParamsAck),
+}
+
+impl Record {
+    fn message(&self) -> Message<'_> {
+        match self {
+            Record::Sensor(f) => Message::Sensor(*f),
+            Record::Torque(f) => Message::Torque(*f),
+            Record::Diagnostics(f) => Message::Diagnostics(*f),
+            Record::Event(e) => Message::Event(*e),
+            Record::ParamsAck(a) => Message::ParamsAck(*a),
+        }
+    }
+}
+
+/// The host asked the run to end.
+pub static STOP: AtomicBool = AtomicBool::new(false);
+/// Telemetry every this many ticks (0: none).
+pub static DECIMATION: AtomicU32 = AtomicU32::new(1);
+
+/// The tick's end of the transmit queue.
+#[allow(missing_debug_implementations)] // holds queue ends, nothing worth printing
+pub struct Sender {
+    queue: Producer<'static, Record, TX_DEPTH>,
+    /// Records dropped since boot.
+    dropped: u32,
+    /// A drop not yet reported.
+    unreported: bool,
+}
+
+impl Sender {
+    /// Queues a record; false (counted) if the queue is full.
+    pub fn send(&mut self, record: Record) -> bool {
+        if self.unreported && self.queue.ready() {
+            let event = EventRecord {
+                tick: tick_of(&record),
+                code: EventCode::TelemetryDropped as u16,
+                reserved: 0,
+                value: self.dropped,
+            };
+            if self.queue.enqueue(Record::Event(event)).is_ok() {
+                self.unreported = false;
+            }
+        }
+        match self.queue.enqueue(record) {
+            Ok(()) => true,
+            Err(_) => {
+                self.dropped = self.dropped.saturating_add(1);
+                self.unreported = true;
+                false
+            }
+        }
+    }
+}
+
+fn tick_of(r: &Record) -> u64 {
+    match r {
+        Record::Sensor(f) => f.tick,
+        Record::Torque(f) => f.tick,
+        Record::Diagnostics(f) => f.tick,
+        Record::Event(e) => e.tick,
+        Record::ParamsAck(_) => 0,
+    }
+}
+
+/// The transmit handler's state: the consumer ends of both queues and the frame on the wire.
+#[allow(missing_debug_implementations)] // holds queue ends, nothing worth printing
+pub struct Transmitter {
+    records: Consumer<'static, Record, TX_DEPTH>,
+    replies: Consumer<'static, Record, RX_DEPTH>,
+    buf: [u8; TX_BUFFER],
+    len: usize,
+    pos: usize,
+    link_seq: u16,
+}
+
+impl Transmitter {
+    /// The next byte to put on the wire, encoding the next record when a frame is done.
+    pub fn next_byte(&mut self) -> Option<u8> {
+        if self.pos == self.len {
+            let record = self
+                .replies
+                .dequeue()
+                .or_else(|| self.records.dequeue())?;
+            self.len = record
+                .message()
+                .encode(self.link_seq, &mut self.buf)
+                .unwrap_or(0);
+            self.pos = 0;
+            self.link_seq = self.link_seq.wrapping_add(1);
+            if self.len == 0 {
+                return None;
+            }
+        }
+        let b = self.buf[self.pos];
+        self.pos += 1;
+        Some(b)
+    }
+}
+
+/// The receive handler's state.
+#[allow(missing_debug_implementations)] // holds queue ends, nothing worth printing
+pub struct Receiver {
+    decoder: Decoder<RX_BUFFER>,
+    frames: Producer<'static, SensorFrame, RX_DEPTH>,
+    replies: Producer<'static, Record, RX_DEPTH>,
+    /// Sensor frames that found the queue full.
+    overflowed: u32,
+}
+
+/// What a received byte completed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Received {
+    /// Nothing yet.
+    Nothing,
+    /// A sensor frame, queued for the tick.
+    Sensor,
+    /// Another message, handled.
+    Other,
+}
+
+impl Receiver {
+    /// Feeds one byte from the wire.
+    pub fn push(&mut self, byte: u8) -> Received {
+        let Some(frame) = self.decoder.push(byte) else {
+            return Received::Nothing;
+        };
+        let link_seq = frame.link_seq;
+        let rejected = |code: u8| {
+            Record::Event(EventRecord {
+                tick: 0,
+                code: EventCode::Rejected as u16,
+                reserved: 0,
+                value: u32::from(code),
+            })
+        };
+        let msg_type = frame.msg_type;
+        match Message::decode(&frame) {
+            Ok(Message::Sensor(f)) => {
+                if self.frames.enqueue(f).is_err() {
+                    self.overflowed = self.overflowed.saturating_add(1);
+                }
+                return Received::Sensor;
+            }
+            Ok(Message::Stop) => STOP.store(true, Ordering::Release),
+            Ok(Message::TelemetryRate(TelemetryRate { decimation, .. })) => {
+                DECIMATION.store(u32::from(decimation.max(1)), Ordering::Relaxed);
+            }
+            Ok(Message::Params(bytes)) => {
+                let (status, entries) = match exo_link::params::entries(bytes) {
+                    Ok(e) => (params_status::UNSUPPORTED, e.remaining() as u8),
+                    Err(_) => (params_status::MALFORMED, 0),
+                };
+                let _ = self.replies.enqueue(Record::ParamsAck(ParamsAck {
+                    link_seq,
+                    status,
+                    entries,
+                }));
+            }
+            // Host-bound messages, a profile after boot, unknown types: rejected, reported.
+            Ok(_) | Err(_) => {
+                let _ = self.replies.enqueue(rejected(msg_type));
+            }
+        }
+        Received::Other
+    }
+}
+
+/// The tick's end of the received sensor frames.
+pub type SensorFrames = Consumer<'static, SensorFrame, RX_DEPTH>;
+
+/// Builds the link's queues once (at boot) and hands out their ends.
+pub fn split() -> Option<(Sender, Transmitter, Receiver, SensorFrames)> {
+    static TX: TakeOnce<Queue<Record, TX_DEPTH>> = TakeOnce::new(Queue::new());
+    static RX: TakeOnce<Queue<SensorFrame, RX_DEPTH>> = TakeOnce::new(Queue::new());
+    static REPLIES: TakeOnce<Queue<Record, RX_DEPTH>> = TakeOnce::new(Queue::new());
+    let (tx, rx, replies) = (TX.take()?, RX.take()?, REPLIES.take()?);
+    let (tx_p, tx_c) = tx.split();
+    let (rx_p, rx_c) = rx.split();
+    let (rep_p, rep_c) = replies.split();
+    Some((
+        Sender {
+            queue: tx_p,
+            dropped: 0,
+            unreported: false,
+        },
+        Transmitter {
+            records: tx_c,
+            replies: rep_c,
+            buf: [0; TX_BUFFER],
+            len: 0,
+            pos: 0,
+            link_seq: 0,
+        },
+        Receiver {
+            decoder: Decoder::new(),
+            frames: rx_p,
+            replies: rep_p,
+            overflowed: 0,
+        },
+        rx_c,
+    ))
+}
