@@ -38,7 +38,10 @@ fn main() {
     if qemu {
         // cortex-m-rt's `device` feature: the QEMU board defines its own interrupt vectors
         // (board/qemu.rs) and has no handler names to PROVIDE.
-        write(&out.join("device.x"), b"/* interrupt vectors: firmware/src/board/qemu.rs */\n");
+        write(
+            &out.join("device.x"),
+            b"/* interrupt vectors: firmware/src/board/qemu.rs */\n",
+        );
     }
 
     embed_profile(&manifest, &out);

@@ -12,11 +12,11 @@
 //! telemetry rate, parameter sets answered "unsupported": applying parameters at run time is
 //! the tuning work's).
 
+use crate::cell::TakeOnce;
 use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame};
 use exo_link::message::{EventCode, EventRecord, ParamsAck, TelemetryRate, params_status};
 use exo_link::{Decoder, Message, frame::encoded_len_max};
-use crate::cell::TakeOnce;
 use heapless::spsc::{Consumer, Producer, Queue};
 
 /// Records the transmit queue holds (one less than this).
@@ -121,10 +121,7 @@ impl Transmitter {
     /// The next byte to put on the wire, encoding the next record when a frame is done.
     pub fn next_byte(&mut self) -> Option<u8> {
         if self.pos == self.len {
-            let record = self
-                .replies
-                .dequeue()
-                .or_else(|| self.records.dequeue())?;
+            let record = self.replies.dequeue().or_else(|| self.records.dequeue())?;
             self.len = record
                 .message()
                 .encode(self.link_seq, &mut self.buf)

@@ -9,6 +9,7 @@
 
 pub mod controller_process;
 pub mod model;
+pub mod pil;
 pub mod run;
 pub mod scenario;
 pub mod transport;

@@ -204,6 +204,10 @@ pub fn run(opts: &Options, mut on_tick: impl FnMut(u64, u64)) -> Result<Summary>
         extra: vec![
             ("duration_s".into(), format!("{}", opts.duration)),
             ("realtime".into(), opts.realtime.to_string()),
+            (
+                "controller".into(),
+                crate::pil::controller_label(&opts.controller),
+            ),
             ("task".into(), scenario.kind.task().name().into()),
             (
                 "weight_support".into(),

@@ -9,6 +9,9 @@
 //!   safety-envelope faults, compensation and injected overruns runs on the QEMU image and on
 //!   the host build of exo-control; every torque and diagnostics frame must match bit for bit.
 //!   Also reports the instruction count of `step` per tick and task.
+//! - `cargo xtask pil [SCENARIO] [--duration S] [--seed N]`: processor-in-the-loop: the same
+//!   simulated run (default 10 s of walking) with the host controller process and with the
+//!   image under QEMU must give bit-identical torque and diagnostics frames.
 //!
 //! Options common to all: `--profile PATH` (the subject profile compiled in; default
 //! `firmware/profiles/qemu-proof.toml` for the QEMU image, `firmware/profiles/default.toml`
@@ -19,6 +22,7 @@ mod cost;
 mod firmware;
 mod image;
 mod paths;
+mod pil;
 mod proof_script;
 mod qemu;
 mod reference;
@@ -31,7 +35,8 @@ const USAGE: &str = "usage:
   cargo xtask fw build [--board qemu|stm32|all] [--profile PATH]
   cargo xtask fw size [--profile PATH]
   cargo xtask fw clippy
-  cargo xtask qemu [--profile PATH]";
+  cargo xtask qemu [--profile PATH]
+  cargo xtask pil [SCENARIO] [--duration S] [--seed N]";
 
 /// Parsed command-line options.
 #[derive(Debug, Default)]
@@ -91,8 +96,27 @@ fn run() -> Result<()> {
             let o = parse_options(&to_owned(rest))?;
             qemu::prove(o.profile.as_deref())
         }
+        ["pil", rest @ ..] => {
+            let mut scenario = "walk".to_owned();
+            let (mut duration, mut seed) = (10.0f32, 1u64);
+            let mut it = rest.iter();
+            while let Some(a) = it.next() {
+                match *a {
+                    "--duration" => duration = parse(it.next(), "--duration")?,
+                    "--seed" => seed = parse(it.next(), "--seed")?,
+                    s if !s.starts_with('-') => scenario = s.to_owned(),
+                    other => bail!("unknown option {other:?}\n{USAGE}"),
+                }
+            }
+            pil::run(&scenario, duration, seed)
+        }
         _ => bail!("{USAGE}"),
     }
+}
+
+fn parse<T: std::str::FromStr>(v: Option<&&str>, what: &str) -> Result<T> {
+    v.and_then(|s| s.parse().ok())
+        .ok_or_else(|| anyhow::anyhow!("{what} needs a number\n{USAGE}"))
 }
 
 fn to_owned(words: &[&str]) -> Vec<String> {

@@ -3,7 +3,9 @@
 //!
 //! The controller process is, in order of preference: `$EXO_CONTROLLER`, the `exo-controller`
 //! binary next to this executable, or this very executable as `exo sim --controller-process`
-//! (so `cargo run -p exo-cli --bin exo -- sim …` needs nothing else built).
+//! (so `cargo run -p exo-cli --bin exo -- sim …` needs nothing else built). With
+//! `--controller qemu` it is this executable as the processor-in-the-loop bridge
+//! (`exo_sim::pil`), which runs the firmware image under QEMU.
 
 use anyhow::{Context, bail};
 use exo_sim::run::{ControllerCommand, Options, RunFailed, Summary};
@@ -30,6 +32,15 @@ pub enum Race {
     Baseline,
     /// Admittance control with emulated inertia compensation.
     Assist,
+}
+
+/// Which controller runs beside the simulator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ControllerKind {
+    /// The host build of the controller in its own process (`exo-controller`).
+    Host,
+    /// The firmware image under QEMU (mps2-an386), processor-in-the-loop over the exo link.
+    Qemu,
 }
 
 /// Arguments of `exo sim`.
@@ -69,6 +80,14 @@ pub struct Args {
     /// A silent controller is declared hung after this long, ms.
     #[arg(long, default_value_t = 250)]
     pub peer_timeout_ms: u64,
+    /// The controller: the host process, or the firmware image under QEMU
+    /// (processor-in-the-loop; the profile is uploaded to the image over the link).
+    #[arg(long, value_enum, default_value_t = ControllerKind::Host)]
+    pub controller: ControllerKind,
+    /// The QEMU firmware image for `--controller qemu` (default: `$EXO_FIRMWARE`, else
+    /// target/fw/qemu/exo-firmware.elf, built by `cargo xtask fw build --board qemu`).
+    #[arg(long)]
+    pub firmware: Option<PathBuf>,
     /// Print the review as JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -93,6 +112,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let Some(run_id) = args.run_id.clone() else {
             bail!("--controller-process needs --run-id");
         };
+        if args.controller == ControllerKind::Qemu {
+            return Ok(exo_sim::pil::main_with(&exo_sim::pil::Args {
+                run_id,
+                profile: args.profile.clone(),
+                peer_timeout_ms: args.peer_timeout_ms,
+                startup_timeout_ms: args.startup_timeout_ms,
+                firmware: args
+                    .firmware
+                    .clone()
+                    .unwrap_or_else(exo_sim::pil::default_firmware),
+            }));
+        }
         return Ok(exo_sim::controller_process::main_with(
             &exo_sim::controller_process::Args {
                 run_id,
@@ -158,7 +189,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         config,
         seed: args.seed,
         realtime: args.realtime,
-        controller: controller_command()?,
+        controller: controller_command(args.controller, args.firmware.clone())?,
         peer_timeout: Duration::from_millis(args.peer_timeout_ms.max(10)),
         noise: true,
     };
@@ -195,8 +226,34 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
 }
 
-/// Finds the controller process to start (see the module doc).
-fn controller_command() -> anyhow::Result<ControllerCommand> {
+/// Finds the controller process to start (see the module doc); for `qemu`, this executable
+/// as the processor-in-the-loop bridge.
+fn controller_command(
+    kind: ControllerKind,
+    firmware: Option<PathBuf>,
+) -> anyhow::Result<ControllerCommand> {
+    if kind == ControllerKind::Qemu {
+        let me = std::env::current_exe().context("locating the exo executable")?;
+        let firmware = firmware.unwrap_or_else(exo_sim::pil::default_firmware);
+        let firmware = std::fs::canonicalize(&firmware).map_err(|e| {
+            anyhow::anyhow!(
+                "no QEMU firmware image at {} ({e}): build it with `cargo xtask fw build --board qemu` \
+                 or name one with --firmware",
+                firmware.display()
+            )
+        })?;
+        return Ok(ControllerCommand {
+            program: me,
+            args: vec![
+                "sim".into(),
+                "--controller-process".into(),
+                "--controller".into(),
+                "qemu".into(),
+                "--firmware".into(),
+                firmware.display().to_string(),
+            ],
+        });
+    }
     if let Some(p) = std::env::var_os("EXO_CONTROLLER") {
         return Ok(ControllerCommand {
             program: PathBuf::from(p),

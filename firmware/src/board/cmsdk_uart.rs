@@ -55,7 +55,10 @@ pub fn init() {
 
 /// Turns both interrupts on (after the boot handshake).
 pub fn enable_interrupts() {
-    write(CTRL, CTRL_TX_EN | CTRL_RX_EN | CTRL_TX_INTEN | CTRL_RX_INTEN);
+    write(
+        CTRL,
+        CTRL_TX_EN | CTRL_RX_EN | CTRL_TX_INTEN | CTRL_RX_INTEN,
+    );
 }
 
 /// Writes a byte, waiting for room (boot and halt paths only).
@@ -91,4 +94,27 @@ pub fn clear_tx() {
 /// Clears the receive interrupt.
 pub fn clear_rx() {
     write(INTSTATUS, INT_RX);
+}
+
+/// CMSDK APB timer 0 (`0x4000_0000`), used only as QEMU's doorbell, see [`init_doorbell`].
+mod timer0 {
+    pub const CTRL: usize = 0x4000_0000;
+    pub const VALUE: usize = 0x4000_0004;
+    pub const RELOAD: usize = 0x4000_0008;
+}
+
+/// Timer 0 period: 10 µs of the 25 MHz clock (measured best: 31 µs a received byte, against
+/// 70 µs at 1 µs and 38 µs at 100 µs).
+const DOORBELL_COUNTS: u32 = 250;
+
+/// Starts timer 0 free-running with its interrupt off. QEMU's model of this UART does not tell
+/// its character device when the guest has taken a byte, and under `-icount` the emulated CPU
+/// runs until the next timer deadline before QEMU's main loop looks at the socket again: with
+/// no timer armed that is a byte every ~0.7 ms. A timer that expires every 10 µs of virtual
+/// time gives the main loop that chance 100 000 times per virtual second. Nothing reads the
+/// timer and it raises no interrupt, so it costs the image nothing.
+pub fn init_doorbell() {
+    write(timer0::RELOAD, DOORBELL_COUNTS);
+    write(timer0::VALUE, DOORBELL_COUNTS);
+    write(timer0::CTRL, 1);
 }

@@ -23,11 +23,11 @@
 //!   virtual clock advances 1 ns per instruction, so one SysTick count is 40 instructions;
 //!   [`calibrate`] measures that ratio at boot with a loop of known length.
 
+use super::cmsdk_uart as uart;
 use super::{
     Board, HaltReason, MotorDrivers, SensorInput, StepTimer, Telemetry, TickReport, TorqueOutput,
     Watchdog,
 };
-use super::cmsdk_uart as uart;
 use crate::cell::{HandlerCell, TakeOnce};
 use crate::telemetry::{self, Receiver, Record, Sender, SensorFrames, Transmitter};
 use core::sync::atomic::{AtomicBool, AtomicU32, AtomicUsize, Ordering};
@@ -97,6 +97,8 @@ unsafe extern "C" {
 /// (processor-in-the-loop).
 #[allow(non_snake_case)] // the vector's name
 extern "C" fn UART0RX() {
+    // Clear first, then drain: a byte arriving after the last read raises it again.
+    uart::clear_rx();
     // SAFETY: this handler owns RECEIVER (installed before its interrupt was enabled).
     unsafe {
         RECEIVER.with(|rx| {
@@ -107,7 +109,6 @@ extern "C" fn UART0RX() {
             }
         });
     }
-    uart::clear_rx();
     // The transmitter may have replies to send.
     NVIC::pend(uart::Irq::Tx);
 }
@@ -381,7 +382,11 @@ impl Telemetry for QemuBoard {
         {
             // A board's telemetry carries its sensor frames; under processor-in-the-loop the
             // host sent them.
-            if let Some(sensor) = self.last_sensor.take().filter(|_| !PIL.load(Ordering::Relaxed)) {
+            if let Some(sensor) = self
+                .last_sensor
+                .take()
+                .filter(|_| !PIL.load(Ordering::Relaxed))
+            {
                 tx.send(Record::Sensor(sensor));
             }
             tx.send(Record::Torque(*torque));
@@ -413,6 +418,7 @@ impl Board for QemuBoard {
             telemetry::DECIMATION.store(n as u32, Ordering::Relaxed);
         }
         uart::init();
+        uart::init_doorbell();
         let (telemetry, frames) = match telemetry::split() {
             Some((sender, transmitter, receiver, frames)) => {
                 TRANSMITTER.install(transmitter);
@@ -517,6 +523,8 @@ impl Board for QemuBoard {
         nvic_priority(uart::Irq::Rx);
         nvic_priority(uart::Irq::Tx);
         uart::enable_interrupts();
+        // A byte that arrived before the interrupt was on raised nothing: drain it now.
+        NVIC::pend(uart::Irq::Rx);
     }
 
     fn tick_entry(&mut self) {

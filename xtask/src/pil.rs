@@ -1,0 +1,143 @@
+//! `cargo xtask pil`: processor-in-the-loop against the host process, bit for bit.
+//!
+//! Builds the QEMU image and `exo`, runs the same simulated scenario twice, once with the host
+//! controller process and once with the image under QEMU (`exo sim --controller qemu`), same
+//! seed and profile, and requires every torque and diagnostics frame of the two logs to be
+//! the same bytes (and the logs to say which controller ran). Default: 10 s of walking.
+
+use crate::firmware::{self, Board};
+use crate::{compare, paths};
+use anyhow::{Context, Result, bail};
+use exo_frames::IntoBytes;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+/// Builds `exo` (debug: the physics crates are optimised in dev anyway) and returns its path.
+pub fn build_exo() -> Result<PathBuf> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = Command::new(cargo)
+        .current_dir(paths::root())
+        .args(["build", "-p", "exo-cli", "--bin", "exo"])
+        .status()
+        .context("building exo")?;
+    if !status.success() {
+        bail!("building exo failed");
+    }
+    Ok(paths::target().join("debug").join("exo"))
+}
+
+fn sim(exo: &Path, args: &[&str], out: &Path) -> Result<f64> {
+    let started = Instant::now();
+    let o = Command::new(exo)
+        .arg("sim")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .with_context(|| format!("running {}", exo.display()))?;
+    let wall = started.elapsed().as_secs_f64();
+    let text = String::from_utf8_lossy(&o.stdout);
+    let err = String::from_utf8_lossy(&o.stderr);
+    for l in text
+        .lines()
+        .take(3)
+        .chain(err.lines().filter(|l| l.contains("ticks/s")))
+    {
+        println!("  {l}");
+    }
+    if !o.status.success() {
+        bail!("exo sim {args:?} failed:\n{text}\n{err}");
+    }
+    Ok(wall)
+}
+
+fn controller_of(log: &exo_log::LogContents) -> String {
+    log.metadata
+        .as_ref()
+        .and_then(|m| m.extra.iter().find(|(k, _)| k == "controller"))
+        .map(|(_, v)| v.clone())
+        .unwrap_or_default()
+}
+
+/// The whole check.
+pub fn run(scenario: &str, duration: f32, seed: u64) -> Result<()> {
+    let image = firmware::build_board(Board::Qemu, None)?;
+    let exo = build_exo()?;
+    let out = paths::board_out("pil");
+    std::fs::create_dir_all(&out)?;
+    let host_log = out.join(format!("{scenario}-host.mcap"));
+    let qemu_log = out.join(format!("{scenario}-qemu.mcap"));
+    let d = format!("{duration}");
+    let s = format!("{seed}");
+    let common = [scenario, "--duration", &d, "--seed", &s];
+    println!("host controller process:");
+    sim(&exo, &common, &host_log)?;
+    println!("firmware image under QEMU:");
+    let elf = image.elf.display().to_string();
+    let mut qemu_args = common.to_vec();
+    qemu_args.extend(["--controller", "qemu", "--firmware", &elf]);
+    sim(&exo, &qemu_args, &qemu_log)?;
+
+    let host = exo_log::read(&host_log)?;
+    let qemu = exo_log::read(&qemu_log)?;
+    let (hc, qc) = (controller_of(&host), controller_of(&qemu));
+    if !hc.starts_with("host") || !qc.starts_with("qemu") {
+        bail!("the logs do not say which controller ran: {hc:?}, {qc:?}");
+    }
+    let ticks = (duration * 1000.0).round() as usize;
+    for (what, h, q) in [
+        ("torque", host.torques.len(), qemu.torques.len()),
+        (
+            "diagnostics",
+            host.diagnostics.len(),
+            qemu.diagnostics.len(),
+        ),
+    ] {
+        if h != ticks || q != ticks {
+            bail!("{what} frames: host {h}, qemu {q}, expected {ticks}");
+        }
+    }
+    if host.sensors.as_slice().as_bytes() != qemu.sensors.as_slice().as_bytes() {
+        bail!("the two runs' sensor frames differ: the simulator is not deterministic");
+    }
+    report(
+        "torque",
+        compare::torques(
+            qemu.torques.as_slice().as_bytes(),
+            host.torques.as_slice().as_bytes(),
+        ),
+    )?;
+    report(
+        "diagnostics",
+        compare::diagnostics(
+            qemu.diagnostics.as_slice().as_bytes(),
+            host.diagnostics.as_slice().as_bytes(),
+        ),
+    )?;
+    println!(
+        "processor-in-the-loop: {ticks} torque and diagnostics frames of {scenario} (seed {seed}, \
+         {duration} s) bit-identical between the host process and the image under QEMU"
+    );
+    Ok(())
+}
+
+fn report(what: &str, r: Result<Vec<compare::Difference>, String>) -> Result<()> {
+    match r {
+        Err(e) => bail!("{what} frames: {e}"),
+        Ok(d) if d.is_empty() => Ok(()),
+        Ok(d) => {
+            for x in d.iter().take(20) {
+                eprintln!(
+                    "DIFFERENCE {what} tick {} field {}: qemu {} host {}",
+                    x.tick, x.field, x.firmware, x.host
+                );
+            }
+            bail!(
+                "{what} frame of tick {} differs ({} fields)",
+                d[0].tick,
+                d.len()
+            )
+        }
+    }
+}
