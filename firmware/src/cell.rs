@@ -47,7 +47,8 @@ impl<T> HandlerCell<T> {
     ///
     /// # Safety
     /// Only the one handler that owns this cell may call it (a handler does not preempt
-    /// itself, so the borrow is unique).
+    /// itself, so the borrow is unique), or `main` while that handler's interrupt is still
+    /// disabled.
     pub unsafe fn with<R>(&self, f: impl FnOnce(&mut T) -> R) -> Option<R> {
         if !self.ready.load(Ordering::Acquire) {
             return None;

@@ -16,7 +16,7 @@ use crate::cell::TakeOnce;
 use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame};
 use exo_link::message::{EventCode, EventRecord, ParamsAck, TelemetryRate, params_status};
-use exo_link::{Decoder, Message, frame::encoded_len_max};
+use exo_link::{Decoder, Message};
 use heapless::spsc::{Consumer, Producer, Queue};
 
 /// Records the transmit queue holds (one less than this).
@@ -25,8 +25,8 @@ pub const TX_DEPTH: usize = 8;
 pub const RX_DEPTH: usize = 4;
 /// Receive buffer: the largest message received while running (a parameter set).
 pub const RX_BUFFER: usize = 512;
-/// Transmit buffer: the largest record on the wire (a diagnostics frame).
-const TX_BUFFER: usize = encoded_len_max(core::mem::size_of::<DiagnosticsFrame>());
+/// Transmit buffer: the largest record on the wire (the profile).
+const TX_BUFFER: usize = exo_link::MAX_ENCODED;
 
 /// One record for the host.
 #[derive(Clone, Copy, Debug)]
@@ -42,6 +42,8 @@ pub enum Record {
     Event(EventRecord),
     /// The answer to a parameter set.
     ParamsAck(ParamsAck),
+    /// The profile the image runs (postcard), on the host's request.
+    Profile(&'static [u8]),
 }
 
 impl Record {
@@ -52,6 +54,7 @@ impl Record {
             Record::Diagnostics(f) => Message::Diagnostics(*f),
             Record::Event(e) => Message::Event(*e),
             Record::ParamsAck(a) => Message::ParamsAck(*a),
+            Record::Profile(p) => Message::Profile(p),
         }
     }
 }
@@ -102,7 +105,7 @@ fn tick_of(r: &Record) -> u64 {
         Record::Torque(f) => f.tick,
         Record::Diagnostics(f) => f.tick,
         Record::Event(e) => e.tick,
-        Record::ParamsAck(_) => 0,
+        Record::ParamsAck(_) | Record::Profile(_) => 0,
     }
 }
 
@@ -142,6 +145,8 @@ impl Transmitter {
 #[allow(missing_debug_implementations)] // holds queue ends, nothing worth printing
 pub struct Receiver {
     decoder: Decoder<RX_BUFFER>,
+    /// The profile the image runs, re-encoded (set at boot).
+    profile: &'static [u8],
     frames: Producer<'static, SensorFrame, RX_DEPTH>,
     replies: Producer<'static, Record, RX_DEPTH>,
     /// Sensor frames that found the queue full.
@@ -160,6 +165,11 @@ pub enum Received {
 }
 
 impl Receiver {
+    /// Sets the profile reported on request.
+    pub fn set_profile(&mut self, profile: &'static [u8]) {
+        self.profile = profile;
+    }
+
     /// Feeds one byte from the wire.
     pub fn push(&mut self, byte: u8) -> Received {
         let Some(frame) = self.decoder.push(byte) else {
@@ -183,6 +193,11 @@ impl Receiver {
                 return Received::Sensor;
             }
             Ok(Message::Stop) => STOP.store(true, Ordering::Release),
+            // An empty profile is the host asking for the one the image runs (a recorder that
+            // attached after boot); a non-empty one after boot is rejected below.
+            Ok(Message::Profile([])) => {
+                let _ = self.replies.enqueue(Record::Profile(self.profile));
+            }
             Ok(Message::TelemetryRate(TelemetryRate { decimation, .. })) => {
                 DECIMATION.store(u32::from(decimation.max(1)), Ordering::Relaxed);
             }
@@ -234,6 +249,7 @@ pub fn split() -> Option<(Sender, Transmitter, Receiver, SensorFrames)> {
         },
         Receiver {
             decoder: Decoder::new(),
+            profile: &[],
             frames: rx_p,
             replies: rep_p,
             overflowed: 0,

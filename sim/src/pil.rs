@@ -114,7 +114,21 @@ impl Image {
         let sock = dir.join("link.sock");
         let listener = UnixListener::bind(&sock)
             .with_context(|| format!("listening on {}", sock.display()))?;
-        let mut child = std::process::Command::new(QEMU)
+        let mut cmd = std::process::Command::new(QEMU);
+        // QEMU must not outlive us (the simulator kills a controller that does not stop in
+        // time): the kernel kills it when this process dies.
+        // SAFETY: runs in the forked child before exec; prctl is async-signal-safe and touches
+        // no memory of ours.
+        unsafe {
+            use std::os::unix::process::CommandExt;
+            cmd.pre_exec(|| {
+                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                Ok(())
+            });
+        }
+        let mut child = cmd
             .current_dir(&dir)
             .args(["-machine", "mps2-an386", "-cpu", "cortex-m4"])
             .args(["-nographic", "-monitor", "none"])
@@ -320,7 +334,8 @@ fn run(args: &Args) -> Result<ExitCode> {
     }
     let wall = started.elapsed().as_secs_f64();
     let _ = image.send(&Message::Stop);
-    let done = wait_report(&mut image, Duration::from_secs(5));
+    // The simulator gives us 500 ms to stop.
+    let done = wait_report(&mut image, Duration::from_millis(300));
     eprintln!(
         "exo-controller (qemu): {ticks} ticks in {wall:.2} s wall: {:.0} ticks/s under QEMU{}",
         ticks as f64 / wall.max(1e-9),

@@ -12,6 +12,8 @@
 //! - `cargo xtask pil [SCENARIO] [--duration S] [--seed N]`: processor-in-the-loop: the same
 //!   simulated run (default 10 s of walking) with the host controller process and with the
 //!   image under QEMU must give bit-identical torque and diagnostics frames.
+//! - `cargo xtask record`: `exo record --serial` against the QEMU image's UART (a pty) standing
+//!   in for a board: every recorded frame bit-identical to the host build's.
 //!
 //! Options common to all: `--profile PATH` (the subject profile compiled in; default
 //! `firmware/profiles/qemu-proof.toml` for the QEMU image, `firmware/profiles/default.toml`
@@ -25,6 +27,7 @@ mod paths;
 mod pil;
 mod proof_script;
 mod qemu;
+mod record;
 mod reference;
 mod size;
 
@@ -36,7 +39,8 @@ const USAGE: &str = "usage:
   cargo xtask fw size [--profile PATH]
   cargo xtask fw clippy
   cargo xtask qemu [--profile PATH]
-  cargo xtask pil [SCENARIO] [--duration S] [--seed N]";
+  cargo xtask pil [SCENARIO] [--duration S] [--seed N]
+  cargo xtask record";
 
 /// Parsed command-line options.
 #[derive(Debug, Default)]
@@ -96,6 +100,7 @@ fn run() -> Result<()> {
             let o = parse_options(&to_owned(rest))?;
             qemu::prove(o.profile.as_deref())
         }
+        ["record"] => record::run(),
         ["pil", rest @ ..] => {
             let mut scenario = "walk".to_owned();
             let (mut duration, mut seed) = (10.0f32, 1u64);

@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod design;
+mod record;
 mod review;
 mod sim;
 
@@ -20,6 +21,8 @@ struct Cli {
 enum Command {
     /// Run a simulated scenario in lockstep with the host controller process.
     Sim(sim::Args),
+    /// Record a board's telemetry (the exo link on a serial port) into an MCAP log.
+    Record(record::Args),
     /// Review one MCAP log, or compare two.
     Review(review::Args),
     /// Off-line design: identification, LQ and Kalman gains, filters, stability, calibration.
@@ -31,6 +34,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sim(args) => sim::run(args),
+        Command::Record(args) => record::run(args),
         Command::Review(args) => review::run(args),
         Command::Design(cmd) => design::run(cmd),
     };

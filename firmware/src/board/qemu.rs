@@ -482,10 +482,14 @@ impl Board for QemuBoard {
         let (Some(buf), Some(wire)) = (ENCODED.take(), WIRE.take()) else {
             self.fail(HaltReason::Config)
         };
-        let bytes = match postcard::to_slice(config, buf) {
+        let bytes: &'static [u8] = match postcard::to_slice(config, buf) {
             Ok(bytes) => bytes,
             Err(_) => self.fail(HaltReason::Config),
         };
+        // SAFETY: the receive interrupt, RECEIVER's owner, is not enabled yet (boot).
+        unsafe {
+            RECEIVER.with(|rx| rx.set_profile(bytes));
+        }
         if PIL.load(Ordering::Relaxed) {
             // The profile the image runs, re-encoded from its decoded copy: the host compares it
             // with what it sent, bit for bit.
