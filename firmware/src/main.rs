@@ -26,7 +26,7 @@ mod stack;
 mod telemetry;
 
 use board::{Board, MotorDrivers};
-use cortex_m_rt::{ExceptionFrame, entry, exception};
+use cortex_m_rt::{entry, exception};
 
 #[cfg(feature = "board-stm32")]
 use defmt_rtt as _;
@@ -36,6 +36,7 @@ fn main() -> ! {
     let Some(mut core) = cortex_m::Peripherals::take() else {
         board::Active::halt(board::HaltReason::Boot)
     };
+    stack::guard(&mut core.MPU, &mut core.SCB);
     boot(&mut core.SYST);
     // Everything large (the decoded Config, the controller while it is built) lived in
     // `boot`'s frame, which is gone now: repaint that stack so the final high-water mark is
@@ -74,11 +75,40 @@ fn SysTick() {
     runtime::run_tick();
 }
 
-/// A bus, usage or memory fault escalated here: zero torque first, then report and stop.
-#[exception]
-unsafe fn HardFault(_frame: &ExceptionFrame) -> ! {
+// HardFault and MemManage (the stack guard) start on a fresh stack: the one they were
+// entered on may be the one that overflowed, and a push there would fault again (a lockup,
+// with the last torque still applied). They never return, so resetting MSP to the top loses
+// nothing.
+core::arch::global_asm!(
+    ".section .HardFault.exo, \"ax\"",
+    ".global HardFault",
+    ".type HardFault,%function",
+    ".thumb_func",
+    "HardFault:",
+    "ldr r0, =_stack_start",
+    "msr MSP, r0",
+    "b exo_hard_fault",
+    ".global MemoryManagement",
+    ".type MemoryManagement,%function",
+    ".thumb_func",
+    "MemoryManagement:",
+    "ldr r0, =_stack_start",
+    "msr MSP, r0",
+    "b exo_stack_overflow",
+);
+
+/// A bus, usage or memory fault escalated to HardFault: zero torque first, then report and stop.
+#[unsafe(no_mangle)]
+extern "C" fn exo_hard_fault() -> ! {
     board::Active::emergency_zero_torque();
     board::Active::halt(board::HaltReason::HardFault)
+}
+
+/// The MPU's stack guard was touched: the stack overflowed. Zero torque, report, stop.
+#[unsafe(no_mangle)]
+extern "C" fn exo_stack_overflow() -> ! {
+    board::Active::emergency_zero_torque();
+    board::Active::halt(board::HaltReason::StackOverflow)
 }
 
 /// The QEMU watchdog interrupts through NMI before it resets: zero torque, report, stop.

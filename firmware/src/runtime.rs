@@ -1,6 +1,7 @@
 //! The 1 kHz task: acquire, step, command, supervise.
 //!
-//! The task is the SysTick exception, at the highest configurable priority (0), reloaded every
+//! The task is the SysTick exception, at priority [`TICK_PRIORITY`] (above the link's
+//! interrupts, below only the stack guard's MemManage fault), reloaded every
 //! 1 ms of the core clock; under processor-in-the-loop the SysTick timer does not interrupt
 //! and the link's receive handler pends the exception once per sensor frame instead. The whole
 //! tick runs in the handler; `main` only idles (`wfi`). The link's interrupts run at a lower
@@ -19,6 +20,10 @@ use exo_runtime::{TickDriver, TickOutcome};
 
 /// The tick rate, Hz.
 pub const TICK_HZ: u32 = 1000;
+
+/// The tick's priority: above every interrupt of the link (0x80), below only MemManage (0, the
+/// stack guard). Lower numbers are more urgent.
+pub const TICK_PRIORITY: u8 = 0x10;
 
 /// Everything the control task owns.
 #[derive(Debug)]
@@ -48,8 +53,13 @@ pub fn install(board: crate::board::Active, controller: Controller) {
 pub fn run(mut syst: SYST, mut scb: SCB, boot_stack: u32) -> ! {
     let reload = crate::board::tick_reload(<crate::board::Active as Board>::CORE_CLOCK_HZ);
     // SAFETY: the tick's handler is not running yet (SysTick is off), and SysTick alone runs at
-    // this priority: raising it breaks no priority-based critical section.
-    unsafe { scb.set_priority(SystemHandler::SysTick, 0) };
+    // this priority: raising it breaks no priority-based critical section. MemManage (the stack
+    // guard) goes above it, so an overflow inside the tick is reported as one instead of
+    // escalating to HardFault.
+    unsafe {
+        scb.set_priority(SystemHandler::SysTick, TICK_PRIORITY);
+        scb.set_priority(SystemHandler::MemoryManagement, 0);
+    }
     // SAFETY: SysTick is still off: nothing else touches the application.
     unsafe {
         APP.with(|app| {

@@ -92,6 +92,32 @@ pub fn table(stats: &[Stats], per_count: u32) -> String {
     s
 }
 
+/// The tick's start latency (SysTick counts from the tick's due time to the first instruction
+/// of the tick, with the link's telemetry interrupts running), as instructions: min, median,
+/// max and the jitter (max − min).
+pub fn jitter_line(latency_counts: &[u32], per_count: u32) -> String {
+    let Some(st) = stats(
+        "latency",
+        latency_counts
+            .iter()
+            .map(|c| u64::from(*c) * u64::from(per_count))
+            .collect(),
+    ) else {
+        return String::new();
+    };
+    format!(
+        "tick start latency with link telemetry ({} ticks, instructions): min {} median {} max {}; \
+         jitter {} instructions = {:.2} µs at 168 MHz, {:.2} µs of QEMU's 1 instruction/ns\n",
+        st.ticks,
+        st.min,
+        st.median,
+        st.max,
+        st.max - st.min,
+        (st.max - st.min) as f64 / 168.0,
+        (st.max - st.min) as f64 / 1000.0
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -249,7 +249,23 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
         .chunks_exact(size_of::<TorqueFrame>())
         .filter_map(|c| TorqueFrame::read_from_bytes(c).ok())
         .collect();
-    let table = cost::table(&cost::per_task(&counts, &torques, per_count), per_count);
+    let mut table = cost::table(&cost::per_task(&counts, &torques, per_count), per_count);
+    let latency: Vec<u32> = read(&run.dir, "latency.bin")?
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    // The tick after an injected overrun starts late by design (the burn ran into it).
+    let after_overrun = |i: usize| {
+        i > 0
+            && sc.script.injection_at(i - 1) == Some(exo_runtime::replay_script::Injection::Overrun)
+    };
+    let on_time: Vec<u32> = latency
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !after_overrun(*i))
+        .map(|(_, l)| *l)
+        .collect();
+    table.push_str(&cost::jitter_line(&on_time, per_count));
     print!("{table}");
     std::fs::write(out.join("cost.txt"), &table)?;
 
@@ -277,6 +293,16 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
         "panic",
         2000,
         "panic",
+        &host,
+    )?;
+    // A runaway recursion: the MPU guard below the stack must catch it before it overwrites
+    // anything, and the handler must still command zero torque on a fresh stack.
+    fault_test(
+        &built.elf,
+        &out.join("overflow"),
+        "overflow",
+        2500,
+        "stack_overflow",
         &host,
     )?;
     Ok(())

@@ -94,6 +94,8 @@ pub enum HaltReason {
     Watchdog,
     /// A panic.
     Panic,
+    /// The stack ran into its guard (MPU).
+    StackOverflow,
 }
 
 impl HaltReason {
@@ -106,6 +108,7 @@ impl HaltReason {
             HaltReason::HardFault => "hard_fault",
             HaltReason::Watchdog => "watchdog",
             HaltReason::Panic => "panic",
+            HaltReason::StackOverflow => "stack_overflow",
         }
     }
 }

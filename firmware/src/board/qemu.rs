@@ -60,6 +60,8 @@ enum TestFault {
     HardFault(u64),
     /// Panic.
     Panic(u64),
+    /// Recurse until the stack overflows: the MPU guard must stop it.
+    Overflow(u64),
 }
 
 /// Semihosting file of the torque frames; kept where the fault handlers can reach it.
@@ -246,6 +248,18 @@ fn command_line(buf: &mut [u8]) -> &[u8] {
     &buf[..len]
 }
 
+/// Uses 256 bytes of stack per level, `depth` levels deep: a stack overflow on purpose.
+#[inline(never)]
+fn recurse(depth: u32) -> u32 {
+    let mut frame = [0u8; 256];
+    frame[0] = depth as u8;
+    let frame = core::hint::black_box(frame);
+    if depth == 0 {
+        return u32::from(frame[0]);
+    }
+    recurse(depth - 1).wrapping_add(u32::from(frame[255]))
+}
+
 /// True if `word` is one of the command line's words.
 fn has_word(cmdline: &[u8], word: &[u8]) -> bool {
     cmdline.split(|b| *b == b' ').any(|w| w == word)
@@ -282,6 +296,7 @@ fn parse_test_fault(cmdline: &[u8]) -> Option<TestFault> {
             b"hang" => Some(TestFault::Hang(n)),
             b"hardfault" => Some(TestFault::HardFault(n)),
             b"panic" => Some(TestFault::Panic(n)),
+            b"overflow" => Some(TestFault::Overflow(n)),
             _ => None,
         }
     })
@@ -532,10 +547,13 @@ impl Board for QemuBoard {
     }
 
     fn tick_entry(&mut self) {
-        // SysTick reloads (and the tick becomes due) when it wraps to `reload`; the counts
-        // since then are the tick's start latency.
+        // The tick is due when SysTick counts down to 0; it then reloads and counts on down
+        // from `reload`. The counts since the zero are the tick's start latency.
         let reload = super::tick_reload(Self::CORE_CLOCK_HZ);
-        self.entry_latency = reload - SYST::get_current().min(reload);
+        self.entry_latency = match SYST::get_current() {
+            0 => 0,
+            now => reload + 1 - now.min(reload),
+        };
     }
 
     fn idle() {
@@ -561,6 +579,9 @@ impl Board for QemuBoard {
             },
             Some(TestFault::HardFault(at)) if at == tick => cortex_m::asm::udf(),
             Some(TestFault::Panic(at)) if at == tick => panic!("test panic"),
+            Some(TestFault::Overflow(at)) if at == tick => {
+                core::hint::black_box(recurse(u32::MAX));
+            }
             _ => {}
         }
     }
