@@ -11,8 +11,9 @@ use exo_control::Config;
 pub static CONFIG_BYTES: &[u8] = CONFIG;
 const CONFIG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/config.postcard"));
 
-/// Decodes the compiled-in configuration (already validated by `build.rs`; checked again by
-/// `Controller::new`).
-pub fn load() -> Result<Config, postcard::Error> {
-    postcard::from_bytes(CONFIG_BYTES)
+/// Decodes a profile: the compiled-in [`CONFIG_BYTES`] (already validated by `build.rs`) or
+/// one uploaded over the link (processor-in-the-loop); `Controller::new` checks it again. One
+/// call site, so the decoder is in the image once.
+pub fn decode(bytes: &[u8]) -> Result<Config, postcard::Error> {
+    postcard::from_bytes(bytes)
 }

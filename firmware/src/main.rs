@@ -53,11 +53,10 @@ fn boot(syst: &mut cortex_m::peripheral::SYST) {
     let mut board = board::Active::init();
     // Processor-in-the-loop: the host's profile, uploaded over the link; else the one compiled
     // in. Either is checked again by `Controller::new`.
-    let decoded = match board.receive_profile() {
-        Some(bytes) => postcard::from_bytes(bytes),
-        None => embedded_config::load(),
-    };
-    let config = match decoded {
+    let bytes = board
+        .receive_profile()
+        .unwrap_or(embedded_config::CONFIG_BYTES);
+    let config = match embedded_config::decode(bytes) {
         Ok(c) => c,
         Err(_) => board.fail(board::HaltReason::Config),
     };

@@ -114,7 +114,7 @@ fn tick_of(r: &Record) -> u64 {
 pub struct Transmitter {
     records: Consumer<'static, Record, TX_DEPTH>,
     replies: Consumer<'static, Record, RX_DEPTH>,
-    buf: [u8; TX_BUFFER],
+    buf: &'static mut [u8; TX_BUFFER],
     len: usize,
     pos: usize,
     link_seq: u16,
@@ -127,7 +127,7 @@ impl Transmitter {
             let record = self.replies.dequeue().or_else(|| self.records.dequeue())?;
             self.len = record
                 .message()
-                .encode(self.link_seq, &mut self.buf)
+                .encode(self.link_seq, &mut self.buf[..])
                 .unwrap_or(0);
             self.pos = 0;
             self.link_seq = self.link_seq.wrapping_add(1);
@@ -144,7 +144,7 @@ impl Transmitter {
 /// The receive handler's state.
 #[allow(missing_debug_implementations)] // holds queue ends, nothing worth printing
 pub struct Receiver {
-    decoder: Decoder<RX_BUFFER>,
+    decoder: &'static mut Decoder<RX_BUFFER>,
     /// The profile the image runs, re-encoded (set at boot).
     profile: &'static [u8],
     frames: Producer<'static, SensorFrame, RX_DEPTH>,
@@ -229,7 +229,12 @@ pub fn split() -> Option<(Sender, Transmitter, Receiver, SensorFrames)> {
     static TX: TakeOnce<Queue<Record, TX_DEPTH>> = TakeOnce::new(Queue::new());
     static RX: TakeOnce<Queue<SensorFrame, RX_DEPTH>> = TakeOnce::new(Queue::new());
     static REPLIES: TakeOnce<Queue<Record, RX_DEPTH>> = TakeOnce::new(Queue::new());
+    // The buffers live in statics too, so the handlers' state moves into its cells without
+    // kilobytes passing through the boot's stack.
+    static TX_BUF: TakeOnce<[u8; TX_BUFFER]> = TakeOnce::new([0; TX_BUFFER]);
+    static DECODER: TakeOnce<Decoder<RX_BUFFER>> = TakeOnce::new(Decoder::new());
     let (tx, rx, replies) = (TX.take()?, RX.take()?, REPLIES.take()?);
+    let (tx_buf, decoder) = (TX_BUF.take()?, DECODER.take()?);
     let (tx_p, tx_c) = tx.split();
     let (rx_p, rx_c) = rx.split();
     let (rep_p, rep_c) = replies.split();
@@ -242,13 +247,13 @@ pub fn split() -> Option<(Sender, Transmitter, Receiver, SensorFrames)> {
         Transmitter {
             records: tx_c,
             replies: rep_c,
-            buf: [0; TX_BUFFER],
+            buf: tx_buf,
             len: 0,
             pos: 0,
             link_seq: 0,
         },
         Receiver {
-            decoder: Decoder::new(),
+            decoder,
             profile: &[],
             frames: rx_p,
             replies: rep_p,

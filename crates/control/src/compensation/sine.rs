@@ -7,7 +7,10 @@
 //! its degree-7 sine or degree-8 cosine polynomial, all in `f32` `+ − ×`. Rust never fuses
 //! those into FMAs and both the host and the FPv4-SP round them the same way, so host and
 //! MCU compute the same bits. Accuracy: within 2 ulp of the true sine over |x| ≤ 8192 (tested
-//! against `f64` below); beyond that (no joint angle gets there) it defers to `libm::sinf`.
+//! against `f64` below). Beyond that (no joint angle gets there) the argument is first reduced
+//! by the `f32` 2π with the exact `libm::fmodf`, which stays finite and in [−1, 1] but loses
+//! accuracy as |x| grows; NaN and ±∞ give NaN. No `f64` anywhere, so the image links no
+//! double-precision code for it.
 
 /// 4/π.
 const FOPI: f32 = 1.273_239_5;
@@ -16,14 +19,15 @@ const FOPI: f32 = 1.273_239_5;
 const DP1: f32 = 0.785_156_25;
 const DP2: f32 = 2.418_756_5e-4;
 const DP3: f32 = 3.774_895e-8;
-/// Largest |x| reduced here.
+/// Largest |x| reduced here directly.
 const LIMIT: f32 = 8192.0;
+/// 2π in `f32`.
+const TWO_PI: f32 = core::f32::consts::TAU;
 
 /// sin x, in `f32` arithmetic only (see the module doc). NaN and ±∞ give NaN.
 pub fn sin(x: f32) -> f32 {
     if !(x.abs() <= LIMIT) {
-        // NaN, ±∞ (both NaN) and huge arguments: musl's, bit-identical on both targets too.
-        return libm::sinf(x);
+        return sin_far(x);
     }
     let (sign, ax) = if x < 0.0 { (-1.0f32, -x) } else { (1.0, x) };
     let mut j = (FOPI * ax) as u32;
@@ -47,6 +51,16 @@ pub fn sin(x: f32) -> f32 {
         ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * r + r
     };
     sign * v
+}
+
+/// NaN, ±∞ (NaN) and |x| > 8192: out of the tick's way.
+#[cold]
+#[inline(never)]
+fn sin_far(x: f32) -> f32 {
+    if !x.is_finite() {
+        return x - x;
+    }
+    sin(libm::fmodf(x, TWO_PI))
 }
 
 #[cfg(test)]
@@ -87,6 +101,11 @@ mod tests {
         assert_eq!(sin(0.0), 0.0);
         assert!(sin(f32::NAN).is_nan());
         assert!(sin(f32::INFINITY).is_nan());
-        assert_eq!(sin(1e6), libm::sinf(1e6));
+        for x in [1e4f32, -3e5, 1e6, f32::MAX] {
+            let v = sin(x);
+            assert!(v.is_finite() && v.abs() <= 1.0, "sin({x}) = {v}");
+        }
+        // Just beyond the limit it is still close (the reduction's error grows with |x|).
+        assert!((sin(9000.0) as f64 - 9000f64.sin()).abs() < 1e-3);
     }
 }
