@@ -91,6 +91,9 @@ impl<T> TakeOnce<T> {
     }
 
     /// The value, the first time; `None` after.
+    // Interior mutability handed out once, guarded by the atomic flag (cortex-m's `singleton!`
+    // does the same with a `static mut`).
+    #[allow(clippy::mut_from_ref)]
     pub fn take(&'static self) -> Option<&'static mut T> {
         if self.taken.swap(true, Ordering::AcqRel) {
             return None;

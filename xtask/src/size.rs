@@ -8,7 +8,7 @@ use std::path::Path;
 /// Flash budget of the image, bytes.
 pub const FLASH_BUDGET: u64 = 128 * 1024;
 /// Static RAM budget (`.data` + `.bss` + `.uninit`), bytes.
-pub const STATIC_RAM_BUDGET: u64 = 32 * 1024;
+pub const STATIC_RAM_BUDGET: u64 = 16 * 1024;
 /// Stack budget (deepest use measured by stack painting under QEMU), bytes.
 pub const STACK_BUDGET: u64 = 16 * 1024;
 

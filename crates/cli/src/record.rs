@@ -261,7 +261,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         text: format!("recording ended ({why}); link from the board: {stats:?}"),
     });
     let (frames, dropped) = (rec.frames, rec.dropped_reported);
-    drop(rec);
+    let _ = rec;
     let written = log.finish().context("finalising the log")?;
     println!(
         "exo record: {} sensor, {} torque, {} diagnostics frames from {} into {} ({why})",

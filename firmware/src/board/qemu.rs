@@ -393,7 +393,7 @@ impl Telemetry for QemuBoard {
         let every = telemetry::DECIMATION.load(Ordering::Relaxed);
         if let Some(tx) = self.telemetry.as_mut()
             && every > 0
-            && diagnostics.tick % u64::from(every) == 0
+            && diagnostics.tick.is_multiple_of(u64::from(every))
         {
             // A board's telemetry carries its sensor frames; under processor-in-the-loop the
             // host sent them.

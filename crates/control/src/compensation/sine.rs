@@ -26,6 +26,8 @@ const TWO_PI: f32 = core::f32::consts::TAU;
 
 /// sin x, in `f32` arithmetic only (see the module doc). NaN and ±∞ give NaN.
 pub fn sin(x: f32) -> f32 {
+    // One comparison on the tick's path, which NaN fails too.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(x.abs() <= LIMIT) {
         return sin_far(x);
     }
@@ -58,7 +60,7 @@ pub fn sin(x: f32) -> f32 {
 #[inline(never)]
 fn sin_far(x: f32) -> f32 {
     if !x.is_finite() {
-        return x - x;
+        return f32::NAN;
     }
     sin(libm::fmodf(x, TWO_PI))
 }

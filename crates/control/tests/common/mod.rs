@@ -2,7 +2,7 @@
 //! the history of outputs, and frame builders in the conventions of `docs/conventions.md`.
 #![allow(dead_code)]
 
-use exo_control::frames::{DiagnosticsFrame, Leg, Phase, SensorFrame, Task, TorqueFrame};
+use exo_control::frames::{DiagnosticsFrame, Leg, Phase, SensorFrame, TorqueFrame};
 use exo_control::{Config, Controller};
 
 /// A controller fed frames with consecutive `seq`, starting at 1.
