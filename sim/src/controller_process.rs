@@ -104,20 +104,12 @@ fn run(args: &Args) -> Result<ExitCode> {
                     (Some(_), Some(due)) => due.min(last_frame_at + silence),
                     _ => last_frame_at + silence,
                 };
-                let mut stop = false;
-                let got = poll_until(deadline, || {
-                    if ports.try_command()? == Some(Command::Stop) {
-                        stop = true;
-                        return Ok(Some(None));
+                match next_from_simulator(&ports, deadline)? {
+                    FromSimulator::Stop => {
+                        report(&seq, &driver, stale);
+                        return Ok(ExitCode::SUCCESS);
                     }
-                    Ok(ports.try_sensor()?.map(Some))
-                })?;
-                if stop {
-                    report(&seq, &driver, stale);
-                    return Ok(ExitCode::SUCCESS);
-                }
-                match got {
-                    Some(Some(f)) => Some(f),
+                    FromSimulator::Frame(f) => Some(f),
                     _ if last_frame_at.elapsed() >= silence => {
                         eprintln!(
                             "exo-controller: no sensor frame from the simulator for {silence:?} \
@@ -151,6 +143,32 @@ fn run(args: &Args) -> Result<ExitCode> {
             _ => last_frame_at + t,
         });
     }
+}
+
+/// What the simulator sent while a controller waited.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum FromSimulator {
+    /// The next sensor frame.
+    Frame(SensorFrame),
+    /// The run is over.
+    Stop,
+    /// Nothing until the deadline.
+    Nothing,
+}
+
+/// Waits until `deadline` for the simulator's next sensor frame or its stop command (both
+/// controllers, the host process and the processor-in-the-loop bridge, wait this way).
+pub(crate) fn next_from_simulator(
+    ports: &ControllerPorts,
+    deadline: Instant,
+) -> Result<FromSimulator> {
+    let got = poll_until(deadline, || {
+        if ports.try_command()? == Some(Command::Stop) {
+            return Ok(Some(FromSimulator::Stop));
+        }
+        Ok(ports.try_sensor()?.map(FromSimulator::Frame))
+    })?;
+    Ok(got.unwrap_or(FromSimulator::Nothing))
 }
 
 fn report(seq: &SeqChecker, driver: &TickDriver, stale: u64) {

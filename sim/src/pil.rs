@@ -19,7 +19,8 @@
 //! (`cargo xtask pil` checks it). QEMU's virtual clock counts instructions (`-icount shift=0`),
 //! so the image's cost figures stay exact; the wall-clock rate is reported at the end.
 
-use crate::transport::{Command, ControllerPorts, poll_until};
+use crate::controller_process::{FromSimulator, next_from_simulator};
+use crate::transport::ControllerPorts;
 use anyhow::{Context, Result, anyhow, bail};
 use exo_control::Config;
 use exo_link::message::{Message, pacing};
@@ -294,23 +295,16 @@ fn run(args: &Args) -> Result<ExitCode> {
     let mut first = true;
     loop {
         let silence = if first { startup } else { peer_timeout };
-        let mut stop = false;
-        let got = poll_until(Instant::now() + silence, || {
-            if ports.try_command()? == Some(Command::Stop) {
-                stop = true;
-                return Ok(Some(None));
+        let frame = match next_from_simulator(&ports, Instant::now() + silence)? {
+            FromSimulator::Stop => break,
+            FromSimulator::Frame(f) => f,
+            FromSimulator::Nothing => {
+                eprintln!(
+                    "exo-controller (qemu): no sensor frame from the simulator for {silence:?}: \
+                     the simulator is gone or hung; exiting"
+                );
+                return Ok(ExitCode::from(EXIT_PEER_GONE));
             }
-            Ok(ports.try_sensor()?.map(Some))
-        })?;
-        if stop {
-            break;
-        }
-        let Some(Some(frame)) = got else {
-            eprintln!(
-                "exo-controller (qemu): no sensor frame from the simulator for {silence:?}: the \
-                 simulator is gone or hung; exiting"
-            );
-            return Ok(ExitCode::from(EXIT_PEER_GONE));
         };
         first = false;
         image.send(&Message::Sensor(frame))?;

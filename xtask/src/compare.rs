@@ -181,6 +181,33 @@ const DIAGNOSTICS_FIELDS: &[Field] = &[
     ),
 ];
 
+/// Ok if the comparison found no difference; otherwise prints every differing field of the
+/// first differing frame (`DIFFERENCE what tick N field F: <first> X host Y`) and fails.
+/// `first` names the side compared with the host (the firmware, the image under QEMU).
+pub fn require_identical(
+    what: &str,
+    r: Result<Vec<Difference>, String>,
+    first: &str,
+) -> anyhow::Result<()> {
+    match r {
+        Err(e) => anyhow::bail!("{what} frames: {e}"),
+        Ok(d) if d.is_empty() => Ok(()),
+        Ok(d) => {
+            for x in &d {
+                eprintln!(
+                    "DIFFERENCE {what} tick {} field {}: {first} {} host {}",
+                    x.tick, x.field, x.firmware, x.host
+                );
+            }
+            anyhow::bail!(
+                "{what} frame of tick {} differs from the host build ({} field(s))",
+                d[0].tick,
+                d.len()
+            )
+        }
+    }
+}
+
 /// A field that differs.
 #[derive(Debug)]
 pub struct Difference {

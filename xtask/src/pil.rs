@@ -123,21 +123,5 @@ pub fn run(scenario: &str, duration: f32, seed: u64) -> Result<()> {
 }
 
 fn report(what: &str, r: Result<Vec<compare::Difference>, String>) -> Result<()> {
-    match r {
-        Err(e) => bail!("{what} frames: {e}"),
-        Ok(d) if d.is_empty() => Ok(()),
-        Ok(d) => {
-            for x in d.iter().take(20) {
-                eprintln!(
-                    "DIFFERENCE {what} tick {} field {}: qemu {} host {}",
-                    x.tick, x.field, x.firmware, x.host
-                );
-            }
-            bail!(
-                "{what} frame of tick {} differs ({} fields)",
-                d[0].tick,
-                d.len()
-            )
-        }
-    }
+    compare::require_identical(what, r, "qemu")
 }

@@ -309,21 +309,5 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
 }
 
 fn check(what: &str, r: Result<Vec<compare::Difference>, String>) -> Result<()> {
-    match r {
-        Err(e) => bail!("{what} frames: {e}"),
-        Ok(d) if d.is_empty() => Ok(()),
-        Ok(d) => {
-            for x in &d {
-                eprintln!(
-                    "DIFFERENCE {what} tick {} field {}: firmware {} host {}",
-                    x.tick, x.field, x.firmware, x.host
-                );
-            }
-            bail!(
-                "{what} frame of tick {} differs from the host build ({} field(s))",
-                d[0].tick,
-                d.len()
-            )
-        }
-    }
+    compare::require_identical(what, r, "firmware")
 }

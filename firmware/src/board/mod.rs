@@ -169,8 +169,18 @@ pub trait Board: SensorInput + MotorDrivers + Watchdog + Telemetry + StepTimer +
     fn halt(reason: HaltReason) -> !;
 }
 
-/// SysTick counts since `start` (it counts down and wraps at `reload`): the boards' step timer.
-pub fn systick_elapsed(start: u32, reload: u32) -> u32 {
+/// Both boards time the controller call with SysTick, which counts their core clock.
+impl StepTimer for Active {
+    fn start(&mut self) -> u32 {
+        cortex_m::peripheral::SYST::get_current()
+    }
+    fn stop(&mut self, start: u32) -> u32 {
+        systick_elapsed(start, tick_reload(<Active as Board>::CORE_CLOCK_HZ))
+    }
+}
+
+/// SysTick counts since `start` (it counts down and wraps at `reload`).
+fn systick_elapsed(start: u32, reload: u32) -> u32 {
     let now = cortex_m::peripheral::SYST::get_current();
     if now <= start {
         start - now

@@ -25,8 +25,7 @@
 
 use super::cmsdk_uart as uart;
 use super::{
-    Board, HaltReason, MotorDrivers, SensorInput, StepTimer, Telemetry, TickReport, TorqueOutput,
-    Watchdog,
+    Board, HaltReason, MotorDrivers, SensorInput, Telemetry, TickReport, TorqueOutput, Watchdog,
 };
 use crate::cell::{HandlerCell, TakeOnce};
 use crate::telemetry::{self, Receiver, Record, Sender, SensorFrames, Transmitter};
@@ -328,15 +327,6 @@ impl SensorInput for QemuBoard {
         }
         self.last_sensor = Some(frame);
         Acquired::Frame(frame)
-    }
-}
-
-impl StepTimer for QemuBoard {
-    fn start(&mut self) -> u32 {
-        SYST::get_current()
-    }
-    fn stop(&mut self, start: u32) -> u32 {
-        super::systick_elapsed(start, super::tick_reload(Self::CORE_CLOCK_HZ))
     }
 }
 

@@ -24,8 +24,8 @@
 //! drivers disabled. Logs: defmt over RTT, only from `idle` and the halt paths.
 
 use super::{
-    Board, FrfSensors, HaltReason, JointAngleSensors, MotorDrivers, SensorInput, StepTimer,
-    TaskSelector, Telemetry, TickReport, TorqueOutput, TorqueSensors, Watchdog, compose,
+    Board, FrfSensors, HaltReason, JointAngleSensors, MotorDrivers, SensorInput, TaskSelector,
+    Telemetry, TickReport, TorqueOutput, TorqueSensors, Watchdog, compose,
 };
 use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::SYST;
@@ -164,15 +164,6 @@ fn duty_for(torque: f32, max_duty: u16) -> u16 {
     let torque = if torque.is_finite() { torque } else { 0.0 };
     let fraction = (0.5 + 0.4 * torque / DRIVER_FULL_SCALE).clamp(0.1, 0.9);
     (fraction * f32::from(max_duty)) as u16
-}
-
-impl StepTimer for Discovery {
-    fn start(&mut self) -> u32 {
-        SYST::get_current()
-    }
-    fn stop(&mut self, start: u32) -> u32 {
-        super::systick_elapsed(start, super::tick_reload(Self::CORE_CLOCK_HZ))
-    }
 }
 
 impl TorqueOutput for Discovery {
