@@ -181,3 +181,83 @@ fn report(seq: &SeqChecker, driver: &TickDriver, stale: u64) {
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::transport::{SimPorts, new_run_id};
+    use exo_frames::{Fault, FaultFlags, Task, TorqueFrame};
+
+    fn frame(seq: u64) -> SensorFrame {
+        SensorFrame {
+            seq,
+            tick: seq,
+            task: Task::Standby.code(),
+            frf_heel: [300.0; 2],
+            frf_toe: [300.0; 2],
+            ..SensorFrame::default()
+        }
+    }
+
+    /// Runs the process's loop on a thread against ports made here.
+    fn start(tick_timeout_us: u64) -> (SimPorts, std::thread::JoinHandle<ExitCode>) {
+        let run_id = new_run_id();
+        let sim = SimPorts::create(&run_id).expect("services");
+        let args = Args {
+            run_id,
+            profile: None,
+            peer_timeout_ms: 2000,
+            startup_timeout_ms: 2000,
+            tick_timeout_us,
+        };
+        let handle = std::thread::spawn(move || main_with(&args));
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while !sim.peer_connected() && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        (sim, handle)
+    }
+
+    fn answer(sim: &SimPorts) -> TorqueFrame {
+        poll_until(Instant::now() + Duration::from_secs(2), || sim.try_torque())
+            .expect("poll")
+            .expect("an answer")
+    }
+
+    #[test]
+    fn repeated_and_old_frames_reach_the_controller_which_flags_them() {
+        let (sim, handle) = start(0);
+        let mut out = Vec::new();
+        for seq in [1, 2, 2, 1, 5, 6] {
+            sim.send_sensor(&frame(seq)).expect("send");
+            out.push(answer(&sim));
+        }
+        sim.send_command(Command::Stop).expect("stop");
+        let _ = handle.join();
+        let flags = |k: usize| FaultFlags(out[k].faults);
+        // Every frame was answered, the repeat and the old one with the controller's verdict.
+        assert_eq!(
+            out.iter().map(|t| t.seq).collect::<Vec<_>>(),
+            [1, 2, 2, 1, 5, 6]
+        );
+        assert!(!flags(1).contains(Fault::SeqRepeat));
+        assert!(flags(2).contains(Fault::SeqRepeat), "{:?}", out[2]);
+        assert!(flags(3).contains(Fault::SeqRepeat), "{:?}", out[3]);
+        assert!(flags(4).contains(Fault::SeqGap), "{:?}", out[4]);
+    }
+
+    #[test]
+    fn in_realtime_a_tick_without_a_frame_is_a_stale_tick() {
+        let (sim, handle) = start(1000);
+        sim.send_sensor(&frame(1)).expect("send");
+        let first = answer(&sim);
+        // No frame for a while: the process answers each 1 ms tick with `stale_tick`'s frame,
+        // which holds the last command and counts ticks on.
+        let stale = answer(&sim);
+        sim.send_command(Command::Stop).expect("stop");
+        let _ = handle.join();
+        assert_eq!(first.seq, 1);
+        assert_eq!(stale.seq, 1, "a stale tick repeats the last frame's seq");
+        assert_eq!(stale.tick, first.tick + 1);
+    }
+}
