@@ -22,7 +22,7 @@ mod cell;
 mod embedded_config;
 mod runtime;
 mod stack;
-#[cfg(feature = "board-qemu")]
+#[cfg(any(feature = "board-qemu", feature = "usb"))]
 mod telemetry;
 
 use board::{Board, MotorDrivers};

@@ -121,21 +121,38 @@ pub struct Transmitter {
 }
 
 impl Transmitter {
-    /// The next byte to put on the wire, encoding the next record when a frame is done.
-    pub fn next_byte(&mut self) -> Option<u8> {
-        if self.pos == self.len {
-            let record = self.replies.dequeue().or_else(|| self.records.dequeue())?;
-            self.len = record
-                .message()
-                .encode(self.link_seq, &mut self.buf[..])
-                .unwrap_or(0);
-            self.pos = 0;
-            self.link_seq = self.link_seq.wrapping_add(1);
-            if self.len == 0 {
-                return None;
-            }
+    /// The rest of the frame on the wire, encoding the next record when a frame is done; empty
+    /// when there is nothing to send. Pair with [`Transmitter::advance`].
+    #[cfg_attr(not(feature = "usb"), allow(dead_code))]
+    pub fn pending(&mut self) -> &[u8] {
+        if self.pos == self.len && self.encode_next().is_none() {
+            return &[];
         }
-        let b = self.buf[self.pos];
+        &self.buf[self.pos..self.len]
+    }
+
+    /// `n` bytes of [`Transmitter::pending`] went out.
+    #[cfg_attr(not(feature = "usb"), allow(dead_code))]
+    pub fn advance(&mut self, n: usize) {
+        self.pos = (self.pos + n).min(self.len);
+    }
+
+    /// Encodes the next queued record; `None` if there is none.
+    fn encode_next(&mut self) -> Option<()> {
+        let record = self.replies.dequeue().or_else(|| self.records.dequeue())?;
+        self.len = record
+            .message()
+            .encode(self.link_seq, &mut self.buf[..])
+            .unwrap_or(0);
+        self.pos = 0;
+        self.link_seq = self.link_seq.wrapping_add(1);
+        (self.len > 0).then_some(())
+    }
+
+    /// The next byte to put on the wire, encoding the next record when a frame is done.
+    #[cfg_attr(not(feature = "board-qemu"), allow(dead_code))]
+    pub fn next_byte(&mut self) -> Option<u8> {
+        let b = *self.pending().first()?;
         self.pos += 1;
         Some(b)
     }

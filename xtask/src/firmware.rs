@@ -12,6 +12,8 @@ pub enum Board {
     Qemu,
     /// STM32F407 Discovery.
     Stm32,
+    /// STM32F407 Discovery with its USB CDC telemetry (feature `usb`).
+    Stm32Usb,
 }
 
 impl Board {
@@ -20,6 +22,7 @@ impl Board {
         match self {
             Board::Qemu => "qemu",
             Board::Stm32 => "stm32",
+            Board::Stm32Usb => "stm32-usb",
         }
     }
 
@@ -28,8 +31,9 @@ impl Board {
         Ok(match s {
             "qemu" => vec![Board::Qemu],
             "stm32" => vec![Board::Stm32],
-            "all" => vec![Board::Stm32, Board::Qemu],
-            other => bail!("unknown board {other:?}: qemu, stm32 or all"),
+            "stm32-usb" => vec![Board::Stm32Usb],
+            "all" => vec![Board::Stm32, Board::Stm32Usb, Board::Qemu],
+            other => bail!("unknown board {other:?}: qemu, stm32, stm32-usb or all"),
         })
     }
 
@@ -37,6 +41,7 @@ impl Board {
         match self {
             Board::Qemu => "board-qemu",
             Board::Stm32 => "board-stm32",
+            Board::Stm32Usb => "usb",
         }
     }
 
@@ -44,7 +49,7 @@ impl Board {
     pub fn default_profile(self) -> PathBuf {
         let name = match self {
             Board::Qemu => "qemu-proof.toml",
-            Board::Stm32 => "default.toml",
+            Board::Stm32 | Board::Stm32Usb => "default.toml",
         };
         paths::firmware().join("profiles").join(name)
     }
@@ -62,7 +67,7 @@ pub struct Built {
 /// Builds a board's image. The QEMU image embeds the standard replay script, generated first.
 pub fn build_board(board: Board, profile: Option<&Path>) -> Result<Built> {
     match board {
-        Board::Stm32 => build(board, profile, None),
+        Board::Stm32 | Board::Stm32Usb => build(board, profile, None),
         Board::Qemu => {
             let out = paths::board_out(board.name());
             let sc = proof_script::standard();
@@ -76,7 +81,7 @@ pub fn build_board(board: Board, profile: Option<&Path>) -> Result<Built> {
 pub fn clippy(board: Board) -> Result<()> {
     let files = match board {
         Board::Qemu => Some(proof_script::standard().write(&paths::board_out(board.name()))?),
-        Board::Stm32 => None,
+        Board::Stm32 | Board::Stm32Usb => None,
     };
     let status = cargo(board, "clippy", None, files.as_ref())?
         .args(["--", "-D", "warnings"])

@@ -35,7 +35,7 @@ use anyhow::{Result, bail};
 use std::path::PathBuf;
 
 const USAGE: &str = "usage:
-  cargo xtask fw build [--board qemu|stm32|all] [--profile PATH]
+  cargo xtask fw build [--board qemu|stm32|stm32-usb|all] [--profile PATH]
   cargo xtask fw size [--profile PATH]
   cargo xtask fw clippy
   cargo xtask qemu [--profile PATH]
@@ -87,7 +87,11 @@ fn run() -> Result<()> {
             Ok(())
         }
         ["fw", "clippy"] => {
-            for board in [firmware::Board::Stm32, firmware::Board::Qemu] {
+            for board in [
+                firmware::Board::Stm32,
+                firmware::Board::Stm32Usb,
+                firmware::Board::Qemu,
+            ] {
                 firmware::clippy(board)?;
             }
             Ok(())

@@ -16,6 +16,8 @@ pub const STACK_BUDGET: u64 = 16 * 1024;
 pub fn run(profile: Option<&Path>) -> Result<()> {
     let stm32 = firmware::build_board(Board::Stm32, profile)?;
     let stm32_sizes = image::sizes(&std::fs::read(&stm32.elf)?)?;
+    let usb = firmware::build_board(Board::Stm32Usb, profile)?;
+    let usb_sizes = image::sizes(&std::fs::read(&usb.elf)?)?;
 
     let out = paths::board_out(Board::Qemu.name());
     let sc = proof_script::standard();
@@ -48,6 +50,21 @@ pub fn run(profile: Option<&Path>) -> Result<()> {
     check(
         "static RAM (.data+.bss+.uninit)".into(),
         stm32_sizes.static_ram,
+        STATIC_RAM_BUDGET,
+    );
+    println!(
+        "stm32-usb (STM32F407 with USB CDC telemetry, profile {}):",
+        usb.profile.display()
+    );
+    check("flash".into(), usb_sizes.flash, FLASH_BUDGET);
+    println!(
+        "  {:<40} {:>8} B (the USB stack, the link and its queues)",
+        "USB telemetry adds to flash",
+        usb_sizes.flash.saturating_sub(stm32_sizes.flash)
+    );
+    check(
+        "static RAM (.data+.bss+.uninit)".into(),
+        usb_sizes.static_ram,
         STATIC_RAM_BUDGET,
     );
     println!("qemu (mps2-an386, profile {}):", qemu_img.profile.display());

@@ -21,6 +21,8 @@ mod cmsdk_uart;
 mod qemu;
 #[cfg(feature = "board-stm32")]
 mod stm32;
+#[cfg(feature = "usb")]
+mod stm32_usb;
 
 /// The board this image is built for.
 #[cfg(feature = "board-qemu")]

@@ -83,6 +83,12 @@ pub struct Discovery {
     _accel_cs: PE3<Output>,
     watchdog: IndependentWatchdog,
     seq: u64,
+    /// The tick's end of the USB telemetry queue.
+    #[cfg(feature = "usb")]
+    telemetry: Option<crate::telemetry::Sender>,
+    /// This tick's sensor frame, for telemetry.
+    #[cfg(feature = "usb")]
+    last_sensor: Option<exo_frames::SensorFrame>,
 }
 
 impl core::fmt::Debug for Discovery {
@@ -154,7 +160,12 @@ impl SensorInput for Discovery {
         // Blocking conversions cannot miss: every tick has its frame.
         self.seq = self.seq.wrapping_add(1);
         let seq = self.seq;
-        Acquired::Frame(compose(self, seq, tick))
+        let frame = compose(self, seq, tick);
+        #[cfg(feature = "usb")]
+        {
+            self.last_sensor = Some(frame);
+        }
+        Acquired::Frame(frame)
     }
 }
 
@@ -202,6 +213,22 @@ impl Telemetry for Discovery {
         COST_LAST.store(step_counts, Ordering::Relaxed);
         COST_MAX.fetch_max(step_counts, Ordering::Relaxed);
         FAULTS_SEEN.fetch_or(torque.faults, Ordering::Relaxed);
+        #[cfg(feature = "usb")]
+        {
+            use crate::telemetry::{DECIMATION, Record};
+            let every = DECIMATION.load(Ordering::Relaxed);
+            if let Some(tx) = self.telemetry.as_mut()
+                && every > 0
+                && _diagnostics.tick.is_multiple_of(u64::from(every))
+            {
+                if let Some(sensor) = self.last_sensor.take() {
+                    tx.send(Record::Sensor(sensor));
+                }
+                tx.send(Record::Torque(*torque));
+                tx.send(Record::Diagnostics(*_diagnostics));
+                super::stm32_usb::kick();
+            }
+        }
     }
 }
 
@@ -212,13 +239,15 @@ impl Board for Discovery {
         let Some(dp) = pac::Peripherals::take() else {
             Self::halt(HaltReason::Boot)
         };
-        let mut rcc = dp.RCC.freeze(
-            RccConfig::hse(8.MHz())
-                .sysclk(168.MHz())
-                .hclk(168.MHz())
-                .pclk1(42.MHz())
-                .pclk2(84.MHz()),
-        );
+        let rcc_config = RccConfig::hse(8.MHz())
+            .sysclk(168.MHz())
+            .hclk(168.MHz())
+            .pclk1(42.MHz())
+            .pclk2(84.MHz());
+        // USB needs the PLL's 48 MHz output.
+        #[cfg(feature = "usb")]
+        let rcc_config = rcc_config.require_pll48clk();
+        let mut rcc = dp.RCC.freeze(rcc_config);
         let gpioa = dp.GPIOA.split(&mut rcc);
         let gpiob = dp.GPIOB.split(&mut rcc);
         let gpioc = dp.GPIOC.split(&mut rcc);
@@ -279,6 +308,24 @@ impl Board for Discovery {
         watchdog.stop_on_debug(&dp.DBGMCU, false);
         watchdog.start(10.millis());
 
+        #[cfg(feature = "usb")]
+        let telemetry = {
+            let usb = super::stm32_usb::usb(
+                dp.OTG_FS_GLOBAL,
+                dp.OTG_FS_DEVICE,
+                dp.OTG_FS_PWRCLK,
+                (gpioa.pa11, gpioa.pa12),
+                &rcc.clocks,
+            );
+            match crate::telemetry::split() {
+                Some((sender, tx, mut rx, _frames)) => {
+                    rx.set_profile(crate::embedded_config::CONFIG_BYTES);
+                    super::stm32_usb::init(usb, tx, rx).then_some(sender)
+                }
+                None => None,
+            }
+        };
+
         Self {
             adc,
             pins,
@@ -289,6 +336,10 @@ impl Board for Discovery {
             _accel_cs: accel_cs,
             watchdog,
             seq: 0,
+            #[cfg(feature = "usb")]
+            telemetry,
+            #[cfg(feature = "usb")]
+            last_sensor: None,
         }
     }
 
@@ -298,6 +349,11 @@ impl Board for Discovery {
             crate::embedded_config::CONFIG_BYTES.len(),
             &config.safety.torque_limit[..]
         );
+    }
+
+    #[cfg(feature = "usb")]
+    fn start_link(&mut self) {
+        super::stm32_usb::start();
     }
 
     fn idle() {
