@@ -46,22 +46,35 @@ fn main() -> ! {
     runtime::run(core.SYST, core.SCB, boot_stack)
 }
 
-/// Brings the board up, decodes the compiled-in configuration and hands the application to
-/// the control task. Kept out of line so its large frame is released before the task starts.
+/// Brings the board up, decodes the profile and hands the application to the control task.
+/// Kept out of line, and split into out-of-line stages, so the large values of each stage (the
+/// decoder's, the controller while it is built) share the stack instead of all living in one
+/// frame, and all of it is released before the task starts.
 #[inline(never)]
 fn boot(syst: &mut cortex_m::peripheral::SYST) {
     let mut board = board::Active::init();
-    // Processor-in-the-loop: the host's profile, uploaded over the link; else the one compiled
-    // in. Either is checked again by `Controller::new`.
+    let config = load_config(&mut board);
+    board.boot_report(&config, syst);
+    start_controller(board, &config);
+}
+
+/// The profile: uploaded over the link (processor-in-the-loop) or the one compiled in. Either
+/// is checked again by `Controller::new`.
+#[inline(never)]
+fn load_config(board: &mut board::Active) -> exo_control::Config {
     let bytes = board
         .receive_profile()
         .unwrap_or(embedded_config::CONFIG_BYTES);
-    let config = match embedded_config::decode(bytes) {
+    match embedded_config::decode(bytes) {
         Ok(c) => c,
         Err(_) => board.fail(board::HaltReason::Config),
-    };
-    board.boot_report(&config, syst);
-    let controller = match exo_control::Controller::new(&config) {
+    }
+}
+
+/// Builds the controller and installs the application for the tick.
+#[inline(never)]
+fn start_controller(mut board: board::Active, config: &exo_control::Config) {
+    let controller = match exo_control::Controller::new(config) {
         Ok(c) => c,
         Err(_) => board.fail(board::HaltReason::Config),
     };
