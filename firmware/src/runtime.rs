@@ -60,13 +60,13 @@ pub fn run(mut syst: SYST, mut scb: SCB, boot_stack: u32) -> ! {
         scb.set_priority(SystemHandler::SysTick, TICK_PRIORITY);
         scb.set_priority(SystemHandler::MemoryManagement, 0);
     }
-    // SAFETY: SysTick is still off: nothing else touches the application.
+    // SAFETY: SysTick is still off and no interrupt can pend it yet (the link starts below):
+    // nothing else touches the application.
     unsafe {
-        APP.with(|app| {
-            app.boot_stack = boot_stack;
-            app.board.start_link();
-        });
+        APP.with(|app| app.boot_stack = boot_stack);
     }
+    // Outside the borrow above: from here the link's receive handler may pend the tick.
+    <crate::board::Active as Board>::start_link();
     syst.set_clock_source(SystClkSource::Core);
     syst.set_reload(reload);
     syst.clear_current();

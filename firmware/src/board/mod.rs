@@ -137,7 +137,7 @@ pub trait Board: SensorInput + MotorDrivers + Watchdog + Telemetry + StepTimer +
 
     /// Starts the link's interrupts, below the tick's priority (called once, just before the
     /// tick starts). Nothing by default.
-    fn start_link(&mut self) {}
+    fn start_link() {}
 
     /// Called first thing in every tick (the QEMU board measures the start latency here).
     fn tick_entry(&mut self) {}

@@ -519,7 +519,7 @@ impl Board for QemuBoard {
         PIL.load(Ordering::Relaxed)
     }
 
-    fn start_link(&mut self) {
+    fn start_link() {
         let nvic_priority = |irq| {
             // SAFETY: changing a priority can break priority-based critical sections; none
             // exist for these two interrupts, which are not enabled yet.

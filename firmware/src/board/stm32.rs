@@ -352,7 +352,7 @@ impl Board for Discovery {
     }
 
     #[cfg(feature = "usb")]
-    fn start_link(&mut self) {
+    fn start_link() {
         super::stm32_usb::start();
     }
 
