@@ -18,13 +18,15 @@
 #![no_main]
 
 mod board;
+mod cell;
 mod embedded_config;
-mod overrun;
 mod runtime;
 mod stack;
+#[cfg(any(feature = "board-qemu", feature = "usb"))]
+mod telemetry;
 
 use board::{Board, MotorDrivers};
-use cortex_m_rt::{ExceptionFrame, entry, exception};
+use cortex_m_rt::{entry, exception};
 
 #[cfg(feature = "board-stm32")]
 use defmt_rtt as _;
@@ -34,26 +36,45 @@ fn main() -> ! {
     let Some(mut core) = cortex_m::Peripherals::take() else {
         board::Active::halt(board::HaltReason::Boot)
     };
+    stack::guard(&mut core.MPU, &mut core.SCB);
     boot(&mut core.SYST);
     // Everything large (the decoded Config, the controller while it is built) lived in
     // `boot`'s frame, which is gone now: repaint that stack so the final high-water mark is
     // the depth of the running image (main + the tick), reported apart from the boot's.
     let boot_stack = stack::high_water_mark();
     stack::repaint_below_sp();
-    runtime::run(core.SYST, boot_stack)
+    runtime::run(core.SYST, core.SCB, boot_stack)
 }
 
-/// Brings the board up, decodes the compiled-in configuration and hands the application to
-/// the control task. Kept out of line so its large frame is released before the task starts.
+/// Brings the board up, decodes the profile and hands the application to the control task.
+/// Kept out of line, and split into out-of-line stages, so the large values of each stage (the
+/// decoder's, the controller while it is built) share the stack instead of all living in one
+/// frame, and all of it is released before the task starts.
 #[inline(never)]
 fn boot(syst: &mut cortex_m::peripheral::SYST) {
     let mut board = board::Active::init();
-    let config = match embedded_config::load() {
+    let config = load_config(&mut board);
+    board.boot_report(&config, syst);
+    start_controller(board, &config);
+}
+
+/// The profile: uploaded over the link (processor-in-the-loop) or the one compiled in. Either
+/// is checked again by `Controller::new`.
+#[inline(never)]
+fn load_config(board: &mut board::Active) -> exo_control::Config {
+    let bytes = board
+        .receive_profile()
+        .unwrap_or(embedded_config::CONFIG_BYTES);
+    match embedded_config::decode(bytes) {
         Ok(c) => c,
         Err(_) => board.fail(board::HaltReason::Config),
-    };
-    board.boot_report(&config, syst);
-    let controller = match exo_control::Controller::new(&config) {
+    }
+}
+
+/// Builds the controller and installs the application for the tick.
+#[inline(never)]
+fn start_controller(mut board: board::Active, config: &exo_control::Config) {
+    let controller = match exo_control::Controller::new(config) {
         Ok(c) => c,
         Err(_) => board.fail(board::HaltReason::Config),
     };
@@ -66,11 +87,40 @@ fn SysTick() {
     runtime::run_tick();
 }
 
-/// A bus, usage or memory fault escalated here: zero torque first, then report and stop.
-#[exception]
-unsafe fn HardFault(_frame: &ExceptionFrame) -> ! {
+// HardFault and MemManage (the stack guard) start on a fresh stack: the one they were
+// entered on may be the one that overflowed, and a push there would fault again (a lockup,
+// with the last torque still applied). They never return, so resetting MSP to the top loses
+// nothing.
+core::arch::global_asm!(
+    ".section .HardFault.exo, \"ax\"",
+    ".global HardFault",
+    ".type HardFault,%function",
+    ".thumb_func",
+    "HardFault:",
+    "ldr r0, =_stack_start",
+    "msr MSP, r0",
+    "b exo_hard_fault",
+    ".global MemoryManagement",
+    ".type MemoryManagement,%function",
+    ".thumb_func",
+    "MemoryManagement:",
+    "ldr r0, =_stack_start",
+    "msr MSP, r0",
+    "b exo_stack_overflow",
+);
+
+/// A bus, usage or memory fault escalated to HardFault: zero torque first, then report and stop.
+#[unsafe(no_mangle)]
+extern "C" fn exo_hard_fault() -> ! {
     board::Active::emergency_zero_torque();
     board::Active::halt(board::HaltReason::HardFault)
+}
+
+/// The MPU's stack guard was touched: the stack overflowed. Zero torque, report, stop.
+#[unsafe(no_mangle)]
+extern "C" fn exo_stack_overflow() -> ! {
+    board::Active::emergency_zero_torque();
+    board::Active::halt(board::HaltReason::StackOverflow)
 }
 
 /// The QEMU watchdog interrupts through NMI before it resets: zero torque, report, stop.

@@ -10,6 +10,7 @@
 pub mod controller_process;
 pub mod foxglove;
 pub mod model;
+pub mod pil;
 pub mod run;
 pub mod scenario;
 pub mod scratch;

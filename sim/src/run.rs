@@ -220,6 +220,10 @@ pub fn run_with(
         extra: vec![
             ("duration_s".into(), format!("{}", opts.duration)),
             ("realtime".into(), opts.realtime.to_string()),
+            (
+                "controller".into(),
+                crate::pil::controller_label(&opts.controller),
+            ),
             ("task".into(), scenario.kind.task().name().into()),
             (
                 "weight_support".into(),
@@ -313,6 +317,10 @@ fn spawn_controller(opts: &Options, run_id: &str, profile: &Path) -> Result<Chil
         )
         .stdin(Stdio::null());
     crate::signals::supervise(&mut cmd);
+    if opts.realtime {
+        // A tick period without a frame is a stale tick for the controller (exo_runtime).
+        cmd.arg("--tick-timeout-us").arg("1000");
+    }
     cmd.spawn().with_context(|| {
         format!(
             "starting the controller process {}",

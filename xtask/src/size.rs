@@ -1,14 +1,14 @@
 //! `cargo xtask fw size`: flash, static RAM and stack of both images, against the budgets.
 
 use crate::firmware::{self, Board};
-use crate::{image, paths, qemu, scenario};
+use crate::{image, paths, proof_script, qemu};
 use anyhow::{Result, bail};
 use std::path::Path;
 
 /// Flash budget of the image, bytes.
 pub const FLASH_BUDGET: u64 = 128 * 1024;
 /// Static RAM budget (`.data` + `.bss` + `.uninit`), bytes.
-pub const STATIC_RAM_BUDGET: u64 = 32 * 1024;
+pub const STATIC_RAM_BUDGET: u64 = 16 * 1024;
 /// Stack budget (deepest use measured by stack painting under QEMU), bytes.
 pub const STACK_BUDGET: u64 = 16 * 1024;
 
@@ -16,13 +16,16 @@ pub const STACK_BUDGET: u64 = 16 * 1024;
 pub fn run(profile: Option<&Path>) -> Result<()> {
     let stm32 = firmware::build_board(Board::Stm32, profile)?;
     let stm32_sizes = image::sizes(&std::fs::read(&stm32.elf)?)?;
+    let usb = firmware::build_board(Board::Stm32Usb, profile)?;
+    let usb_sizes = image::sizes(&std::fs::read(&usb.elf)?)?;
 
     let out = paths::board_out(Board::Qemu.name());
-    let sc = scenario::standard();
+    let sc = proof_script::standard();
     let files = sc.write(&out)?;
     let qemu_img = firmware::build(Board::Qemu, profile, Some(&files))?;
     let qemu_sizes = image::sizes(&std::fs::read(&qemu_img.elf)?)?;
-    let replay = std::fs::metadata(&files.replay)?.len() + std::fs::metadata(&files.events)?.len();
+    let replay =
+        std::fs::metadata(&files.replay)?.len() + std::fs::metadata(&files.injections)?.len();
     let run = qemu::run_image(&qemu_img.elf, &out.join("size-run"))?;
     let stack = u64::from(run.stack_bytes);
     let boot_stack = u64::from(run.boot_stack_bytes);
@@ -47,6 +50,21 @@ pub fn run(profile: Option<&Path>) -> Result<()> {
     check(
         "static RAM (.data+.bss+.uninit)".into(),
         stm32_sizes.static_ram,
+        STATIC_RAM_BUDGET,
+    );
+    println!(
+        "stm32-usb (STM32F407 with USB CDC telemetry, profile {}):",
+        usb.profile.display()
+    );
+    check("flash".into(), usb_sizes.flash, FLASH_BUDGET);
+    println!(
+        "  {:<40} {:>8} B (the USB stack, the link and its queues)",
+        "USB telemetry adds to flash",
+        usb_sizes.flash.saturating_sub(stm32_sizes.flash)
+    );
+    check(
+        "static RAM (.data+.bss+.uninit)".into(),
+        usb_sizes.static_ram,
         STATIC_RAM_BUDGET,
     );
     println!("qemu (mps2-an386, profile {}):", qemu_img.profile.display());

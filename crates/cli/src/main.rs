@@ -13,6 +13,7 @@ mod live;
 mod out;
 mod output;
 mod plot;
+mod record;
 mod review;
 mod sim;
 
@@ -28,6 +29,8 @@ struct Cli {
 enum Command {
     /// Run a simulated scenario in lockstep with the host controller process.
     Sim(sim::Args),
+    /// Record a board's telemetry (the exo link on a serial port) into an MCAP log.
+    Record(record::Args),
     /// Review one MCAP log, or compare two.
     Review(review::Args),
     /// Plot a log (or two, assisted vs unassisted) as PNG, SVG or HTML.
@@ -65,6 +68,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Sim(args) => sim::run(args),
+        Command::Record(args) => record::run(args),
         Command::Review(args) => review::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Export(args) => export::run(args),

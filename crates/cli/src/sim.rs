@@ -3,7 +3,9 @@
 //!
 //! The controller process is, in order of preference: `$EXO_CONTROLLER`, the `exo-controller`
 //! binary next to this executable, or this very executable as `exo sim --controller-process`
-//! (so `cargo run -p exo-cli --bin exo -- sim …` needs nothing else built).
+//! (so `cargo run -p exo-cli --bin exo -- sim …` needs nothing else built). With
+//! `--controller qemu` it is this executable as the processor-in-the-loop bridge
+//! (`exo_sim::pil`), which runs the firmware image under QEMU.
 
 use crate::exit::{Status, usage};
 use crate::out::outln;
@@ -33,6 +35,15 @@ pub enum Race {
     Baseline,
     /// Admittance control with emulated inertia compensation.
     Assist,
+}
+
+/// Which controller runs beside the simulator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ControllerKind {
+    /// The host build of the controller in its own process (`exo-controller`).
+    Host,
+    /// The firmware image under QEMU (mps2-an386), processor-in-the-loop over the exo link.
+    Qemu,
 }
 
 /// Arguments of `exo sim`.
@@ -75,6 +86,14 @@ pub struct Args {
     /// A silent controller is declared hung after this long, ms (at least 1).
     #[arg(long, default_value_t = 250, value_parser = clap::value_parser!(u64).range(1..))]
     pub peer_timeout_ms: u64,
+    /// The controller: the host process, or the firmware image under QEMU
+    /// (processor-in-the-loop; the profile is uploaded to the image over the link).
+    #[arg(long, value_enum, default_value_t = ControllerKind::Host)]
+    pub controller: ControllerKind,
+    /// The QEMU firmware image for `--controller qemu` (default: `$EXO_FIRMWARE`, else
+    /// target/fw/qemu/exo-firmware.elf, built by `cargo xtask fw build --board qemu`).
+    #[arg(long)]
+    pub firmware: Option<PathBuf>,
     /// Print the review as JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -95,6 +114,10 @@ pub struct Args {
     /// Internal: startup timeout of the controller process, ms.
     #[arg(long, hide = true, default_value_t = 10_000)]
     pub startup_timeout_ms: u64,
+    /// Internal: realtime tick period after which a missing frame is a stale tick, µs
+    /// (controller process only; 0 = lockstep).
+    #[arg(long, hide = true, default_value_t = 0)]
+    pub tick_timeout_us: u64,
 }
 
 /// Runs `exo sim`.
@@ -103,12 +126,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let Some(run_id) = args.run_id.clone() else {
             return Err(usage("--controller-process needs --run-id"));
         };
+        if args.controller == ControllerKind::Qemu {
+            return Ok(exo_sim::pil::main_with(&exo_sim::pil::Args {
+                run_id,
+                profile: args.profile.clone(),
+                peer_timeout_ms: args.peer_timeout_ms,
+                startup_timeout_ms: args.startup_timeout_ms,
+                firmware: args
+                    .firmware
+                    .clone()
+                    .unwrap_or_else(exo_sim::pil::default_firmware),
+            }));
+        }
         return Ok(exo_sim::controller_process::main_with(
             &exo_sim::controller_process::Args {
                 run_id,
                 profile: args.profile.clone(),
                 peer_timeout_ms: args.peer_timeout_ms,
                 startup_timeout_ms: args.startup_timeout_ms,
+                tick_timeout_us: args.tick_timeout_us,
             },
         ));
     }
@@ -172,7 +208,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         config,
         seed: args.seed,
         realtime: args.realtime,
-        controller: controller_command()?,
+        controller: controller_command(args.controller, args.firmware.clone())?,
         peer_timeout: Duration::from_millis(args.peer_timeout_ms),
         noise: true,
     };
@@ -278,8 +314,34 @@ fn check_ipc_directory() -> anyhow::Result<()> {
 /// iceoryx2's root directory (its default configuration on Linux).
 const IOX2_ROOT: &str = "/tmp/iceoryx2/";
 
-/// Finds the controller process to start (see the module doc).
-fn controller_command() -> anyhow::Result<ControllerCommand> {
+/// Finds the controller process to start (see the module doc); for `qemu`, this executable
+/// as the processor-in-the-loop bridge.
+fn controller_command(
+    kind: ControllerKind,
+    firmware: Option<PathBuf>,
+) -> anyhow::Result<ControllerCommand> {
+    if kind == ControllerKind::Qemu {
+        let me = std::env::current_exe().context("locating the exo executable")?;
+        let firmware = firmware.unwrap_or_else(exo_sim::pil::default_firmware);
+        let firmware = std::fs::canonicalize(&firmware).map_err(|e| {
+            anyhow::anyhow!(
+                "no QEMU firmware image at {} ({e}): build it with `cargo xtask fw build --board qemu` \
+                 or name one with --firmware",
+                firmware.display()
+            )
+        })?;
+        return Ok(ControllerCommand {
+            program: me,
+            args: vec![
+                "sim".into(),
+                "--controller-process".into(),
+                "--controller".into(),
+                "qemu".into(),
+                "--firmware".into(),
+                firmware.display().to_string(),
+            ],
+        });
+    }
     if let Some(p) = std::env::var_os("EXO_CONTROLLER") {
         return Ok(ControllerCommand {
             program: PathBuf::from(p),

@@ -1,8 +1,9 @@
 //! Board support: the hardware, reached only through small traits.
 //!
-//! The control task ([`crate::runtime`]) sees a [`Board`]: a [`SensorSource`] that yields this
-//! tick's [`SensorFrame`], [`MotorDrivers`] that take the [`TorqueFrame`], a [`Watchdog`] and
-//! a [`Telemetry`] sink. A board with discrete sensors builds its frame with [`compose`] from
+//! The control task ([`crate::runtime`]) sees a [`Board`]: the tick driver's traits from
+//! `exo_runtime` (a [`SensorInput`] that yields this tick's [`SensorFrame`], a [`TorqueOutput`]
+//! to the motor drivers, a [`Telemetry`] sink, a [`StepTimer`]), plus [`MotorDrivers`] for the
+//! fault handlers' zero torque and a [`Watchdog`]. A board with discrete sensors builds its frame with [`compose`] from
 //! the per-sensor traits [`FrfSensors`], [`JointAngleSensors`], [`TorqueSensors`] and
 //! [`TaskSelector`], so the unit conversion of each sensor lives in one place; a replaying board
 //! yields recorded frames whole (their sequence numbers included, faults and all).
@@ -10,12 +11,18 @@
 //! Exactly one board is compiled, chosen by cargo feature, and named [`Active`].
 
 use exo_control::Config;
-use exo_frames::{DiagnosticsFrame, JOINTS, LEGS, SensorFrame, TorqueFrame};
+use exo_frames::{JOINTS, LEGS, SensorFrame};
+pub use exo_runtime::driver::StepTimer;
+pub use exo_runtime::{SensorInput, Telemetry, TorqueOutput};
 
+#[cfg(feature = "board-qemu")]
+mod cmsdk_uart;
 #[cfg(feature = "board-qemu")]
 mod qemu;
 #[cfg(feature = "board-stm32")]
 mod stm32;
+#[cfg(feature = "usb")]
+mod stm32_usb;
 
 /// The board this image is built for.
 #[cfg(feature = "board-qemu")]
@@ -51,30 +58,8 @@ pub trait TaskSelector {
     fn task(&mut self) -> u8;
 }
 
-/// What the sensors delivered for one tick.
-#[derive(Clone, Copy, Debug)]
-pub enum Acquired {
-    /// This tick's frame.
-    Frame(SensorFrame),
-    /// No frame arrived in time (the controller's `stale_tick` handles it).
-    #[cfg_attr(not(feature = "board-qemu"), allow(dead_code))]
-    Missing,
-    /// The source has ended (a finished replay).
-    #[cfg_attr(not(feature = "board-qemu"), allow(dead_code))]
-    End,
-}
-
-/// Yields the sensor frame of each tick.
-pub trait SensorSource {
-    /// The frame for tick `tick`.
-    fn acquire(&mut self, tick: u64) -> Acquired;
-}
-
-/// The motor drivers of the four joints.
-pub trait MotorDrivers {
-    /// Commands the torques of this frame.
-    fn command(&mut self, frame: &TorqueFrame);
-
+/// The motor drivers' path that works without the board value.
+pub trait MotorDrivers: TorqueOutput {
     /// Zero torque now, from any context (fault and panic handlers), without the board value:
     /// goes straight to the hardware, cannot fail, and is safe to call more than once.
     fn emergency_zero_torque();
@@ -84,13 +69,6 @@ pub trait MotorDrivers {
 pub trait Watchdog {
     /// Restarts the watchdog countdown; called once per completed tick.
     fn feed_watchdog(&mut self);
-}
-
-/// Where the results of each tick go besides the motors (a log stream, statistics).
-pub trait Telemetry {
-    /// Records one tick: the frame commanded, the controller internals, and the cost of `step`
-    /// in SysTick counts. Must not format text: it runs on the tick path.
-    fn record(&mut self, torque: &TorqueFrame, diagnostics: &DiagnosticsFrame, step_counts: u32);
 }
 
 /// The end-of-run summary.
@@ -118,6 +96,8 @@ pub enum HaltReason {
     Watchdog,
     /// A panic.
     Panic,
+    /// The stack ran into its guard (MPU).
+    StackOverflow,
 }
 
 impl HaltReason {
@@ -130,17 +110,37 @@ impl HaltReason {
             HaltReason::HardFault => "hard_fault",
             HaltReason::Watchdog => "watchdog",
             HaltReason::Panic => "panic",
+            HaltReason::StackOverflow => "stack_overflow",
         }
     }
 }
 
 /// A whole board.
-pub trait Board: SensorSource + MotorDrivers + Watchdog + Telemetry + Sized {
+pub trait Board: SensorInput + MotorDrivers + Watchdog + Telemetry + StepTimer + Sized {
     /// The core clock SysTick counts, Hz.
     const CORE_CLOCK_HZ: u32;
 
     /// Sets up clocks, pins, drivers (torque off) and the watchdog.
     fn init() -> Self;
+
+    /// The subject profile the host uploads at boot (postcard bytes), if this board takes it
+    /// over the link (processor-in-the-loop); `None`: the profile compiled in.
+    fn receive_profile(&mut self) -> Option<&'static [u8]> {
+        None
+    }
+
+    /// True if a tick runs per sensor frame received (processor-in-the-loop) instead of on the
+    /// SysTick timer.
+    fn frame_paced() -> bool {
+        false
+    }
+
+    /// Starts the link's interrupts, below the tick's priority (called once, just before the
+    /// tick starts). Nothing by default.
+    fn start_link() {}
+
+    /// Called first thing in every tick (the QEMU board measures the start latency here).
+    fn tick_entry(&mut self) {}
 
     /// Logs what the image runs with, once at boot (off the tick path). `syst` is free to use:
     /// the 1 kHz task has not started.
@@ -169,6 +169,31 @@ pub trait Board: SensorSource + MotorDrivers + Watchdog + Telemetry + Sized {
     /// Reports `reason` and stops (QEMU: exits with failure; STM32: logs and waits for the
     /// watchdog reset). Callers command zero torque first.
     fn halt(reason: HaltReason) -> !;
+}
+
+/// Both boards time the controller call with SysTick, which counts their core clock.
+impl StepTimer for Active {
+    fn start(&mut self) -> u32 {
+        cortex_m::peripheral::SYST::get_current()
+    }
+    fn stop(&mut self, start: u32) -> u32 {
+        systick_elapsed(start, tick_reload(<Active as Board>::CORE_CLOCK_HZ))
+    }
+}
+
+/// SysTick counts since `start` (it counts down and wraps at `reload`).
+fn systick_elapsed(start: u32, reload: u32) -> u32 {
+    let now = cortex_m::peripheral::SYST::get_current();
+    if now <= start {
+        start - now
+    } else {
+        start + (reload + 1 - now)
+    }
+}
+
+/// SysTick reload of a 1 kHz tick on a core clock.
+pub const fn tick_reload(core_clock_hz: u32) -> u32 {
+    core_clock_hz / crate::runtime::TICK_HZ - 1
 }
 
 /// Builds a sensor frame from discrete sensors: `seq` and `tick` are the board's own count.
