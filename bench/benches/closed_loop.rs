@@ -8,7 +8,7 @@
 //! (or set `EXO_CONTROLLER`). Seconds simulated: `EXO_BENCH_SECONDS` (default 60).
 
 use exo_sim::run::{ControllerCommand, Options, run};
-use exo_sim::scenario::{Kind, Scenario};
+use exo_sim::scenario::{Scenario, ScenarioOptions};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -40,7 +40,7 @@ fn main() {
     let out =
         std::env::temp_dir().join(format!("exo-bench-closed-loop-{}.mcap", std::process::id()));
     let opts = Options {
-        scenario: Scenario::new(Kind::Walk, None),
+        scenario: Scenario::named("walk", &ScenarioOptions::default()).expect("walk"),
         assist: true,
         duration: seconds,
         out: out.clone(),
@@ -53,6 +53,7 @@ fn main() {
         },
         peer_timeout: Duration::from_millis(500),
         noise: true,
+        events: Vec::new(),
     };
     let s = run(&opts, |_, _| {}).expect("closed-loop run");
     let bytes = s.log.as_ref().map(|l| l.bytes).unwrap_or(0);

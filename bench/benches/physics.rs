@@ -1,39 +1,30 @@
-//! One rapier physics step of the wearer-in-exoskeleton model (five multibody links on a
-//! planar root, contacts at heels and toes), with the walk scenario's wearer torques and
-//! stabiliser, as `exo sim walk` steps it each tick (without transport and logging).
+//! One physics tick of the walk as `exo sim walk` runs it, without transport and logging: the
+//! wearer's plan, motor control and muscles, the stabiliser, the compliant contacts and one
+//! rapier step of the nine-DOF multibody (pelvis on a planar root, hips, knees, ankles).
+//! `physics_step_walk` is the whole tick; `rapier_step_walk` only the body's step under the
+//! same loads (the share rapier and the contacts cost).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use exo_sim::model::{DT, G, Model, URDF};
-use exo_sim::scenario::{Kind, Scenario};
-use exo_sim::wearer::{passive_torque, tracking_torque};
+use exo_sim::body::{Body, Loads, URDF};
+use exo_sim::run::Headless;
+use exo_sim::scenario::{Scenario, ScenarioOptions};
 
 fn bench(c: &mut Criterion) {
-    let scenario = Scenario::new(Kind::Walk, None);
-    let mut model = Model::new(URDF, &scenario.world).expect("model");
-    let weight = model.total_mass() * G;
-    let mut k = 0u64;
-    let mut tick = |model: &mut Model| {
-        let t = (k % 20_000) as f32 * DT;
-        let st = model.state();
-        let r = scenario.reference(t);
-        let m = tracking_torque(&scenario.wearer, &r, &st.angle, &st.velocity);
-        let p = passive_torque(&scenario.wearer, &st.angle);
-        let tau = [m[0] + p[0], m[1] + p[1], m[2] + p[2], m[3] + p[3]];
-        let (f, ty) = exo_sim::run::stabiliser(
-            &scenario.stabiliser,
-            &scenario.trunk(t),
-            &st,
-            weight,
-            scenario.world.pelvis[1],
-        );
-        model.step(&tau, f, ty);
-        k += 1;
-    };
+    let scenario = Scenario::named("walk", &ScenarioOptions::default()).expect("walk");
+    let mut h = Headless::new(&scenario, Vec::new()).expect("headless walk");
     // Into the gait's steady rhythm first.
-    for _ in 0..2000 {
-        tick(&mut model);
+    for _ in 0..3000 {
+        h.step();
     }
-    c.bench_function("physics_step_walk", |b| b.iter(|| tick(&mut model)));
+    c.bench_function("physics_step_walk", |b| b.iter(|| h.step()));
+
+    let mut body = Body::new(URDF, &scenario.body).expect("body");
+    let loads = Loads::default();
+    c.bench_function("rapier_step_walk", |b| {
+        b.iter(|| {
+            body.step(&loads);
+        })
+    });
 }
 
 criterion_group!(benches, bench);

@@ -5,7 +5,7 @@
 use exo_frames::{JOINTS, TruthFrame};
 use exo_log::LogContents;
 use exo_sim::run::{ControllerCommand, Options, Summary};
-use exo_sim::scenario::{Kind, Scenario};
+use exo_sim::scenario::{Scenario, ScenarioOptions};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -35,24 +35,48 @@ pub fn log_path(name: &str) -> PathBuf {
     dir.join(format!("{name}-{}.mcap", std::process::id()))
 }
 
-/// Runs `kind` for `duration` s with the seed defaults and noise seed `seed`.
-pub fn run(program: &str, name: &str, kind: Kind, assist: bool, duration: f32, seed: u64) -> Run {
-    let path = log_path(name);
-    let opts = Options {
-        scenario: Scenario::new(kind, None),
+/// The catalog's scenario `name` with the default options.
+pub fn scenario(name: &str) -> Scenario {
+    Scenario::named(name, &ScenarioOptions::default())
+        .unwrap_or_else(|e| panic!("scenario {name}: {e}"))
+}
+
+/// The run options of a test: seed defaults, noise seed `seed`, the log at `log_name`.
+pub fn options(
+    program: &str,
+    log_name: &str,
+    scenario: Scenario,
+    assist: bool,
+    duration: f32,
+    seed: u64,
+) -> Options {
+    Options {
+        scenario,
         assist,
         duration,
-        out: path.clone(),
+        out: log_path(log_name),
         config: exo_control::Config::default(),
         seed,
         realtime: false,
         controller: controller(program),
         peer_timeout: Duration::from_millis(250),
         noise: true,
-    };
-    let result = exo_sim::run::run(&opts, |_, _| {});
+        events: Vec::new(),
+    }
+}
+
+/// Runs `opts` and reads its log back.
+pub fn run_options(opts: &Options) -> Run {
+    let path = opts.out.clone();
+    let result = exo_sim::run::run(opts, |_, _| {});
     let log = exo_log::read(&path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
     Run { result, log, path }
+}
+
+/// Runs the catalog's scenario `name` for `duration` s with the seed defaults and noise seed
+/// `seed`.
+pub fn run(program: &str, name: &str, scenario_name: &str, assist: bool, duration: f32, seed: u64) -> Run {
+    run_options(&options(program, name, scenario(scenario_name), assist, duration, seed))
 }
 
 /// Wearer effort J_τm per joint (seed 000 eq (12)): the mean absolute muscle torque over the
@@ -89,22 +113,36 @@ pub fn python_check(path: &std::path::Path) -> Option<String> {
     }
 }
 
-/// Activation level A of one muscle group in one phase (seed 000 eq (1), the muscle torque as
-/// the activation proxy): the mean over the ticks a leg spends in `phase` of the part of the
-/// joint's muscle torque in direction `sign` (+1 flexor, −1 extensor), N m. Phases are the
-/// controller's, logged in the torque frames (also in unassisted runs, where the controller
-/// runs but its torque is not applied).
+/// A muscle group of one joint: the flexors (positive direction) or the extensors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Group {
+    /// Flexors (hip, knee): the joint's positive direction.
+    Flexors,
+    /// Extensors (hip, knee): the joint's negative direction.
+    Extensors,
+}
+
+/// Activation level A of one muscle group in one phase (Kawamoto & Sankai 2005 eq (1)): the
+/// mean over the ticks the leg spends in `phase` of the group's logged activation (0–1, the
+/// simulated muscle's activation, which eq (1) estimates from calibrated EMG). Phases are the
+/// controller's, logged in the torque frames (also in unassisted runs, where the controller runs
+/// but its torque is not applied). Ticks before `from_tick` are left out.
 pub fn activation(
     log: &LogContents,
     leg: exo_frames::Leg,
     phase: exo_frames::Phase,
     joint: exo_frames::Joint,
-    sign: f64,
+    group: Group,
+    from_tick: u64,
 ) -> Option<f64> {
     let (mut sum, mut n) = (0.0, 0usize);
     for (t, tr) in log.torques.iter().zip(&log.truths) {
-        if t.seq == tr.seq && t.phase[leg as usize] == phase.code() {
-            sum += (sign * f64::from(tr.muscle_torque[joint as usize])).max(0.0);
+        if t.seq == tr.seq && tr.tick >= from_tick && t.phase[leg as usize] == phase.code() {
+            let j = joint as usize;
+            sum += f64::from(match group {
+                Group::Flexors => tr.activation_flexor[j],
+                Group::Extensors => tr.activation_extensor[j],
+            });
             n += 1;
         }
     }

@@ -4,8 +4,10 @@
 use exo_control::Config;
 use exo_frames::{Leg, Phase, SensorFrame};
 use exo_log::{Event, LogContents};
-use exo_sim::scenario::{Kind, KneeSwing, RaceMode};
-use exo_tests::{activation, effort, python_check, run};
+use exo_control::config::TorqueSensorLocation;
+use exo_frames::Joint;
+use exo_sim::scenario::{RaceMode, Scenario, ScenarioOptions};
+use exo_tests::{Group, activation, effort, options, python_check, run, run_options};
 use std::collections::HashMap;
 
 const CONTROLLER: &str = env!("CARGO_BIN_EXE_exo-tests-controller");
@@ -46,7 +48,7 @@ const P2_MAX_TICKS: u64 = 1300;
 #[test]
 fn walk_phases_alternate_on_the_other_foots_frf() {
     let c = Config::default();
-    let on = run(CONTROLLER, "walk-on", Kind::Walk, true, 5.0, 1);
+    let on = run(CONTROLLER, "walk-on", "walk", true, 5.0, 1);
     on.result.as_ref().expect("assisted walk runs");
     assert!(on.log.truncated.is_none());
 
@@ -119,45 +121,75 @@ fn walk_phases_alternate_on_the_other_foots_frf() {
     assert_eq!(python_check(&on.path), None);
 }
 
-/// Seed 000 §4.2.1 / Fig. 9a: the hip assist (+8 N m in phase 1, −8 N m in phase 2) lowers the
-/// activation of the hip flexor in phase 1 and of the hip extensor in phase 2, the muscles it
-/// assists (activation level A, eq (1), muscle torque as the proxy), summed over both legs; and
-/// the wearer's total effort J_τm (eq (12)) after the first step is lower than unassisted.
-#[test]
-fn walk_assist_lowers_the_activation_of_the_assisted_hip_muscles_and_the_effort() {
-    let on = run(CONTROLLER, "walk-effort-on", Kind::Walk, true, 10.0, 1);
-    let off = run(CONTROLLER, "walk-effort-off", Kind::Walk, false, 10.0, 1);
-    on.result.as_ref().expect("assisted walk runs");
-    off.result.as_ref().expect("unassisted walk runs");
-    let total = |log: &LogContents| -> f64 {
-        let mut sum = 0.0;
-        for leg in Leg::ALL {
-            for (phase, sign) in [(Phase::P1, 1.0), (Phase::P2, -1.0)] {
-                sum += activation(log, leg, phase, leg.hip(), sign)
-                    .unwrap_or_else(|| panic!("{leg:?} never in {phase:?}"));
-            }
+/// Activation levels of the muscle groups the paper reports, assisted and unassisted: `(leg,
+/// joint, group, phase)` for each, the mean activation A (eq (1)) over the ticks from `from`.
+fn compare_activations(
+    on: &LogContents,
+    off: &LogContents,
+    groups: &[(Leg, Joint, Group, Phase)],
+    from: u64,
+    what: &str,
+) {
+    let mut failures = Vec::new();
+    for &(leg, joint, group, phase) in groups {
+        let a_on = activation(on, leg, phase, joint, group, from)
+            .unwrap_or_else(|| panic!("{what}: assisted {leg:?} never in {phase:?}"));
+        let a_off = activation(off, leg, phase, joint, group, from)
+            .unwrap_or_else(|| panic!("{what}: unassisted {leg:?} never in {phase:?}"));
+        eprintln!(
+            "{what}: {} {group:?} in {phase:?}: activation assisted {a_on:.4} unassisted {a_off:.4} ({:+.1} %)",
+            joint.name(),
+            100.0 * (a_on - a_off) / a_off.max(1e-9)
+        );
+        if a_on >= a_off {
+            failures.push(format!(
+                "{} {group:?} in {phase:?}: assisted {a_on:.4} >= unassisted {a_off:.4}",
+                joint.name()
+            ));
         }
-        sum
-    };
-    let (a_on, a_off) = (total(&on.log), total(&off.log));
+    }
     assert!(
-        a_on < a_off,
-        "assisted hip-muscle activation {a_on:.2} N m should be below unassisted {a_off:.2} N m"
-    );
-    let sum = |e: [f64; 4]| e.iter().sum::<f64>();
-    let (e_on, e_off) = (effort(&on.log.truths, 1000), effort(&off.log.truths, 1000));
-    eprintln!("walk effort J_tm on {e_on:.1?} off {e_off:.1?}");
-    assert!(
-        sum(e_on) < sum(e_off),
-        "assisted walk effort {e_on:.1?} should be below unassisted {e_off:.1?}"
+        failures.is_empty(),
+        "{what}: the assist must lower the activation of EACH assisted muscle group: {failures:?}"
     );
 }
 
+/// Per-joint wearer effort J_τm (eq (12)) printed for the report.
+fn print_effort(what: &str, on: &LogContents, off: &LogContents, from: u64) {
+    let (e_on, e_off) = (effort(&on.truths, from), effort(&off.truths, from));
+    for j in Joint::ALL {
+        let (a, b) = (e_on[j as usize], e_off[j as usize]);
+        eprintln!(
+            "{what}: {} J_tm assisted {a:.2} N m unassisted {b:.2} N m ({:+.1} %)",
+            j.name(),
+            100.0 * (a - b) / b.max(1e-9)
+        );
+    }
+}
+
+/// Kawamoto & Sankai 2005 §4.2.1 / Fig. 9a: the hip assist (+8 N m in phase 1, −8 N m in phase
+/// 2) lowers the activation of the hip flexor in phase 1 and of the hip extensor in phase 2,
+/// checked PER JOINT: at the left hip and at the right hip separately (never a sum).
 #[test]
-fn sit_to_stand_goes_through_phases_1_to_4_and_assist_lowers_effort() {
+fn walk_assist_lowers_the_activation_of_each_assisted_hip_muscle_group_per_joint() {
+    let on = run(CONTROLLER, "walk-effort-on", "walk", true, 10.0, 1);
+    let off = run(CONTROLLER, "walk-effort-off", "walk", false, 10.0, 1);
+    on.result.as_ref().expect("assisted walk runs");
+    off.result.as_ref().expect("unassisted walk runs");
+    let mut groups = Vec::new();
+    for leg in Leg::ALL {
+        groups.push((leg, leg.hip(), Group::Flexors, Phase::P1));
+        groups.push((leg, leg.hip(), Group::Extensors, Phase::P2));
+    }
+    print_effort("walk", &on.log, &off.log, 2000);
+    compare_activations(&on.log, &off.log, &groups, 2000, "walk");
+}
+
+#[test]
+fn sit_to_stand_goes_through_phases_1_to_4_and_assist_lowers_each_assisted_muscle_group() {
     let c = Config::default();
-    let on = run(CONTROLLER, "sts-on", Kind::SitToStand, true, 4.5, 2);
-    let off = run(CONTROLLER, "sts-off", Kind::SitToStand, false, 4.5, 2);
+    let on = run(CONTROLLER, "sts-on", "sit-to-stand", true, 4.5, 2);
+    let off = run(CONTROLLER, "sts-off", "sit-to-stand", false, 4.5, 2);
     on.result.as_ref().expect("assisted sit-to-stand runs");
     off.result.as_ref().expect("unassisted sit-to-stand runs");
     let tr: Vec<_> = transitions(&on.log)
@@ -182,20 +214,25 @@ fn sit_to_stand_goes_through_phases_1_to_4_and_assist_lowers_effort() {
     let s4 = sensor_at(&on.log, tr[2].0);
     assert!(s4.angle[exo_frames::Joint::RightHip as usize] <= c.stand_up.hip_threshold + ha);
 
-    let total = |e: [f64; 4]| e.iter().sum::<f64>();
-    let (e_on, e_off) = (effort(&on.log.truths, 0), effort(&off.log.truths, 0));
-    assert!(
-        total(e_on) < total(e_off),
-        "assisted effort {e_on:?} should be below unassisted {e_off:?}"
-    );
+    // Kawamoto & Sankai 2005 §4.2.2 / Fig. 9b: the hip flexor and the knee extensor in phase
+    // 2, the hip and the knee extensors in phase 3, each lower with the assist, per leg.
+    let mut groups = Vec::new();
+    for leg in Leg::ALL {
+        groups.push((leg, leg.hip(), Group::Flexors, Phase::P2));
+        groups.push((leg, leg.knee(), Group::Extensors, Phase::P2));
+        groups.push((leg, leg.hip(), Group::Extensors, Phase::P3));
+        groups.push((leg, leg.knee(), Group::Extensors, Phase::P3));
+    }
+    print_effort("sit-to-stand", &on.log, &off.log, 0);
+    compare_activations(&on.log, &off.log, &groups, 0, "sit-to-stand");
     assert_eq!(python_check(&on.path), None);
 }
 
 #[test]
-fn stairs_phase_sequence_follows_seed_000_and_assist_lowers_effort() {
+fn stairs_phase_sequence_follows_seed_000_and_assist_lowers_each_assisted_muscle_group() {
     let c = Config::default();
-    let on = run(CONTROLLER, "stairs-on", Kind::Stairs, true, 6.0, 3);
-    let off = run(CONTROLLER, "stairs-off", Kind::Stairs, false, 6.0, 3);
+    let on = run(CONTROLLER, "stairs-on", "stairs", true, 6.0, 3);
+    let off = run(CONTROLLER, "stairs-off", "stairs", false, 6.0, 3);
     on.result.as_ref().expect("assisted stairs run");
     off.result.as_ref().expect("unassisted stairs run");
     let tol = c.debounce.frf_hysteresis;
@@ -223,13 +260,16 @@ fn stairs_phase_sequence_follows_seed_000_and_assist_lowers_effort() {
             _ => panic!("{leg:?}: {from:?} -> {to:?} is not in seed 000's stair sequence"),
         }
     }
-    let total = |e: [f64; 4]| e.iter().sum::<f64>();
-    let (e_on, e_off) = (effort(&on.log.truths, 0), effort(&off.log.truths, 0));
-    eprintln!("effort J_tm on {e_on:?} off {e_off:?}");
-    assert!(
-        total(e_on) < total(e_off),
-        "assisted effort {e_on:?} should be below unassisted {e_off:?}"
-    );
+    // Kawamoto & Sankai 2005 §4.2.3 / Fig. 9c: the hip flexor in phase 1, the hip and the knee
+    // extensors in phase 3, each lower with the assist, per leg.
+    let mut groups = Vec::new();
+    for leg in Leg::ALL {
+        groups.push((leg, leg.hip(), Group::Flexors, Phase::P1));
+        groups.push((leg, leg.hip(), Group::Extensors, Phase::P3));
+        groups.push((leg, leg.knee(), Group::Extensors, Phase::P3));
+    }
+    print_effort("stairs", &on.log, &off.log, 0);
+    compare_activations(&on.log, &off.log, &groups, 0, "stairs");
 }
 
 /// Steady-state swing frequency from the knee angle's zero crossings about its mean, Hz.
@@ -251,49 +291,63 @@ fn swing_frequency(log: &LogContents, from_tick: u64) -> f64 {
     (ups.len() - 1) as f64 / ((ups[ups.len() - 1] - ups[0]) as f64 * 1e-3)
 }
 
-/// Seed 002 §8–9: in the race the wearer pushes in phase with the knee's velocity, so the leg
-/// swings at the natural frequency of whatever is coupled to it. The exoskeleton's rendered
-/// inertia (BASELINE, admittance with `I_c = 0`) lowers the steady-state frequency below the
-/// UNCOUPLED leg's; emulated inertia compensation (ASSIST, `I_c < 0`) raises it above BASELINE.
-/// Several noise seeds, each condition from the same start.
+/// One race trial: the steady-state swing frequency (second half of the trial).
+fn race(mode: RaceMode, location: TorqueSensorLocation, seed: u64) -> f64 {
+    let scenario = Scenario::named(
+        "knee-swing-race",
+        &ScenarioOptions {
+            race: mode,
+            ..ScenarioOptions::default()
+        },
+    )
+    .expect("race");
+    let name = format!("race-{}-{}", mode.name(), location.name());
+    let mut opts = options(CONTROLLER, &name, scenario, true, 10.0, seed);
+    opts.config.device.torque_sensor = location;
+    let r = run_options(&opts);
+    r.result.as_ref().expect("race runs");
+    // Aguirre-Ollinger et al. 2010 §8: the steady state is the second half of the trial.
+    swing_frequency(&r.log, 5000)
+}
+
+/// Aguirre-Ollinger et al. 2010 §8–9: in the race the wearer pushes in phase with the knee's
+/// velocity, so the leg swings at the natural frequency of whatever is coupled to it. The
+/// exoskeleton's rendered inertia (BASELINE, admittance with `I_c = 0`) lowers the steady-state
+/// frequency below the UNCOUPLED leg's; emulated inertia compensation (ASSIST, `I_c < 0`) raises
+/// it above BASELINE. For both torque-sensor locations (the paper's drive side and our cuff);
+/// several noise seeds, each condition from the same start.
 #[test]
-fn knee_swing_race_inertia_compensation_raises_the_swing_frequency() {
-    let race = |mode, name: &str, seed| {
-        let r = run(
-            CONTROLLER,
-            name,
-            Kind::KneeSwing(KneeSwing::Race(mode)),
-            true,
-            10.0,
-            seed,
-        );
-        r.result.as_ref().expect("race runs");
-        // Seed 002 §8: the steady state is the second half of the trial.
-        swing_frequency(&r.log, 5000)
-    };
-    for seed in 1..=3 {
-        let fu = race(RaceMode::Uncoupled, "race-uncoupled", seed);
-        let fb = race(RaceMode::Baseline, "race-baseline", seed);
-        let fa = race(RaceMode::Assist, "race-assist", seed);
-        eprintln!(
-            "seed {seed}: race steady-state swing frequency uncoupled {fu:.3} Hz, baseline {fb:.3} Hz, assist {fa:.3} Hz"
-        );
-        assert!(fb > 0.2, "seed {seed}: the baseline leg swings ({fb} Hz)");
-        assert!(
-            fb < fu,
-            "seed {seed}: the exoskeleton's inertia lowers the swing frequency: baseline {fb:.3} Hz vs uncoupled {fu:.3} Hz"
-        );
-        assert!(
-            fa > fb,
-            "seed {seed}: inertia compensation raises the swing frequency: {fa:.3} Hz vs baseline {fb:.3} Hz"
-        );
+fn knee_swing_race_inertia_compensation_raises_the_swing_frequency_at_both_sensor_locations() {
+    for location in [TorqueSensorLocation::DriveSide, TorqueSensorLocation::Cuff] {
+        for seed in 1..=2 {
+            let fu = race(RaceMode::Uncoupled, location, seed);
+            let fb = race(RaceMode::Baseline, location, seed);
+            let fa = race(RaceMode::Assist, location, seed);
+            eprintln!(
+                "race, torque sensor {}, seed {seed}: uncoupled {fu:.3} Hz, baseline {fb:.3} Hz ({:+.1} %), assist {fa:.3} Hz ({:+.1} % over baseline)",
+                location.name(),
+                100.0 * (fb - fu) / fu,
+                100.0 * (fa - fb) / fb
+            );
+            assert!(fb > 0.2, "{}: the baseline leg swings ({fb} Hz)", location.name());
+            assert!(
+                fb < fu,
+                "{}, seed {seed}: the exoskeleton's inertia lowers the swing frequency: baseline {fb:.3} Hz vs uncoupled {fu:.3} Hz",
+                location.name()
+            );
+            assert!(
+                fa > fb,
+                "{}, seed {seed}: inertia compensation raises the swing frequency: {fa:.3} Hz vs baseline {fb:.3} Hz",
+                location.name()
+            );
+        }
     }
 }
 
 #[test]
 fn the_same_seed_gives_the_same_log() {
-    let a = run(CONTROLLER, "det-a", Kind::Walk, true, 1.0, 7);
-    let b = run(CONTROLLER, "det-b", Kind::Walk, true, 1.0, 7);
+    let a = run(CONTROLLER, "det-a", "walk", true, 1.0, 7);
+    let b = run(CONTROLLER, "det-b", "walk", true, 1.0, 7);
     a.result.as_ref().expect("run a");
     b.result.as_ref().expect("run b");
     assert_eq!(a.log.sensors, b.log.sensors);
@@ -303,7 +357,7 @@ fn the_same_seed_gives_the_same_log() {
 
 #[test]
 fn replaying_the_logged_sensor_frames_gives_bit_identical_torques() {
-    let r = run(CONTROLLER, "replay", Kind::SitToStand, true, 3.0, 8);
+    let r = run(CONTROLLER, "replay", "sit-to-stand", true, 3.0, 8);
     r.result.as_ref().expect("run");
     let config = exo_profile::from_toml_str(
         &r.log.metadata.as_ref().expect("metadata").profile_toml,

@@ -2,7 +2,6 @@
 
 use exo_log::Event;
 use exo_sim::run::{ControllerCommand, Options, RunFailed};
-use exo_sim::scenario::{Kind, Scenario};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -13,7 +12,7 @@ fn a_controller_killed_mid_run_ends_the_run_with_an_error_and_a_readable_log() {
     let path = exo_tests::log_path("killed");
     // `env` execs the controller in the same process, which SIGKILLs itself after 800 ms.
     let opts = Options {
-        scenario: Scenario::new(Kind::Walk, None),
+        scenario: exo_tests::scenario("walk"),
         assist: true,
         duration: 60.0,
         out: path.clone(),
@@ -26,6 +25,7 @@ fn a_controller_killed_mid_run_ends_the_run_with_an_error_and_a_readable_log() {
         },
         peer_timeout: Duration::from_millis(250),
         noise: true,
+        events: Vec::new(),
     };
     let start = Instant::now();
     let err = exo_sim::run::run(&opts, |_, _| {}).expect_err("a dead controller is an error");
@@ -59,9 +59,9 @@ fn two_runs_at_once_do_not_interfere_and_a_crashed_runs_leftovers_do_not_block()
     // Runs after (or beside) the killed one above: each run has its own service names, and node
     // creation cleans up the dead controller's node.
     let a = std::thread::spawn(|| {
-        exo_tests::run(CONTROLLER, "concurrent-a", Kind::SitToStand, true, 1.0, 5)
+        exo_tests::run(CONTROLLER, "concurrent-a", "sit-to-stand", true, 1.0, 5)
     });
-    let b = exo_tests::run(CONTROLLER, "concurrent-b", Kind::SitToStand, true, 1.0, 5);
+    let b = exo_tests::run(CONTROLLER, "concurrent-b", "sit-to-stand", true, 1.0, 5);
     let a = a.join().expect("thread");
     a.result.as_ref().expect("run a");
     b.result.as_ref().expect("run b");

@@ -7,7 +7,7 @@
 
 use anyhow::{Context, bail};
 use exo_sim::run::{ControllerCommand, Options, RunFailed, Summary};
-use exo_sim::scenario::{Kind, RaceMode, Scenario, StairSpec};
+use exo_sim::scenario::{RaceMode, Scenario, ScenarioOptions, StairSpec};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -36,7 +36,8 @@ pub enum Race {
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Scenario: knee-swing, knee-swing-identify, knee-swing-race, walk, sit-to-stand, stairs,
-    /// walk-support.
+    /// walk-support, and the hazard scenarios sit-back, stand-still, stand-still-stand-up,
+    /// stairs-top, stumble (docs/simulator.md lists what each does).
     #[arg(required_unless_present = "controller_process")]
     pub scenario: Option<String>,
     /// Apply the controller's torques.
@@ -66,6 +67,10 @@ pub struct Args {
     /// Stair tread depth, m.
     #[arg(long)]
     pub step_depth: Option<f32>,
+    /// Scale of the trunk stabiliser's gains and weight support (1 = as the scenario declares
+    /// it; 0.2 lets a push the wrong way show as a fall or a stumble).
+    #[arg(long, default_value_t = 1.0)]
+    pub stabiliser: f32,
     /// A silent controller is declared hung after this long, ms.
     #[arg(long, default_value_t = 250)]
     pub peer_timeout_ms: u64,
@@ -107,12 +112,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None if assist => RaceMode::Assist,
         None => RaceMode::Baseline,
     };
-    let Some(kind) = Kind::parse(&name, race) else {
-        bail!(
-            "unknown scenario {name:?}; choose one of {}",
-            Kind::NAMES.join(", ")
-        );
-    };
     let mut stairs = StairSpec::default();
     if let Some(h) = args.step_height {
         if !(0.02..=0.30).contains(&h) {
@@ -126,13 +125,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         stairs.step_depth = d;
     }
-    // The race's conditions are torque-on conditions (baseline = admittance without inertia
-    // compensation); only the uncoupled leg has nothing to apply.
-    let assist = match kind {
-        Kind::KneeSwing(exo_sim::scenario::KneeSwing::Race(m)) => m != RaceMode::Uncoupled,
-        _ => assist,
-    };
-    let scenario = Scenario::new(kind, Some(stairs));
+    if !(args.stabiliser.is_finite() && (0.0..=1.0).contains(&args.stabiliser)) {
+        bail!("--stabiliser {} is outside 0–1", args.stabiliser);
+    }
+    let scenario = Scenario::named(
+        &name,
+        &ScenarioOptions {
+            race,
+            stairs,
+            stabiliser: args.stabiliser,
+        },
+    )?;
     let duration = args.duration.unwrap_or(scenario.default_duration);
     if !(duration.is_finite() && duration > 0.0 && duration <= 3600.0) {
         bail!("--duration must be in (0, 3600] s");
@@ -156,6 +159,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         controller: controller_command()?,
         peer_timeout: Duration::from_millis(args.peer_timeout_ms.max(10)),
         noise: true,
+        events: Vec::new(),
     };
 
     let ticks = (duration * 1000.0).round() as u64;
@@ -230,7 +234,7 @@ fn progress_bar(ticks: u64) -> Option<indicatif::ProgressBar> {
 fn print_summary(s: &Summary, opts: &Options) {
     println!(
         "exo sim {}: {} ticks ({:.1} s simulated) in {:.2} s wall, real-time factor {:.1}",
-        exo_sim::run::scenario_name(opts.scenario.kind),
+        opts.scenario.name,
         s.ticks,
         s.ticks as f64 / 1000.0,
         s.wall_s,

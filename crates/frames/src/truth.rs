@@ -40,11 +40,30 @@ pub struct TruthFrame {
     pub trunk_pitch: f32,
     /// Stabiliser torque on the trunk about the lateral axis, N m.
     pub stabiliser_torque: f32,
+    /// The wearer's ankle angle per leg, rad (dorsiflexion positive; log format 2).
+    pub ankle_angle: [f32; LEGS],
+    /// The wearer's ankle velocity per leg, rad/s.
+    pub ankle_velocity: [f32; LEGS],
+    /// The wearer's ankle muscle torque per leg, N m (dorsiflexion positive).
+    pub ankle_torque: [f32; LEGS],
+    /// Activation (0–1) of the flexors of each hip and knee: the muscle activation level of
+    /// Kawamoto & Sankai 2005 eq (1).
+    pub activation_flexor: [f32; JOINTS],
+    /// Activation (0–1) of the extensors of each hip and knee.
+    pub activation_extensor: [f32; JOINTS],
+    /// Activation (0–1) of each ankle's dorsiflexors.
+    pub ankle_activation_dorsiflexor: [f32; LEGS],
+    /// Activation (0–1) of each ankle's plantarflexors.
+    pub ankle_activation_plantarflexor: [f32; LEGS],
+    /// The wearer's passive tissue torque at each hip and knee, N m.
+    pub passive_torque: [f32; JOINTS],
+    /// The wearer's passive tissue torque at each ankle, N m.
+    pub ankle_passive_torque: [f32; LEGS],
 }
 
 const _: () = {
     use core::mem::{offset_of, size_of};
-    assert!(size_of::<TruthFrame>() == 136);
+    assert!(size_of::<TruthFrame>() == 232);
     assert!(offset_of!(TruthFrame, angle) == 16);
     assert!(offset_of!(TruthFrame, muscle_torque) == 48);
     assert!(offset_of!(TruthFrame, contact_heel) == 96);
@@ -52,4 +71,12 @@ const _: () = {
     assert!(offset_of!(TruthFrame, pelvis_position) == 120);
     assert!(offset_of!(TruthFrame, trunk_pitch) == 128);
     assert!(offset_of!(TruthFrame, stabiliser_torque) == 132);
+    assert!(offset_of!(TruthFrame, ankle_angle) == 136);
+    assert!(offset_of!(TruthFrame, ankle_torque) == 152);
+    assert!(offset_of!(TruthFrame, activation_flexor) == 160);
+    assert!(offset_of!(TruthFrame, activation_extensor) == 176);
+    assert!(offset_of!(TruthFrame, ankle_activation_dorsiflexor) == 192);
+    assert!(offset_of!(TruthFrame, ankle_activation_plantarflexor) == 200);
+    assert!(offset_of!(TruthFrame, passive_torque) == 208);
+    assert!(offset_of!(TruthFrame, ankle_passive_torque) == 224);
 };

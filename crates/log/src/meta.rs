@@ -5,8 +5,11 @@ use std::collections::BTreeMap;
 
 /// Name of the MCAP metadata record.
 pub const METADATA_NAME: &str = "exo.run";
-/// Version of the log format (`docs/log-format.md`), stored under `log_format`.
-pub const LOG_FORMAT_VERSION: &str = "1";
+/// Version of the log format (`docs/log-format.md`), stored under `log_format`. Version 2 added
+/// the wearer's ankles and muscle activations to `exo.TruthFrame` (new field numbers only).
+pub const LOG_FORMAT_VERSION: &str = "2";
+/// Versions this reader reads: a field a version-1 log lacks reads as zero.
+pub const READABLE_LOG_FORMATS: [&str; 2] = ["1", "2"];
 
 const RESERVED: [&str; 6] = [
     "scenario",
@@ -81,10 +84,10 @@ impl RunMetadata {
             }
         }
         if let Some(v) = m.get("log_format")
-            && v != LOG_FORMAT_VERSION
+            && !READABLE_LOG_FORMATS.contains(&v.as_str())
         {
             notes.push(format!(
-                "log format version {v} (this reader knows {LOG_FORMAT_VERSION})"
+                "log format version {v} (this reader knows {READABLE_LOG_FORMATS:?})"
             ));
         }
         meta.extra = m

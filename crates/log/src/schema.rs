@@ -96,6 +96,16 @@ proto_message! {
         11 => pelvis_position: floats,
         12 => trunk_pitch: float,
         13 => stabiliser_torque: float,
+        // log format 2: the wearer's ankles and muscle activations
+        14 => ankle_angle: floats,
+        15 => ankle_velocity: floats,
+        16 => ankle_torque: floats,
+        17 => activation_flexor: floats,
+        18 => activation_extensor: floats,
+        19 => ankle_activation_dorsiflexor: floats,
+        20 => ankle_activation_plantarflexor: floats,
+        21 => passive_torque: floats,
+        22 => ankle_passive_torque: floats,
     }
 }
 

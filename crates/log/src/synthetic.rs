@@ -169,6 +169,7 @@ pub fn frames(k: u64, assist: bool) -> (SensorFrame, TorqueFrame, DiagnosticsFra
         pelvis_position: [1.2 * t as f32, 0.9],
         trunk_pitch: 0.05,
         stabiliser_torque: 0.0,
+        ..TruthFrame::default()
     };
     (sensor, torque, diagnostics, truth)
 }

@@ -1,0 +1,257 @@
+//! The controller behind the transport: a [`ControllerLink`] takes sensor frames and gives back
+//! torque frames (and diagnostics). [`ProcessLink`] is the host controller process over
+//! iceoryx2; another controller (QEMU firmware, a replay) is another implementation of the same
+//! trait, chosen in [`super::Options::controller`].
+
+use crate::transport::{Command, SeqChecker, SimPorts, poll_until};
+use anyhow::{Context, Result, bail};
+use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame};
+use exo_log::Event;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Stdio};
+use std::time::{Duration, Instant};
+
+/// How the controller process is started.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ControllerCommand {
+    /// Executable.
+    pub program: PathBuf,
+    /// Arguments before ours (e.g. `sim --controller-process` when `exo` is its own controller).
+    pub args: Vec<String>,
+}
+
+/// What came back for one tick.
+#[derive(Clone, Debug, Default)]
+pub struct Answer {
+    /// The torque frame answering this tick's sensor frame, if it came in time.
+    pub torque: Option<TorqueFrame>,
+    /// The tick's diagnostics, if any.
+    pub diagnostics: Option<DiagnosticsFrame>,
+    /// Frames that came with a wrong sequence number (late, repeated, from the future).
+    pub late: u64,
+    /// Events to log (lockstep misses).
+    pub events: Vec<Event>,
+}
+
+/// A controller behind the transport.
+pub trait ControllerLink {
+    /// Waits until the controller is ready for the first frame.
+    fn connect(&mut self) -> Result<()>;
+    /// Sends one sensor frame.
+    fn send(&mut self, frame: &SensorFrame) -> Result<()>;
+    /// Waits until `deadline` for the answer to sensor frame `seq`. `Ok` with no torque is a
+    /// lockstep miss the run may survive (realtime); an error ends the run (the controller
+    /// died or is hung).
+    fn receive(&mut self, seq: u64, deadline: Instant) -> Result<Answer>;
+    /// Whether the user asked the run to stop (Ctrl-C).
+    fn interrupted(&self) -> bool;
+    /// Stops the controller, whatever happened.
+    fn stop(&mut self);
+}
+
+/// The host controller process (`exo-controller`) over iceoryx2 shared memory.
+pub struct ProcessLink {
+    ports: SimPorts,
+    child: Child,
+    seq: SeqChecker,
+    profile: PathBuf,
+    peer_timeout: Duration,
+    last_answer: Instant,
+}
+
+impl std::fmt::Debug for ProcessLink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ProcessLink")
+            .field("profile", &self.profile)
+            .finish_non_exhaustive()
+    }
+}
+
+impl ProcessLink {
+    /// Creates the run's services and starts the controller process with the profile TOML.
+    pub fn start(
+        command: &ControllerCommand,
+        run_id: &str,
+        profile_toml: &str,
+        peer_timeout: Duration,
+    ) -> Result<Self> {
+        let profile = std::env::temp_dir().join(format!("{}.toml", run_id.replace('/', "-")));
+        std::fs::write(&profile, profile_toml)
+            .with_context(|| format!("writing {}", profile.display()))?;
+        let ports = SimPorts::create(run_id)?;
+        let child = spawn(command, run_id, &profile, peer_timeout)?;
+        Ok(Self {
+            ports,
+            child,
+            seq: SeqChecker::default(),
+            profile,
+            peer_timeout,
+            last_answer: Instant::now(),
+        })
+    }
+
+    /// Torque frames with a repeated or older sequence number, counted by the checker.
+    pub fn anomalies(&self) -> u64 {
+        self.seq.duplicates + self.seq.out_of_order
+    }
+
+    fn exited(&mut self) -> Option<String> {
+        match self.child.try_wait() {
+            Ok(Some(status)) => Some(format!("the controller process exited ({status})")),
+            Ok(None) => None,
+            Err(e) => Some(format!("cannot query the controller process: {e}")),
+        }
+    }
+}
+
+fn spawn(
+    command: &ControllerCommand,
+    run_id: &str,
+    profile: &Path,
+    peer_timeout: Duration,
+) -> Result<Child> {
+    let mut cmd = std::process::Command::new(&command.program);
+    cmd.args(&command.args)
+        .arg("--run-id")
+        .arg(run_id)
+        .arg("--profile")
+        .arg(profile)
+        .arg("--peer-timeout-ms")
+        .arg((peer_timeout.as_millis() as u64 * 4).max(1000).to_string())
+        .stdin(Stdio::null());
+    cmd.spawn().with_context(|| {
+        format!(
+            "starting the controller process {}",
+            command.program.display()
+        )
+    })
+}
+
+impl ControllerLink for ProcessLink {
+    fn connect(&mut self) -> Result<()> {
+        let startup = Instant::now() + Duration::from_secs(10);
+        while !self.ports.peer_connected() {
+            if let Some(why) = self.exited() {
+                bail!("{why} before connecting");
+            }
+            if Instant::now() >= startup {
+                bail!("the controller process did not connect within 10 s");
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        self.last_answer = Instant::now();
+        Ok(())
+    }
+
+    fn send(&mut self, frame: &SensorFrame) -> Result<()> {
+        self.ports.send_sensor(frame)
+    }
+
+    fn receive(&mut self, k: u64, deadline: Instant) -> Result<Answer> {
+        let mut answer = Answer::default();
+        let mut last_check = Instant::now();
+        let mut dead: Option<String> = None;
+        let ports = &self.ports;
+        let child = &mut self.child;
+        let seq = &mut self.seq;
+        let got = poll_until(deadline, || {
+            while let Some(f) = ports.try_torque()? {
+                match f.seq.cmp(&k) {
+                    std::cmp::Ordering::Equal => {
+                        let _ = seq.check(f.seq);
+                        return Ok(Some(f));
+                    }
+                    std::cmp::Ordering::Less => answer.late += 1,
+                    std::cmp::Ordering::Greater => {
+                        answer.late += 1;
+                        answer.events.push(Event::LockstepMiss {
+                            tick: k,
+                            expected_seq: k,
+                            got_seq: Some(f.seq),
+                            reason: "torque frame from the future (out of order)".into(),
+                        });
+                    }
+                }
+            }
+            if last_check.elapsed() > Duration::from_millis(2) {
+                last_check = Instant::now();
+                if let Ok(Some(status)) = child.try_wait() {
+                    dead = Some(format!("the controller process exited ({status})"));
+                    return Ok(Some(TorqueFrame::default()));
+                }
+            }
+            Ok(None)
+        })?;
+        if let Some(why) = dead {
+            answer.events.push(Event::LockstepMiss {
+                tick: k,
+                expected_seq: k,
+                got_seq: None,
+                reason: why.clone(),
+            });
+            return Err(LinkFailed {
+                message: format!("{why} at tick {k}"),
+                events: answer.events,
+            }
+            .into());
+        }
+        answer.torque = got;
+        if answer.torque.is_some() {
+            self.last_answer = Instant::now();
+        } else if self.last_answer.elapsed() >= self.peer_timeout {
+            answer.events.push(Event::LockstepMiss {
+                tick: k,
+                expected_seq: k,
+                got_seq: None,
+                reason: "no torque frame within the peer timeout".into(),
+            });
+            return Err(LinkFailed {
+                message: format!(
+                    "the controller process is hung: no torque frame for seq {k} within {:?}",
+                    self.peer_timeout
+                ),
+                events: answer.events,
+            }
+            .into());
+        }
+        while let Some(d) = self.ports.try_diagnostics()? {
+            if d.seq == k {
+                answer.diagnostics = Some(d);
+            }
+        }
+        Ok(answer)
+    }
+
+    fn interrupted(&self) -> bool {
+        self.ports.termination_requested()
+    }
+
+    fn stop(&mut self) {
+        let _ = self.ports.send_command(Command::Stop);
+        let deadline = Instant::now() + Duration::from_millis(500);
+        loop {
+            match self.child.try_wait() {
+                Ok(Some(_)) => break,
+                Ok(None) if Instant::now() < deadline => {
+                    std::thread::sleep(Duration::from_millis(1))
+                }
+                _ => {
+                    let _ = self.child.kill();
+                    let _ = self.child.wait();
+                    break;
+                }
+            }
+        }
+        let _ = std::fs::remove_file(&self.profile);
+    }
+}
+
+/// The link failed for good: the events to log before the run ends.
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct LinkFailed {
+    /// What went wrong.
+    pub message: String,
+    /// Events to log.
+    pub events: Vec<Event>,
+}

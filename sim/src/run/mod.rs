@@ -1,0 +1,554 @@
+//! One simulated run: the loop and its stages.
+//!
+//! Per tick `k` (DESIGN.md "Data flow and timing"), in this order:
+//! 1. **schedule**: timed events start or end (`schedule.rs`);
+//! 2. **sensor model**: the physics state becomes `SensorFrame{seq: k}` (`sensor.rs`);
+//! 3. **transport**: the frame goes to the controller behind the [`ControllerLink`] and its
+//!    `TorqueFrame{seq: k}` comes back, within a deadline (`link.rs`);
+//! 4. **actuator**: the torque frame becomes actuator torque (if assist is on);
+//! 5. **wearer**: the task's plan, the motor control, the muscles (`crate::wearer`);
+//! 6. **stabiliser**: the harness's force and torque on the trunk (`stabiliser.rs`);
+//! 7. **physics**: the body steps by 1 ms (`crate::body`);
+//! 8. **log**: the tick goes to every [`TickSink`] (the MCAP log and any other consumer).
+//!
+//! As fast as possible (the default) the wait for frame `k` lasts up to the peer timeout, so
+//! the run is deterministic: same seed, same log. With `realtime` the loop is paced at 1 kHz
+//! wall clock and the wait ends at the tick's deadline: a frame that is not there in time is a
+//! lockstep miss (zero actuator torque that tick). Either way a dead or hung controller is
+//! detected within the peer timeout (a dead one at once, from its exit status), the log is
+//! finalised, and the run ends with an error.
+
+pub mod link;
+pub mod schedule;
+pub mod sensor;
+pub mod sink;
+pub mod stabiliser;
+
+use crate::body::kinematics::Kinematics;
+use crate::body::urdf::Robot;
+use crate::body::{ANKLE, Body, BodyState, DT, ExoMount, G, Loads, URDF, WJ};
+use crate::scenario::{MotorKind, Scenario};
+use crate::transport::{new_run_id, poll_until};
+use crate::wearer::{MotorContext, Race, RaceSwinger, Tracking, Wearer, WearerOutput};
+use anyhow::{Context, Result, anyhow, bail};
+use exo_control::Config;
+use exo_frames::{JOINTS, LEGS, TruthFrame};
+use exo_log::{Event, LogStats, LogWriter, RunMetadata};
+pub use link::{ControllerCommand, ControllerLink, LinkFailed, ProcessLink};
+use schedule::{Schedule, Tick, Timed};
+use sensor::{ExoDynamics, Noise, SensorModel};
+use sink::{McapSink, TickRecord, TickSink};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// Everything a run needs.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Apply the controller's torques (otherwise they are computed and logged only).
+    pub assist: bool,
+    /// Simulated duration, s.
+    pub duration: f32,
+    /// The MCAP log to write.
+    pub out: PathBuf,
+    /// The controller configuration (from the subject profile or the defaults), before the
+    /// scenario's adjustments.
+    pub config: Config,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+    /// Pace at 1 kHz wall clock.
+    pub realtime: bool,
+    /// The controller process.
+    pub controller: ControllerCommand,
+    /// A dead or silent controller is declared after this long.
+    pub peer_timeout: Duration,
+    /// Sensor noise on (off gives exact readings, for tests of the sensor model).
+    pub noise: bool,
+    /// Timed events besides the scenario's own (faults, perturbations, parameter changes).
+    pub events: Vec<Timed>,
+}
+
+/// What a run did.
+#[derive(Clone, Debug, Default)]
+pub struct Summary {
+    /// Ticks simulated.
+    pub ticks: u64,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Simulated time over wall time.
+    pub realtime_factor: f64,
+    /// Torque frames that did not arrive in time.
+    pub lockstep_misses: u64,
+    /// Torque frames that arrived after their tick (realtime) or with a repeated/old seq.
+    pub late_frames: u64,
+    /// Realtime: ticks that started after their deadline.
+    pub deadline_misses: u64,
+    /// Realtime: tick start jitter, µs (median, 99th percentile, max).
+    pub jitter_us: Option<[f64; 3]>,
+    /// The log.
+    pub log: Option<LogStats>,
+}
+
+/// A run that failed after the log was opened: the log has been finalised.
+#[derive(Debug, thiserror::Error)]
+#[error("{message} (log finalised: {})", log.display())]
+pub struct RunFailed {
+    /// What went wrong.
+    pub message: String,
+    /// The finalised log.
+    pub log: PathBuf,
+    /// What had been done until then.
+    pub summary: Box<Summary>,
+}
+
+/// The configuration in force for a scenario: its experimental condition applied to `base`.
+pub fn scenario_config(scenario: &Scenario, assist: bool, base: &Config) -> Config {
+    scenario.condition.config(assist, base)
+}
+
+/// Runs one scenario to the end (or to the first fatal fault) with the host controller
+/// process, logging to `opts.out`.
+pub fn run(opts: &Options, on_tick: impl FnMut(u64, u64)) -> Result<Summary> {
+    let config = scenario_config(&opts.scenario, opts.assist, &opts.config);
+    config
+        .validate()
+        .map_err(|e| anyhow!("the controller configuration is invalid: {e}"))?;
+    let profile_toml = exo_profile::to_toml_string(&config);
+    let run_id = new_run_id();
+    let mut link = ProcessLink::start(&opts.controller, &run_id, &profile_toml, opts.peer_timeout)?;
+    let result = run_with(opts, &config, &mut link, &mut [], on_tick);
+    link.stop();
+    let mut result = result;
+    if let Ok(s) = result.as_mut() {
+        s.late_frames += link.anomalies();
+    }
+    result
+}
+
+/// The world of a run: everything the stages share.
+struct World {
+    body: Body,
+    kinematics: Kinematics,
+    wearer: Wearer,
+    sensors: SensorModel,
+    schedule: Schedule,
+    weight: f32,
+}
+
+impl World {
+    fn new(opts: &Options, config: &Config) -> Result<Self> {
+        let s = &opts.scenario;
+        let robot = Robot::parse(URDF)?;
+        let kinematics = Kinematics::new(&robot, s.body.exo)?;
+        let body = Body::new(URDF, &s.body)?;
+        let control: Box<dyn crate::wearer::MotorControl> = match s.motor {
+            MotorKind::Tracking => Box::new(Tracking::new(s.wearer.impedance)),
+            MotorKind::Race => Box::new(Race {
+                tracking: Tracking::new(s.wearer.impedance),
+                swinger: RaceSwinger::new(crate::wearer::motor::RACE_TARGET),
+            }),
+        };
+        let exo = ExoDynamics::new(
+            body.mount() != ExoMount::Removed,
+            body.exo_damping(),
+            body.exo_coulomb(),
+        );
+        let sensors = SensorModel::new(
+            Noise::new(opts.seed, opts.noise),
+            config.device.torque_sensor,
+            exo,
+            s.task.code(),
+        );
+        let mut events = s.events.clone();
+        events.extend(opts.events.iter().cloned());
+        Ok(Self {
+            weight: body.total_mass() * G,
+            body,
+            kinematics,
+            wearer: Wearer::new(s.wearer, control),
+            sensors,
+            schedule: Schedule::new(events),
+        })
+    }
+}
+
+impl World {
+    /// Stages 4–7 of tick `k` from the state `st` at its start: the actuator applies the
+    /// controller's torque (and the schedule's), the wearer plans and drives its muscles, the
+    /// stabiliser acts, the body steps. Returns what really happened.
+    #[allow(clippy::too_many_arguments)]
+    fn physics_tick(
+        &mut self,
+        k: u64,
+        t: f32,
+        st: &BodyState,
+        controller: [f32; JOINTS],
+        carried: f32,
+        motion: &crate::scenario::motion::Motion,
+        declared: &stabiliser::Stabiliser,
+    ) -> TruthFrame {
+        let now = Tick {
+            tick: k,
+            t,
+            state: st,
+            body: &self.body,
+        };
+        // 4. Actuator.
+        let mut actuator = [0.0f32; JOINTS];
+        for j in 0..JOINTS {
+            actuator[j] = if controller[j].is_finite() { controller[j] } else { 0.0 };
+        }
+        self.schedule.actuator(&now, &mut actuator);
+        // 5. Wearer.
+        self.schedule.strength(&now, self.wearer.strength_mut());
+        let (plan, trunk) = motion.plan(&self.kinematics, t, Some((st.pelvis, st.pitch)));
+        let ctx = MotorContext {
+            t,
+            kinematics: &self.kinematics,
+            carried_weight: carried,
+        };
+        let out = self.wearer.step(&ctx, &plan, st);
+        // 6. Stabiliser.
+        let mut stabiliser = *declared;
+        self.schedule.stabiliser(&now, &mut stabiliser);
+        let (force, pitch_torque) = stabiliser.force(&trunk, st, self.weight);
+        // 7. Physics.
+        let mut loads = Loads {
+            actuator,
+            pelvis_force: force,
+            pelvis_torque: pitch_torque,
+            ..Loads::default()
+        };
+        for j in 0..WJ {
+            loads.joint[j] = out.muscle[j] + out.passive[j];
+        }
+        self.schedule.loads(&now, &mut loads);
+        let exo_passive = self.sensors.exo_passive(st);
+        self.body.step(&loads);
+        truth_frame(k, st, &out, &actuator, &exo_passive, force, pitch_torque)
+    }
+}
+
+/// A run without a controller (the actuators apply only what the schedule adds): for
+/// benchmarks of the physics and the wearer, and for tests of the wearer's own response.
+#[derive(Debug)]
+pub struct Headless {
+    world: World,
+    scenario: Scenario,
+    carried: f32,
+    k: u64,
+}
+
+impl std::fmt::Debug for World {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("World").field("body", &self.body).finish_non_exhaustive()
+    }
+}
+
+impl Headless {
+    /// The scenario's world with these extra events (noise off, the default configuration's
+    /// torque-sensor location).
+    pub fn new(scenario: &Scenario, events: Vec<Timed>) -> Result<Self> {
+        let opts = Options {
+            scenario: scenario.clone(),
+            assist: false,
+            duration: 0.0,
+            out: PathBuf::new(),
+            config: Config::default(),
+            seed: 0,
+            realtime: false,
+            controller: ControllerCommand {
+                program: PathBuf::new(),
+                args: Vec::new(),
+            },
+            peer_timeout: Duration::ZERO,
+            noise: false,
+            events,
+        };
+        let world = World::new(&opts, &Config::default())?;
+        let carried = world.weight * (1.0 - scenario.stabiliser.weight_support).max(0.0);
+        Ok(Self {
+            world,
+            scenario: scenario.clone(),
+            carried,
+            k: 0,
+        })
+    }
+
+    /// One tick; returns what happened.
+    pub fn step(&mut self) -> TruthFrame {
+        let (k, t) = (self.k, self.k as f32 * DT);
+        let _ = self.world.schedule.advance(k, t);
+        let st = self.world.body.state();
+        let s = &self.scenario;
+        let truth = self
+            .world
+            .physics_tick(k, t, &st, [0.0; JOINTS], self.carried, &s.motion, &s.stabiliser);
+        self.k += 1;
+        truth
+    }
+
+    /// The body's state now.
+    pub fn state(&self) -> BodyState {
+        self.world.body.state()
+    }
+
+    /// The body's weight, N.
+    pub fn weight(&self) -> f32 {
+        self.world.weight
+    }
+}
+
+/// Runs one scenario with any controller behind `link` and any extra per-tick consumers
+/// (`sinks`, beside the MCAP log). `config` is the configuration the controller runs with.
+pub fn run_with(
+    opts: &Options,
+    config: &Config,
+    link: &mut dyn ControllerLink,
+    sinks: &mut [&mut dyn TickSink],
+    mut on_tick: impl FnMut(u64, u64),
+) -> Result<Summary> {
+    let mut world = World::new(opts, config)?;
+    let meta = metadata(opts, config, &world);
+    if let Some(dir) = opts.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating the log's directory {}", dir.display()))?;
+    }
+    let log = LogWriter::create(&opts.out, &meta)
+        .with_context(|| format!("creating the log {}", opts.out.display()))?;
+    let mut mcap = McapSink::new(&log);
+    let mut summary = Summary::default();
+    let result = {
+        let mut all: Vec<&mut dyn TickSink> = vec![&mut mcap];
+        for s in sinks.iter_mut() {
+            all.push(&mut **s);
+        }
+        let r = lockstep(opts, &mut world, link, &mut all, &mut summary, &mut on_tick);
+        if let Err(e) = &r {
+            if let Some(f) = e.downcast_ref::<LinkFailed>() {
+                for ev in &f.events {
+                    log.event(ev);
+                }
+            }
+            for s in all.iter_mut() {
+                s.message(summary.ticks, &format!("run aborted: {e:#}"));
+            }
+        }
+        r
+    };
+    let stats = log.finish().context("finalising the log")?;
+    summary.log = Some(stats);
+    match result {
+        Ok(()) => Ok(summary),
+        Err(e) => Err(RunFailed {
+            message: format!("{e:#}"),
+            log: opts.out.clone(),
+            summary: Box::new(summary),
+        }
+        .into()),
+    }
+}
+
+fn metadata(opts: &Options, config: &Config, world: &World) -> RunMetadata {
+    let s = &opts.scenario;
+    RunMetadata {
+        scenario: s.name.clone(),
+        assist: opts.assist,
+        seed: opts.seed,
+        profile_toml: exo_profile::to_toml_string(config),
+        extra: vec![
+            ("duration_s".into(), format!("{}", opts.duration)),
+            ("realtime".into(), opts.realtime.to_string()),
+            ("task".into(), s.task.name().into()),
+            (
+                "weight_support".into(),
+                format!("{}", s.stabiliser.weight_support),
+            ),
+            (
+                "total_mass_kg".into(),
+                format!("{:.2}", world.body.total_mass()),
+            ),
+            (
+                "torque_sensor".into(),
+                config.device.torque_sensor.name().into(),
+            ),
+            ("exo_mount".into(), format!("{:?}", world.body.mount())),
+            ("stabiliser_pitch_stiffness".into(), format!("{}", s.stabiliser.kp)),
+        ],
+    }
+}
+
+/// The realtime pacer: tick k starts at `start + k ms`.
+struct Pacer {
+    start: Instant,
+    realtime: bool,
+    jitter: Vec<f64>,
+}
+
+impl Pacer {
+    fn wait(&mut self, k: u64, summary: &mut Summary) -> Instant {
+        let deadline = self.start + Duration::from_micros(1000 * k);
+        if self.realtime {
+            if Instant::now() < deadline {
+                let _ = poll_until(deadline, || Ok(None::<()>));
+            }
+            let late = Instant::now().saturating_duration_since(deadline);
+            self.jitter.push(late.as_secs_f64() * 1e6);
+            if late > Duration::from_micros(1000) {
+                summary.deadline_misses += 1;
+            }
+        }
+        deadline
+    }
+}
+
+fn lockstep(
+    opts: &Options,
+    w: &mut World,
+    link: &mut dyn ControllerLink,
+    sinks: &mut [&mut dyn TickSink],
+    summary: &mut Summary,
+    on_tick: &mut dyn FnMut(u64, u64),
+) -> Result<()> {
+    let scenario = &opts.scenario;
+    let ticks = (opts.duration.max(0.0) / DT).round() as u64;
+    let applies = scenario.condition.applies_torque(opts.assist);
+    let carried = w.weight * (1.0 - scenario.stabiliser.weight_support).max(0.0);
+    link.connect()?;
+    let mut pacer = Pacer {
+        start: Instant::now(),
+        realtime: opts.realtime,
+        jitter: Vec::new(),
+    };
+    let mut last_actuator = [0.0f32; JOINTS];
+    let mut events: Vec<Event> = Vec::new();
+    for k in 0..ticks {
+        let t = k as f32 * DT;
+        let tick_start = pacer.wait(k, summary);
+        if k % 64 == 0 && link.interrupted() {
+            bail!("interrupted at tick {k}");
+        }
+        events.clear();
+        // 1. Schedule.
+        for tr in w.schedule.advance(k, t) {
+            events.push(Event::Message {
+                tick: tr.tick,
+                text: tr.text,
+            });
+        }
+        let st = w.body.state();
+        let now = Tick {
+            tick: k,
+            t,
+            state: &st,
+            body: &w.body,
+        };
+        // 2. Sensor model.
+        let mut sensor = w.sensors.read(k, &st, &last_actuator);
+        w.schedule.sensor(&now, &mut sensor);
+        // 3. Transport.
+        let mut outgoing = vec![sensor];
+        w.schedule.outgoing(&now, &mut outgoing);
+        for f in &outgoing {
+            link.send(f)?;
+        }
+        let deadline = if opts.realtime {
+            tick_start + Duration::from_micros(900)
+        } else {
+            Instant::now() + opts.peer_timeout
+        };
+        let mut answer = link.receive(k, deadline)?;
+        w.schedule.incoming(&now, &mut answer.torque);
+        summary.late_frames += answer.late;
+        events.append(&mut answer.events);
+        if answer.torque.is_none() {
+            summary.lockstep_misses += 1;
+            events.push(Event::LockstepMiss {
+                tick: k,
+                expected_seq: k,
+                got_seq: None,
+                reason: "no torque frame by the tick's deadline".into(),
+            });
+        }
+        // 4.–7. Actuator, wearer, stabiliser, physics.
+        let controller = match (applies, &answer.torque) {
+            (true, Some(f)) => f.torque,
+            _ => [0.0; JOINTS],
+        };
+        let truth = w.physics_tick(k, t, &st, controller, carried, &scenario.motion, &scenario.stabiliser);
+        last_actuator = truth.applied_torque;
+        // 8. Log.
+        let record = TickRecord {
+            tick: k,
+            sensor: &sensor,
+            torque: answer.torque.as_ref(),
+            diagnostics: answer.diagnostics.as_ref(),
+            truth: &truth,
+            events: &events,
+            body: &w.body,
+        };
+        for s in sinks.iter_mut() {
+            s.tick(&record);
+        }
+        summary.ticks = k + 1;
+        on_tick(k + 1, ticks);
+    }
+    let wall = pacer.start.elapsed().as_secs_f64();
+    summary.wall_s = wall;
+    summary.realtime_factor = if wall > 0.0 {
+        summary.ticks as f64 * DT as f64 / wall
+    } else {
+        0.0
+    };
+    if !pacer.jitter.is_empty() {
+        let j = &mut pacer.jitter;
+        j.sort_by(|a, b| a.total_cmp(b));
+        let pick = |q: f64| j[((j.len() - 1) as f64 * q) as usize];
+        summary.jitter_us = Some([pick(0.5), pick(0.99), pick(1.0)]);
+    }
+    Ok(())
+}
+
+/// What really happened in tick `k`.
+fn truth_frame(
+    k: u64,
+    st: &BodyState,
+    w: &WearerOutput,
+    actuator: &[f32; JOINTS],
+    exo_passive: &[f32; JOINTS],
+    force: [f32; 2],
+    pitch_torque: f32,
+) -> TruthFrame {
+    let mut t = TruthFrame {
+        seq: k,
+        tick: k,
+        applied_torque: *actuator,
+        exo_passive_torque: *exo_passive,
+        contact_heel: st.heel,
+        contact_toe: st.toe,
+        stabiliser_force: force,
+        pelvis_position: st.pelvis,
+        trunk_pitch: st.pitch,
+        stabiliser_torque: pitch_torque,
+        ..TruthFrame::default()
+    };
+    for j in 0..JOINTS {
+        t.angle[j] = st.angle[j];
+        t.velocity[j] = st.velocity[j];
+        t.muscle_torque[j] = w.muscle[j];
+        t.passive_torque[j] = w.passive[j];
+        t.activation_flexor[j] = w.activation[j][0];
+        t.activation_extensor[j] = w.activation[j][1];
+    }
+    for leg in 0..LEGS {
+        let a = ANKLE[leg];
+        t.ankle_angle[leg] = st.angle[a];
+        t.ankle_velocity[leg] = st.velocity[a];
+        t.ankle_torque[leg] = w.muscle[a];
+        t.ankle_passive_torque[leg] = w.passive[a];
+        t.ankle_activation_dorsiflexor[leg] = w.activation[a][0];
+        t.ankle_activation_plantarflexor[leg] = w.activation[a][1];
+    }
+    t
+}

@@ -1,0 +1,78 @@
+//! Per-tick consumers of what happened: the MCAP log ([`McapSink`]) and whatever else wants
+//! every tick (a live viewer, a Foxglove `/tf` publisher) as another [`TickSink`].
+
+use crate::body::Body;
+use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame, TruthFrame};
+use exo_log::{Event, LogWriter, derive_events};
+
+/// Everything about one tick.
+#[derive(Clone, Copy, Debug)]
+pub struct TickRecord<'a> {
+    /// The tick.
+    pub tick: u64,
+    /// The sensor frame sent.
+    pub sensor: &'a SensorFrame,
+    /// The torque frame received, if any.
+    pub torque: Option<&'a TorqueFrame>,
+    /// The diagnostics received, if any.
+    pub diagnostics: Option<&'a DiagnosticsFrame>,
+    /// What really happened.
+    pub truth: &'a TruthFrame,
+    /// Events of this tick (schedule starts and ends, lockstep misses).
+    pub events: &'a [Event],
+    /// The body after this tick's step (link poses for viewers).
+    pub body: &'a Body,
+}
+
+/// A per-tick consumer.
+pub trait TickSink {
+    /// Called once per tick, after the physics step.
+    fn tick(&mut self, record: &TickRecord<'_>);
+    /// A message outside any tick (the run failed), at `tick`.
+    fn message(&mut self, _tick: u64, _text: &str) {}
+}
+
+/// The MCAP log: every frame, the events, and the phase transitions and fault onsets derived
+/// from consecutive torque frames.
+#[derive(Debug)]
+pub struct McapSink<'a> {
+    log: &'a LogWriter,
+    previous: Option<TorqueFrame>,
+}
+
+impl<'a> McapSink<'a> {
+    /// A sink writing to `log`.
+    pub fn new(log: &'a LogWriter) -> Self {
+        Self {
+            log,
+            previous: None,
+        }
+    }
+}
+
+impl TickSink for McapSink<'_> {
+    fn tick(&mut self, r: &TickRecord<'_>) {
+        for e in r.events {
+            self.log.event(e);
+        }
+        self.log.sensor(r.sensor);
+        if let Some(f) = r.torque {
+            self.log.torque(f);
+            for e in derive_events(self.previous.as_ref(), f) {
+                self.log.event(&e);
+            }
+            self.previous = Some(*f);
+        }
+        if let Some(d) = r.diagnostics {
+            self.log.diagnostics(d);
+        }
+        self.log.truth(r.truth);
+    }
+
+    fn message(&mut self, tick: u64, text: &str) {
+        self.log.event(&Event::Message {
+            tick,
+            text: text.to_owned(),
+        });
+    }
+}

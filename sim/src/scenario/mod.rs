@@ -1,0 +1,479 @@
+//! The scenarios, each declared once in [`CATALOG`]: its task code, world and starting posture,
+//! planned motion, stabiliser, wearer, the experimental condition it sets on the controller, its
+//! default duration and its timed events. Adding a scenario is adding one entry there.
+
+pub mod motion;
+
+use crate::body::kinematics::Kinematics;
+use crate::body::urdf::Robot;
+use crate::body::{ANKLE, Block, BodySpec, ExoMount, Terrain, URDF, WJ};
+use crate::run::schedule::{BenchDrive, HoldFoot, Timed};
+use crate::run::stabiliser::Stabiliser;
+use crate::wearer::WearerSpec;
+use anyhow::{Result, anyhow};
+use exo_control::Config;
+use exo_frames::{Leg, Task};
+use motion::{KneeMotion, LANDING, Motion, STAIR_START, Seated, SitToStand, Stairs, Walk};
+pub use motion::{StairSpec, TrunkReference};
+use std::f32::consts::FRAC_PI_2;
+
+/// Which assist condition of Aguirre-Ollinger et al. 2010's race (§8).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RaceMode {
+    /// The leg swings without the exoskeleton.
+    Uncoupled,
+    /// Exoskeleton on, admittance control, no inertia compensation.
+    Baseline,
+    /// Exoskeleton on, admittance control and emulated inertia compensation.
+    Assist,
+}
+
+impl RaceMode {
+    /// The mode's name in scenario names.
+    pub fn name(self) -> &'static str {
+        match self {
+            RaceMode::Uncoupled => "uncoupled",
+            RaceMode::Baseline => "baseline",
+            RaceMode::Assist => "assist",
+        }
+    }
+}
+
+/// The experimental condition a scenario sets on the controller configuration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Condition {
+    /// The profile as given.
+    Profile,
+    /// The knees' impedance compensation (Lee & Sankai 2005 eq (10)) on with assist.
+    KneeImpedance,
+    /// Every joint compensation off: the exoskeleton detached and driven by the bench.
+    Identification,
+    /// The race: admittance control, inertia compensation in the assist mode.
+    Race(RaceMode),
+}
+
+impl Condition {
+    /// The configuration in force for this condition.
+    pub fn config(self, assist: bool, base: &Config) -> Config {
+        let mut c = *base;
+        for knee in [
+            &mut c.compensation.left_knee,
+            &mut c.compensation.right_knee,
+        ] {
+            match self {
+                Condition::Profile => {}
+                Condition::KneeImpedance => knee.impedance.enabled = assist,
+                Condition::Identification => {
+                    knee.impedance.enabled = false;
+                    knee.admittance.enabled = false;
+                    knee.inertia.enabled = false;
+                }
+                Condition::Race(mode) => {
+                    knee.admittance.enabled = mode != RaceMode::Uncoupled;
+                    knee.inertia.enabled = mode == RaceMode::Assist;
+                }
+            }
+        }
+        c
+    }
+
+    /// Whether the controller's torques are applied: the race's conditions are torque-on
+    /// conditions (baseline is admittance without inertia compensation); only the uncoupled
+    /// leg has nothing to apply.
+    pub fn applies_torque(self, assist: bool) -> bool {
+        match self {
+            Condition::Race(m) => m != RaceMode::Uncoupled,
+            _ => assist,
+        }
+    }
+}
+
+/// How the wearer's motor control works.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MotorKind {
+    /// Tracking of the planned motion with physiological impedance.
+    Tracking,
+    /// The race's self-excited knee swing.
+    Race,
+}
+
+/// A fully specified scenario.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// Its name (as in logs).
+    pub name: String,
+    /// The task code the wearer selects.
+    pub task: Task,
+    /// The body and its world.
+    pub body: BodySpec,
+    /// The planned motion.
+    pub motion: Motion,
+    /// The stabiliser.
+    pub stabiliser: Stabiliser,
+    /// The wearer.
+    pub wearer: WearerSpec,
+    /// The wearer's motor control.
+    pub motor: MotorKind,
+    /// The experimental condition.
+    pub condition: Condition,
+    /// Default duration, s.
+    pub default_duration: f32,
+    /// Timed events.
+    pub events: Vec<Timed>,
+}
+
+/// Choices the command line makes about a scenario.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScenarioOptions {
+    /// The race's condition.
+    pub race: RaceMode,
+    /// The staircase.
+    pub stairs: StairSpec,
+    /// Scale of the stabiliser's gains (1 = as declared; lower lets a wrong push show as a
+    /// fall or a stumble).
+    pub stabiliser: f32,
+}
+
+impl Default for ScenarioOptions {
+    fn default() -> Self {
+        Self {
+            race: RaceMode::Assist,
+            stairs: StairSpec::default(),
+            stabiliser: 1.0,
+        }
+    }
+}
+
+/// One catalog entry.
+#[derive(Clone, Copy, Debug)]
+pub struct Entry {
+    /// The name on the command line.
+    pub name: &'static str,
+    /// One line for `--help`.
+    pub about: &'static str,
+    /// Builds it.
+    pub build: fn(&Kinematics, &ScenarioOptions) -> Scenario,
+}
+
+/// Every scenario.
+pub const CATALOG: &[Entry] = &[
+    Entry {
+        name: "knee-swing",
+        about: "seated knee swing ±0.5 rad at 1 Hz; knee impedance compensation with --assist on",
+        build: knee_swing,
+    },
+    Entry {
+        name: "knee-swing-identify",
+        about: "Lee & Sankai 2005 §2.2: knee cuffs undone, each exoskeleton knee driven at 0.33, 0.67, 1.33 Hz",
+        build: knee_swing_identify,
+    },
+    Entry {
+        name: "knee-swing-race",
+        about: "Aguirre-Ollinger et al. 2010 §8's race (--race uncoupled|baseline|assist)",
+        build: knee_swing_race,
+    },
+    Entry {
+        name: "walk",
+        about: "level walking, HAL-3 walking phases (Kawamoto & Sankai 2005 §3.3.1)",
+        build: walk,
+    },
+    Entry {
+        name: "sit-to-stand",
+        about: "standing up from a chair (Kawamoto & Sankai 2005 §3.3.2)",
+        build: sit_to_stand,
+    },
+    Entry {
+        name: "stairs",
+        about: "stair ascent step over step (Kawamoto & Sankai 2005 §3.3.3)",
+        build: stairs,
+    },
+    Entry {
+        name: "walk-support",
+        about: "HAL-5 walking support of a paraplegic wearer in a walking frame (Suzuki et al. 2007)",
+        build: walk_support,
+    },
+    Entry {
+        name: "sit-back",
+        about: "hazard: the wearer aborts standing up halfway and sits back",
+        build: sit_back,
+    },
+    Entry {
+        name: "stand-still",
+        about: "hazard: standing still for 10 s in the walking task",
+        build: stand_still,
+    },
+    Entry {
+        name: "stand-still-stand-up",
+        about: "hazard: standing still for 10 s in the stand-up task, hips at 0.15 rad",
+        build: stand_still_stand_up,
+    },
+    Entry {
+        name: "stairs-top",
+        about: "hazard: climbs to the top landing and stands",
+        build: stairs_top,
+    },
+    Entry {
+        name: "stumble",
+        about: "hazard: the swing foot is blocked for 150 ms while walking",
+        build: stumble,
+    },
+];
+
+impl Scenario {
+    /// Builds the scenario called `name`.
+    pub fn named(name: &str, opts: &ScenarioOptions) -> Result<Scenario> {
+        let entry = CATALOG.iter().find(|e| e.name == name).ok_or_else(|| {
+            anyhow!(
+                "unknown scenario {name:?}; choose one of {}",
+                names().join(", ")
+            )
+        })?;
+        let robot = Robot::parse(URDF)?;
+        let k = Kinematics::new(&robot, ExoMount::Worn)?;
+        let mut s = (entry.build)(&k, opts);
+        s.stabiliser = s.stabiliser.scaled(opts.stabiliser);
+        Ok(s)
+    }
+
+    /// The planned motion's first tick: the starting posture.
+    pub fn initial_angles(&self, k: &Kinematics) -> [f32; WJ] {
+        self.motion.plan(k, 0.0, None).0.angle
+    }
+}
+
+/// Every scenario name.
+pub fn names() -> Vec<&'static str> {
+    CATALOG.iter().map(|e| e.name).collect()
+}
+
+fn base(name: &str, task: Task, k: &Kinematics, motion: Motion, duration: f32) -> Scenario {
+    let (plan, trunk) = motion.plan(k, 0.0, None);
+    Scenario {
+        name: name.into(),
+        task,
+        body: BodySpec {
+            terrain: Terrain::default(),
+            pelvis: [trunk.x, trunk.z],
+            pitch: trunk.pitch,
+            angles: plan.angle,
+            exo: ExoMount::Worn,
+        },
+        motion,
+        stabiliser: Stabiliser::harness(k.dims.standing_hip_height()),
+        wearer: WearerSpec::healthy(),
+        motor: MotorKind::Tracking,
+        condition: Condition::Profile,
+        default_duration: duration,
+        events: Vec::new(),
+    }
+}
+
+/// Seated on a bench high enough for the feet to hang, thighs on a thin seat plate that ends
+/// short of the knees (so the shank swings free under it).
+fn seated(name: &str, k: &Kinematics, knee: KneeMotion, duration: f32) -> Scenario {
+    let z = 0.75;
+    let motion = Motion::Seated(Seated {
+        pelvis: [0.0, z],
+        knee,
+    });
+    let mut s = base(name, Task::Standby, k, motion, duration);
+    // The seat pad carries the pelvis and thighs at about body weight (≈ 2 cm of compression).
+    let top = z - 0.052;
+    s.body.terrain.blocks.push(Block {
+        center: [0.0, top - 0.02],
+        half: [0.3, 0.02],
+    });
+    // Seated the harness holds the trunk upright and in place; the seat carries the weight.
+    s.stabiliser = Stabiliser {
+        kx: 20_000.0,
+        dx: 2000.0,
+        catch_height: z - 0.05,
+        ..Stabiliser::harness(z)
+    };
+    s
+}
+
+fn knee_swing(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
+    let mut s = seated("knee-swing", k, KneeMotion::Swing, 10.0);
+    s.condition = Condition::KneeImpedance;
+    s
+}
+
+fn knee_swing_identify(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
+    let mut s = seated("knee-swing-identify", k, KneeMotion::Relaxed, 18.0);
+    s.body.exo = ExoMount::KneesDetached;
+    s.condition = Condition::Identification;
+    // Lee & Sankai 2005 §2.2: 0.33, 0.67 and 1.33 Hz, 6 s each, ±0.5 rad about hanging.
+    for (i, f) in [0.33, 0.67, 1.33].into_iter().enumerate() {
+        for joint in [1, 3] {
+            s.events.push(Timed::new(
+                6.0 * i as f32,
+                Some(6.0 * (i + 1) as f32),
+                BenchDrive {
+                    joint,
+                    frequency: f,
+                    amplitude: 0.5,
+                    center: FRAC_PI_2,
+                },
+            ));
+        }
+    }
+    s
+}
+
+fn knee_swing_race(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
+    let name = format!("knee-swing-race-{}", o.race.name());
+    let mut s = seated(&name, k, KneeMotion::Race, 15.0);
+    s.motor = MotorKind::Race;
+    s.condition = Condition::Race(o.race);
+    if o.race == RaceMode::Uncoupled {
+        s.body.exo = ExoMount::Removed;
+    }
+    s
+}
+
+fn walk(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
+    base("walk", Task::Walk, k, Motion::Walk(Walk::normal(k)), 20.0)
+}
+
+fn chair(k: &Kinematics) -> (f32, Block) {
+    // Thighs horizontal, shanks vertical, feet flat on the floor.
+    let hip = k.dims.shank + k.dims.ankle_height + 0.004;
+    let top = hip - 0.052;
+    (
+        hip,
+        Block {
+            center: [-0.02, top * 0.5],
+            half: [0.3, top * 0.5],
+        },
+    )
+}
+
+fn sit_to_stand_like(name: &str, k: &Kinematics, sit_back: bool, duration: f32) -> Scenario {
+    let (hip, seat) = chair(k);
+    let motion = Motion::SitToStand(SitToStand {
+        seated_z: hip,
+        sit_back,
+    });
+    let mut s = base(name, Task::StandUp, k, motion, duration);
+    s.body.terrain.blocks.push(seat);
+    s
+}
+
+fn sit_to_stand(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
+    sit_to_stand_like("sit-to-stand", k, false, 6.0)
+}
+
+fn sit_back(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
+    sit_to_stand_like("sit-back", k, true, 6.0)
+}
+
+fn staircase(spec: &StairSpec) -> Vec<Block> {
+    let mut blocks = Vec::new();
+    for i in 0..spec.steps {
+        let top = spec.step_height * (i + 1) as f32;
+        let x0 = STAIR_START + spec.step_depth * i as f32;
+        let x1 = STAIR_START + spec.step_depth * (spec.steps - 1) as f32 + LANDING;
+        blocks.push(Block {
+            center: [0.5 * (x0 + x1), top * 0.5],
+            half: [0.5 * (x1 - x0), top * 0.5],
+        });
+    }
+    blocks
+}
+
+fn stairs_like(name: &str, k: &Kinematics, spec: StairSpec, duration: f32) -> Scenario {
+    let motion = Motion::Stairs(Stairs {
+        spec,
+        period: 2.2,
+        pitch: 0.1,
+    });
+    let mut s = base(name, Task::Stairs, k, motion, duration);
+    s.body.terrain.blocks = staircase(&spec);
+    // A handrail: firmer forward guidance and a fifth of the body weight.
+    s.stabiliser = Stabiliser {
+        weight_support: 0.2,
+        kx: 3000.0,
+        dx: 800.0,
+        ..s.stabiliser
+    };
+    s
+}
+
+fn stairs(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
+    stairs_like("stairs", k, o.stairs, 12.0)
+}
+
+fn stairs_top(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
+    let spec = StairSpec { steps: 4, ..o.stairs };
+    stairs_like("stairs-top", k, spec, 12.0)
+}
+
+fn walk_support(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
+    // Suzuki et al. 2007: a paraplegic wearer, weak left leg, a walking frame carrying part of
+    // the body weight, a slow gait after standing.
+    let w = Walk {
+        period: 1.8,
+        speed: 0.4,
+        heel_ahead: 0.12,
+        start: 2.0,
+        ..Walk::normal(k)
+    };
+    let mut s = base("walk-support", Task::WalkSupport, k, Motion::Walk(w), 20.0);
+    let strength = &mut s.wearer.strength;
+    for j in [0, 1, ANKLE[0]] {
+        strength[j] = 0.3;
+    }
+    for j in [2, 3, ANKLE[1]] {
+        strength[j] = 0.8;
+    }
+    s.stabiliser.weight_support = 0.3;
+    s
+}
+
+fn stand_still(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
+    let z = k.dims.standing_hip_height() - 0.01;
+    base("stand-still", Task::Walk, k, Motion::Stand { pitch: 0.0, z }, 10.0)
+}
+
+fn stand_still_stand_up(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
+    let z = k.dims.standing_hip_height() - 0.02;
+    base(
+        "stand-still-stand-up",
+        Task::StandUp,
+        k,
+        Motion::Stand { pitch: 0.15, z },
+        10.0,
+    )
+}
+
+fn stumble(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
+    let w = Walk::normal(k);
+    let mut s = base("stumble", Task::Walk, k, Motion::Walk(w), 10.0);
+    // The left foot in mid swing of the fifth cycle (swing is 60–100 % of the cycle).
+    let t = 4.0 * w.period + 0.72 * w.period;
+    s.events.push(Timed::new(
+        t,
+        Some(t + 0.15),
+        HoldFoot {
+            leg: Leg::Left,
+            at: None,
+        },
+    ));
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_catalog_entry_builds_and_names_itself() {
+        for e in CATALOG {
+            let s = Scenario::named(e.name, &ScenarioOptions::default()).unwrap();
+            assert!(s.name.starts_with(e.name), "{} vs {}", s.name, e.name);
+            assert!(s.default_duration > 0.0);
+        }
+        assert!(Scenario::named("nope", &ScenarioOptions::default()).is_err());
+    }
+}

@@ -1,0 +1,290 @@
+//! The wearer's motor control: what the nervous system asks of the muscles each tick.
+//!
+//! [`MotorControl`] is the seam for how the wearer moves. The one here, [`Tracking`], follows the
+//! task's planned motion the way a person's limb follows an intended movement under load:
+//!
+//! `τ_d = τ_static + τ_inertial + K (θ_ref − θ) + B (θ̇_ref − θ̇)`
+//!
+//! - `τ_static`: the internal model's static joint moments of the planned posture, from the
+//!   segments' weights and the planned ground reaction (each foot's planned share of the body
+//!   weight at its planned centre of pressure): a quasi-static inverse dynamics.
+//! - `τ_inertial`: the swing leg's planned angular acceleration times the inertia of the segments
+//!   the joint moves.
+//! - `K`, `B`: the joint impedance, physiological rather than servo-like: the stiffness grows in
+//!   proportion to the joint's load, `K = K0 + κ |τ_static|`, and the damping keeps a constant
+//!   ratio `B = 2 ζ √(K I)` (Hunter & Kearney 1982: ankle stiffness rises in proportion to the
+//!   mean torque from rest to maximal contraction while the damping ratio stays nearly
+//!   constant). Relaxed joints have `K = 0`: only their passive tissue and tone.
+//!
+//! So the exoskeleton can move the wearer: a torque the plan did not expect deflects a joint by
+//! about τ / K, and an assist in the direction of the motion lowers what the muscles must give.
+//! Other strategies (reflex-based walking, balance control) plug in as other `MotorControl`s.
+
+use super::Plan;
+use crate::body::kinematics::{Kinematics, LegPose};
+use crate::body::{ANKLE, BodyState, G, Segment, WJ};
+use exo_frames::{LEGS, Leg};
+
+/// How a joint is held.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Hold {
+    /// Following the plan with the joint's active impedance.
+    #[default]
+    Active,
+    /// Relaxed: no voluntary drive, only tone and passive tissue.
+    Relaxed,
+}
+
+/// The joint impedance parameters of the tracking controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Impedance {
+    /// Baseline stiffness of an active joint, N m/rad.
+    pub k0: [f32; WJ],
+    /// Stiffness per N m of static load, 1/rad.
+    pub kappa: f32,
+    /// Damping ratio.
+    pub zeta: f32,
+    /// Inertia each joint moves (its distal segments), kg m², for the damping and the swing
+    /// feedforward.
+    pub inertia: [f32; WJ],
+    /// Baseline co-contraction of an active joint (0–1).
+    pub tone: f32,
+}
+
+/// What the motor control asks of the muscles this tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Drive {
+    /// Desired net muscle torque per joint, N m.
+    pub desired: [f32; WJ],
+    /// Baseline co-contraction per joint (0–1).
+    pub cocontraction: [f32; WJ],
+    /// The feedforward part of `desired`, N m.
+    pub feedforward: [f32; WJ],
+    /// The stiffness used, N m/rad.
+    pub stiffness: [f32; WJ],
+}
+
+/// What the motor control knows besides the plan and the body's state.
+#[derive(Clone, Copy, Debug)]
+pub struct MotorContext<'a> {
+    /// Time, s.
+    pub t: f32,
+    /// The body's internal model.
+    pub kinematics: &'a Kinematics,
+    /// The weight the legs carry, N (the body's weight less what a harness or frame carries).
+    pub carried_weight: f32,
+}
+
+/// How the wearer moves: the seam for other motion-generation strategies.
+pub trait MotorControl: std::fmt::Debug + Send {
+    /// The drive for this tick.
+    fn drive(&mut self, ctx: &MotorContext<'_>, plan: &Plan, state: &BodyState) -> Drive;
+}
+
+/// Reference tracking with physiological impedance (see the module doc).
+#[derive(Clone, Debug)]
+pub struct Tracking {
+    /// The impedance parameters.
+    pub impedance: Impedance,
+    previous_velocity: Option<[f32; WJ]>,
+}
+
+impl Tracking {
+    /// A tracking controller with these impedance parameters.
+    pub fn new(impedance: Impedance) -> Self {
+        Self {
+            impedance,
+            previous_velocity: None,
+        }
+    }
+}
+
+/// Moment about `p` of force `f` at `r` (the y component of `(r − p) × f`, x-z plane).
+fn moment(p: [f32; 2], r: [f32; 2], f: [f32; 2]) -> f32 {
+    (r[1] - p[1]) * f[0] - (r[0] - p[0]) * f[1]
+}
+
+/// The static joint moments (positive in each joint's positive direction) of a leg at `leg`
+/// carrying a vertical ground force `load` N at `cop` (world x on the sole): the muscle moment
+/// that holds the distal segments against gravity and the ground force.
+pub fn static_moments(k: &Kinematics, leg: &LegPose, load: f32, cop: [f32; 2]) -> [f32; 3] {
+    let [rt, rs, rf] = leg.rotation;
+    let weight = |s: Segment, origin: [f32; 2], rot: f32| {
+        (k.com(s, origin, rot), [0.0, -k.mass(s).mass * G])
+    };
+    let l = Leg::Left;
+    let thigh = weight(Segment::Thigh(l), leg.hip, rt);
+    let shank = weight(Segment::Shank(l), leg.knee, rs);
+    let foot = weight(Segment::Foot(l), leg.ankle, rf);
+    let grf = (cop, [0.0, load]);
+    let sum = |p: [f32; 2], forces: &[([f32; 2], [f32; 2])]| -> f32 {
+        forces.iter().map(|(r, f)| moment(p, *r, *f)).sum()
+    };
+    // Joint axis signs along y: hip −1, knee +1, ankle −1; the muscle's moment on the distal
+    // part balances the external moments: τ = −s Σ M_y.
+    let ankle = sum(leg.ankle, &[foot, grf]);
+    let knee = -sum(leg.knee, &[shank, foot, grf]);
+    let hip = sum(leg.hip, &[thigh, shank, foot, grf]);
+    [hip, knee, ankle]
+}
+
+impl MotorControl for Tracking {
+    fn drive(&mut self, ctx: &MotorContext<'_>, plan: &Plan, state: &BodyState) -> Drive {
+        let imp = &self.impedance;
+        let k = ctx.kinematics;
+        let mut d = Drive::default();
+        let accel = match self.previous_velocity {
+            Some(p) => {
+                let mut a = [0.0; WJ];
+                for j in 0..WJ {
+                    a[j] = (plan.velocity[j] - p[j]) / crate::body::DT;
+                }
+                a
+            }
+            None => [0.0; WJ],
+        };
+        self.previous_velocity = Some(plan.velocity);
+        for leg in 0..LEGS {
+            let (h, kn, a) = (2 * leg, 2 * leg + 1, ANKLE[leg]);
+            let pose = k.leg(
+                state.pelvis,
+                state.pitch,
+                plan.angle[h],
+                plan.angle[kn],
+                plan.angle[a],
+            );
+            let sole = k.dims.heel[1] - k.dims.heel_radius;
+            let cop = crate::body::kinematics::rotate(pose.rotation[2], [plan.cop[leg], sole]);
+            let cop = [pose.ankle[0] + cop[0], pose.ankle[1] + cop[1]];
+            let load = plan.load[leg].clamp(0.0, 1.0) * ctx.carried_weight;
+            let m = static_moments(k, &pose, load, cop);
+            let swing = plan.load[leg] < 0.05;
+            for (i, j) in [h, kn, a].into_iter().enumerate() {
+                d.feedforward[j] = m[i];
+                if swing {
+                    d.feedforward[j] += imp.inertia[j] * accel[j].clamp(-200.0, 200.0);
+                }
+            }
+        }
+        for j in 0..WJ {
+            match plan.hold[j] {
+                Hold::Active => {
+                    let stiffness = imp.k0[j] + imp.kappa * d.feedforward[j].abs();
+                    let damping = 2.0 * imp.zeta * (stiffness * imp.inertia[j]).sqrt();
+                    d.stiffness[j] = stiffness;
+                    d.desired[j] = d.feedforward[j]
+                        + stiffness * (plan.angle[j] - state.angle[j])
+                        + damping * (plan.velocity[j] - state.velocity[j]);
+                    d.cocontraction[j] = imp.tone;
+                }
+                Hold::Relaxed => {
+                    d.feedforward[j] = 0.0;
+                    d.desired[j] = 0.0;
+                    d.cocontraction[j] = 0.0;
+                }
+            }
+        }
+        d
+    }
+}
+
+/// The race wearer of Aguirre-Ollinger et al. 2010 §8 for one knee: a self-excited swing whose
+/// drive torque is in phase with the knee's velocity, `τ = a(t) · tanh(θ̇ / v_s)`, with the
+/// amplitude `a` adapted until the RMS angular velocity (their eq (23)) reaches the race
+/// target.
+///
+/// Why this form: a bounded torque in phase with velocity makes the leg oscillate where its
+/// velocity is in phase with the torque, i.e. at the natural frequency of the limb with whatever
+/// is coupled to it (the exoskeleton's rendered inertia, the inertia compensator), and the
+/// wearer only sets how hard to push (§8: the subject chooses frequency and amplitude freely).
+/// A bounded amplitude keeps the swing away from the knee's stops.
+#[derive(Clone, Debug)]
+pub struct RaceSwinger {
+    /// Target RMS angular velocity Ω_ref, rad/s.
+    pub target: f32,
+    amplitude: f32,
+    mean_square: f32,
+    rate: f32,
+    velocity_scale: f32,
+    max_torque: f32,
+}
+
+/// Target RMS angular velocity of the race, rad/s: 20 % above a preferred swing of ±0.5 rad at
+/// 1 Hz (Ω = A 2π f / √2 ≈ 2.2 rad/s), as Aguirre-Ollinger et al. 2010 §8 set it.
+pub const RACE_TARGET: f32 = 2.67;
+
+impl RaceSwinger {
+    /// A swinger aiming at `target` rad/s RMS.
+    pub fn new(target: f32) -> Self {
+        Self {
+            target,
+            amplitude: 2.0,
+            mean_square: 0.0,
+            rate: 2.0,
+            velocity_scale: 0.2,
+            max_torque: 30.0,
+        }
+    }
+
+    /// Drive torque for this tick from the knee's velocity. At rest the wearer starts the swing
+    /// by flexing the knee.
+    pub fn torque(&mut self, dt: f32, velocity: f32) -> f32 {
+        let tau = 1.0; // s, averaging time of the wearer's speed estimate
+        self.mean_square += (velocity * velocity - self.mean_square) * (dt / tau);
+        let rms = self.mean_square.max(0.0).sqrt();
+        self.amplitude =
+            (self.amplitude + self.rate * (self.target - rms) * dt).clamp(0.0, self.max_torque);
+        let drive = if velocity.abs() < 1e-3 && rms < 0.05 {
+            1.0
+        } else {
+            (velocity / self.velocity_scale).tanh()
+        };
+        self.amplitude * drive
+    }
+}
+
+/// The race: the left knee is driven by a [`RaceSwinger`], every other joint by tracking.
+#[derive(Clone, Debug)]
+pub struct Race {
+    /// The other joints.
+    pub tracking: Tracking,
+    /// The swinging knee's drive.
+    pub swinger: RaceSwinger,
+}
+
+impl MotorControl for Race {
+    fn drive(&mut self, ctx: &MotorContext<'_>, plan: &Plan, state: &BodyState) -> Drive {
+        let mut d = self.tracking.drive(ctx, plan, state);
+        let knee = exo_frames::Joint::LeftKnee as usize;
+        d.desired[knee] = self
+            .swinger
+            .torque(crate::body::DT, state.velocity[knee]);
+        d.feedforward[knee] = d.desired[knee];
+        d.cocontraction[knee] = 0.0;
+        d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_standing_leg_needs_plantarflexor_and_a_hanging_leg_only_holds_its_weight() {
+        let k = Kinematics::shipped().unwrap();
+        // Straight leg, flat foot, standing on the forefoot's line 0.1 m ahead of the ankle
+        // with 400 N: the ankle needs ≈ 40 N m of plantarflexion (negative), and the knee, with
+        // the ground force 0.1 m in front of it, ≈ 40 N m of flexion.
+        let leg = k.leg([0.0, 0.93], 0.0, 0.0, 0.0, 0.0);
+        let sole = leg.ankle[1] - k.dims.ankle_height;
+        let m = static_moments(&k, &leg, 400.0, [leg.ankle[0] + 0.1, sole]);
+        assert!((m[2] + 40.0).abs() < 1.5, "{m:?}");
+        assert!((m[1] - 40.0).abs() < 2.0, "{m:?}");
+        // A thigh held horizontal (hip flexed 90°, shank hanging): the hip flexors hold the
+        // weight of thigh, shank and foot about the hip.
+        let leg = k.leg([0.0, 0.93], 0.0, std::f32::consts::FRAC_PI_2, std::f32::consts::FRAC_PI_2, 0.0);
+        let m = static_moments(&k, &leg, 0.0, [0.0, 0.0]);
+        let lever = k.thigh.mass * k.thigh.com[1].abs() + (k.shank.mass + k.foot.mass) * k.dims.thigh;
+        assert!((m[0] - lever * G).abs() < 0.05 * lever * G, "{m:?} vs {}", lever * G);
+    }
+}
