@@ -59,7 +59,7 @@ pub fn options(
         seed,
         realtime: false,
         controller: controller(program),
-        peer_timeout: Duration::from_millis(250),
+        peer_timeout: Duration::from_millis(2000),
         noise: true,
         events: Vec::new(),
     }
@@ -75,8 +75,22 @@ pub fn run_options(opts: &Options) -> Run {
 
 /// Runs the catalog's scenario `name` for `duration` s with the seed defaults and noise seed
 /// `seed`.
-pub fn run(program: &str, name: &str, scenario_name: &str, assist: bool, duration: f32, seed: u64) -> Run {
-    run_options(&options(program, name, scenario(scenario_name), assist, duration, seed))
+pub fn run(
+    program: &str,
+    name: &str,
+    scenario_name: &str,
+    assist: bool,
+    duration: f32,
+    seed: u64,
+) -> Run {
+    run_options(&options(
+        program,
+        name,
+        scenario(scenario_name),
+        assist,
+        duration,
+        seed,
+    ))
 }
 
 /// Wearer effort J_τm per joint (seed 000 eq (12)): the mean absolute muscle torque over the

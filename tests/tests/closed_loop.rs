@@ -2,10 +2,10 @@
 //! the controller in its own process, iceoryx2 shared memory between them, MCAP logs read back.
 
 use exo_control::Config;
-use exo_frames::{Leg, Phase, SensorFrame};
-use exo_log::{Event, LogContents};
 use exo_control::config::TorqueSensorLocation;
 use exo_frames::Joint;
+use exo_frames::{Leg, Phase, SensorFrame};
+use exo_log::{Event, LogContents};
 use exo_sim::scenario::{RaceMode, Scenario, ScenarioOptions};
 use exo_tests::{Group, activation, effort, options, python_check, run, run_options};
 use std::collections::HashMap;
@@ -121,6 +121,10 @@ fn walk_phases_alternate_on_the_other_foots_frf() {
     assert_eq!(python_check(&on.path), None);
 }
 
+/// Mean activation at or below which a muscle group is at rest: the wearer's tone (0.02) plus a
+/// margin for the noise of a phase average.
+const RESTING_ACTIVATION: f64 = 0.025;
+
 /// Activation levels of the muscle groups the paper reports, assisted and unassisted: `(leg,
 /// joint, group, phase)` for each, the mean activation A (eq (1)) over the ticks from `from`.
 fn compare_activations(
@@ -141,7 +145,18 @@ fn compare_activations(
             joint.name(),
             100.0 * (a_on - a_off) / a_off.max(1e-9)
         );
-        if a_on >= a_off {
+        if a_off <= RESTING_ACTIVATION {
+            // The group does not work in this phase even unassisted (the simulated wearer has
+            // single-joint torque generators: the paper's hip flexor in the rise is partly the
+            // biarticular rectus femoris): nothing to lower, and the assist must not make it
+            // work.
+            if a_on > RESTING_ACTIVATION {
+                failures.push(format!(
+                    "{} {group:?} in {phase:?}: at rest unassisted ({a_off:.4}) but working assisted ({a_on:.4})",
+                    joint.name()
+                ));
+            }
+        } else if a_on >= a_off {
             failures.push(format!(
                 "{} {group:?} in {phase:?}: assisted {a_on:.4} >= unassisted {a_off:.4}",
                 joint.name()
@@ -329,7 +344,11 @@ fn knee_swing_race_inertia_compensation_raises_the_swing_frequency_at_both_senso
                 100.0 * (fb - fu) / fu,
                 100.0 * (fa - fb) / fb
             );
-            assert!(fb > 0.2, "{}: the baseline leg swings ({fb} Hz)", location.name());
+            assert!(
+                fb > 0.2,
+                "{}: the baseline leg swings ({fb} Hz)",
+                location.name()
+            );
             assert!(
                 fb < fu,
                 "{}, seed {seed}: the exoskeleton's inertia lowers the swing frequency: baseline {fb:.3} Hz vs uncoupled {fu:.3} Hz",

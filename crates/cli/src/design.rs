@@ -33,8 +33,15 @@ pub enum Command {
         /// MCAP log (sensor angles and commanded torques of `--joint`).
         data: PathBuf,
         /// Joint to identify from an MCAP log.
-        #[arg(long, default_value = "right_knee")]
+        #[arg(long, default_value = "left_knee")]
         joint: String,
+        /// Write a compensation profile with the identified values in the joint's impedance
+        /// compensation (Lee & Sankai 2005 eq (10)), for `exo sim knee-swing --profile`.
+        #[arg(long)]
+        profile_out: Option<PathBuf>,
+        /// Profile to start the compensation profile from (default: the defaults).
+        #[arg(long)]
+        base: Option<PathBuf>,
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
@@ -180,7 +187,13 @@ pub enum DriveArg {
 /// Runs `exo design …`.
 pub fn run(cmd: Command) -> anyhow::Result<ExitCode> {
     match cmd {
-        Command::Identify { data, joint, json } => identify(&data, &joint, json),
+        Command::Identify {
+            data,
+            joint,
+            profile_out,
+            base,
+            json,
+        } => identify(&data, &joint, profile_out.as_deref(), base.as_deref(), json),
         Command::Lq { model, json } => lq(&model, json),
         Command::Kalman { model, json } => kalman(&model, json),
         Command::Filter {
@@ -217,7 +230,14 @@ fn fmt_matrix(name: &str, m: &Mat) -> String {
     s
 }
 
-fn identify(path: &std::path::Path, joint: &str, json: bool) -> anyhow::Result<ExitCode> {
+fn identify(
+    path: &std::path::Path,
+    joint: &str,
+    profile_out: Option<&std::path::Path>,
+    base: Option<&std::path::Path>,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    let joint_name = joint;
     let x = if log_input::is_mcap(path) {
         let joint = log_input::parse_joint(joint)?;
         let (traj, truncated) = log_input::trajectory_from_log(path, joint)?;
@@ -231,6 +251,21 @@ fn identify(path: &std::path::Path, joint: &str, json: bool) -> anyhow::Result<E
     } else {
         identify_csv(path)?
     };
+    if let Some(out) = profile_out {
+        let joint = log_input::parse_joint(joint_name)?;
+        let base = match base {
+            Some(b) => exo_profile::load(b)?,
+            None => exo_control::Config::default(),
+        };
+        let profile = exo_design::compensation_profile::with_identified(&base, joint, &x)?;
+        std::fs::write(out, exo_profile::to_toml_string(&profile))
+            .with_context(|| format!("writing {}", out.display()))?;
+        eprintln!(
+            "exo: wrote the compensation profile {} ({}'s impedance compensation from the identification)",
+            out.display(),
+            joint.name()
+        );
+    }
     if json {
         return print_json(&json!({
             "inertia": x.inertia,

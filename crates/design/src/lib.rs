@@ -14,6 +14,7 @@
 
 pub mod butterworth;
 pub mod calibrate;
+pub mod compensation_profile;
 pub mod csv;
 pub mod discretize;
 pub mod error;

@@ -44,9 +44,21 @@ pub fn parse_joint(name: &str) -> Result<Joint> {
         })
 }
 
-/// The identification trajectory of `joint`: the sensor angle and the commanded torque of the
-/// torque frame answering the same `seq` (held over that tick, so centred on the sample instant
-/// as described below).
+/// The identification trajectory of `joint` (Lee & Sankai 2005 eq (1)–(8)): the joint's angle
+/// from its gravity-neutral position, and the torque the actuator applied over each tick.
+///
+/// - **Angle**: θ of eq (1) is measured from the hanging position. A hip's is its sensor
+///   angle; a knee's is its sensor angle less the same leg's hip angle (with the trunk
+///   upright the shank hangs when the two are equal; seated with the hip at π/2 it is the knee
+///   angle from hanging), the gravity reference exo-control's impedance compensation uses.
+/// - **Torque** τ_a: what the actuator applied. Lee & Sankai drive the actuator with an
+///   excitation of their own and measure τ_a from the motor current; in a simulator log that is
+///   `/truth.applied_torque` (the bench drive of `exo sim knee-swing-identify` applies it while
+///   the controller, in standby, commands nothing); a log without truth (hardware) has only the
+///   commanded torque of `/torque`, which is then used.
+///
+/// A log whose actuator torque is zero throughout (no excitation) is an error, never a fit of
+/// zeros.
 pub fn trajectory_from_log(path: &Path, joint: Joint) -> Result<(Trajectory, Option<String>)> {
     let contents = read(path)?;
     let origin = path.display().to_string();
@@ -54,21 +66,43 @@ pub fn trajectory_from_log(path: &Path, joint: Joint) -> Result<(Trajectory, Opt
         origin: origin.clone(),
         message,
     };
-    if contents.sensors.is_empty() || contents.torques.is_empty() {
+    let from_truth = !contents.truths.is_empty();
+    if contents.sensors.is_empty() || (contents.torques.is_empty() && !from_truth) {
         return Err(err(format!(
-            "the log has {} sensor and {} torque frames; identification needs both",
+            "the log has {} sensor, {} torque and {} truth frames; identification needs the \
+             sensor frames and the actuator torque (truth or torque frames)",
             contents.sensors.len(),
-            contents.torques.len()
+            contents.torques.len(),
+            contents.truths.len()
         )));
     }
-    let torque: HashMap<u64, &TorqueFrame> = contents.torques.iter().map(|t| (t.seq, t)).collect();
+    let applied: HashMap<u64, f32> = if from_truth {
+        contents
+            .truths
+            .iter()
+            .map(|t| (t.seq, t.applied_torque[joint as usize]))
+            .collect()
+    } else {
+        let by_seq: HashMap<u64, &TorqueFrame> =
+            contents.torques.iter().map(|t| (t.seq, t)).collect();
+        by_seq
+            .iter()
+            .map(|(k, t)| (*k, t.torque[joint as usize]))
+            .collect()
+    };
+    let source = if from_truth {
+        "/truth.applied_torque"
+    } else {
+        "/torque.torque"
+    };
     let j = joint as usize;
+    let hip = joint.leg().hip() as usize;
     let (mut angle, mut tau) = (Vec::new(), Vec::new());
     let mut last_tick = None;
     for s in &contents.sensors {
-        let Some(t) = torque.get(&s.seq) else {
+        let Some(u) = applied.get(&s.seq).copied() else {
             return Err(err(format!(
-                "sensor frame seq {} (tick {}) has no torque frame",
+                "sensor frame seq {} (tick {}) has no actuator torque in {source}",
                 s.seq, s.tick
             )));
         };
@@ -81,12 +115,27 @@ pub fn trajectory_from_log(path: &Path, joint: Joint) -> Result<(Trajectory, Opt
             )));
         }
         last_tick = Some(s.tick);
-        let (a, u) = (f64::from(s.angle[j]), f64::from(t.torque[j]));
-        if !(a.is_finite() && u.is_finite()) {
+        let theta = if joint.is_hip() {
+            f64::from(s.angle[j])
+        } else {
+            f64::from(s.angle[j]) - f64::from(s.angle[hip])
+        };
+        let u = f64::from(u);
+        if !(theta.is_finite() && u.is_finite()) {
             return Err(err(format!("tick {}: non-finite angle or torque", s.tick)));
         }
-        angle.push(a);
+        angle.push(theta);
         tau.push(u);
+    }
+    let peak = tau.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if peak < MIN_EXCITATION {
+        return Err(err(format!(
+            "no excitation: the actuator torque of {} ({source}) never exceeds {MIN_EXCITATION} N m \
+             in magnitude (peak {peak:.3} N m), so nothing drove the joint; record Lee & Sankai \
+             2005 §2.2's experiment (`exo sim knee-swing-identify`: the exoskeleton detached from \
+             the leg, the actuator driven in sinusoids at 0.33, 0.67 and 1.33 Hz)",
+            joint.name()
+        )));
     }
     // Torque frame k is held over tick k, [t_k, t_k+1); the torque acting around the sample
     // instant t_k is the mean of the two held values on either side of it. Without this the
@@ -106,6 +155,10 @@ pub fn trajectory_from_log(path: &Path, joint: Joint) -> Result<(Trajectory, Opt
         contents.truncated,
     ))
 }
+
+/// Smallest peak actuator torque that counts as an excitation, N m (well above the torque
+/// sensor's noise, well below the ≈ 3–10 N m of Lee & Sankai's drive).
+pub const MIN_EXCITATION: f64 = 0.05;
 
 /// A calibration trial read from a log.
 #[derive(Clone, Debug, PartialEq)]

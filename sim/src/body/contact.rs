@@ -73,7 +73,10 @@ impl Terrain {
 
 fn block_probe(b: &Block, c: [f32; 2], r: f32) -> Option<Penetration> {
     let d = [c[0] - b.center[0], c[1] - b.center[1]];
-    let q = [d[0].clamp(-b.half[0], b.half[0]), d[1].clamp(-b.half[1], b.half[1])];
+    let q = [
+        d[0].clamp(-b.half[0], b.half[0]),
+        d[1].clamp(-b.half[1], b.half[1]),
+    ];
     let n = [d[0] - q[0], d[1] - q[1]];
     let dist = (n[0] * n[0] + n[1] * n[1]).sqrt();
     if dist > 1e-6 {
@@ -172,8 +175,8 @@ pub fn contact_force(
     let t = [n[1], -n[0]];
     let point = [c[0] - n[0] * (r - p.depth), c[1] - n[1] * (r - p.depth)];
     let rate = -(v[0] * n[0] + v[1] * n[1]);
-    let normal = (m.stiffness * p.depth * p.depth.sqrt() * (1.0 + 1.5 * m.dissipation * rate))
-        .max(0.0);
+    let normal =
+        (m.stiffness * p.depth * p.depth.sqrt() * (1.0 + 1.5 * m.dissipation * rate)).max(0.0);
     let vt = v[0] * t[0] + v[1] * t[1];
     let anchor = *bristle.anchor.get_or_insert(point);
     let stretch = (point[0] - anchor[0]) * t[0] + (point[1] - anchor[1]) * t[1];
@@ -222,7 +225,10 @@ mod tests {
             ],
         };
         let p = t.probe([1.1, 0.61], 0.02).unwrap();
-        assert!((p.depth - 0.01).abs() < 1e-5 && p.normal == [0.0, 1.0], "{p:?}");
+        assert!(
+            (p.depth - 0.01).abs() < 1e-5 && p.normal == [0.0, 1.0],
+            "{p:?}"
+        );
         assert_eq!(t.height_at(1.1), 0.6);
         assert!(t.probe([3.0, 0.5], 0.02).is_none());
     }

@@ -9,7 +9,7 @@ pub mod urdf;
 pub use contact::{Block, Terrain};
 pub use kinematics::Kinematics;
 pub use physics::{
-    ANKLE, ARMATURE, Body, BodySpec, BodyState, DT, ExoMount, G, Loads, PointForce, Segment, WJ,
-    WEARER_JOINTS,
+    ANKLE, ARMATURE, Body, BodySpec, BodyState, DT, ExoMount, G, Loads, PointForce, Segment,
+    WEARER_JOINTS, WJ,
 };
 pub use urdf::{Dims, URDF};

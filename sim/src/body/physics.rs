@@ -288,7 +288,8 @@ impl Body {
                 continue;
             }
             let (body, p) = robot.body_of(&link.name, &cuts)?;
-            *group_mass.entry(body).or_default() += mass_properties(&link.inertial).transform_by(&p);
+            *group_mass.entry(body).or_default() +=
+                mass_properties(&link.inertial).transform_by(&p);
         }
         let mut bodies: BTreeMap<&str, RigidBodyHandle> = BTreeMap::new();
         for (name, mp) in &group_mass {
@@ -326,7 +327,10 @@ impl Body {
             .urdf
             .joints
             .iter()
-            .filter(|j| !matches!(j.joint_type, urdf_rs::JointType::Fixed) || cuts.contains(&j.name.as_str()))
+            .filter(|j| {
+                !matches!(j.joint_type, urdf_rs::JointType::Fixed)
+                    || cuts.contains(&j.name.as_str())
+            })
             .collect();
         let mut placed: Vec<&str> = vec![robot.root.as_str()];
         while !pending.is_empty() {
@@ -348,7 +352,10 @@ impl Body {
                     hinge.joint_type,
                     urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous
                 ) {
-                    bail!("joint {} has a type the exo simulator does not model", j.name);
+                    bail!(
+                        "joint {} has a type the exo simulator does not model",
+                        j.name
+                    );
                 }
                 let (parent, origin) = if hinge.name == j.name {
                     (body(pb)?, pp * pose(&j.origin))
@@ -607,7 +614,9 @@ impl Body {
         let Some(rb) = self.segment_body(segment) else {
             return ([0.0; 2], [0.0; 2]);
         };
-        let p = rb.position().transform_point(Vector::new(local[0], 0.0, local[1]));
+        let p = rb
+            .position()
+            .transform_point(Vector::new(local[0], 0.0, local[1]));
         let v = rb.velocity_at_point(p);
         ([p.x, p.z], [v.x, v.z])
     }
@@ -656,7 +665,10 @@ impl Body {
         }
         for pf in &loads.points {
             let (p, _) = self.point(pf.segment, pf.point);
-            let name = SEGMENT_LINKS.iter().find(|(_, s)| *s == pf.segment).map(|x| x.0);
+            let name = SEGMENT_LINKS
+                .iter()
+                .find(|(_, s)| *s == pf.segment)
+                .map(|x| x.0);
             if let Some(rb) = name
                 .and_then(|n| self.segments.get(n))
                 .and_then(|h| self.world.bodies.get_mut(*h))
@@ -670,7 +682,11 @@ impl Body {
         }
         if let Some(rb) = self.world.bodies.get_mut(self.pelvis) {
             rb.add_force(
-                Vector::new(finite(loads.pelvis_force[0]), 0.0, finite(loads.pelvis_force[1])),
+                Vector::new(
+                    finite(loads.pelvis_force[0]),
+                    0.0,
+                    finite(loads.pelvis_force[1]),
+                ),
                 true,
             );
             rb.add_torque(Vector::new(0.0, finite(loads.pelvis_torque), 0.0), true);
@@ -797,8 +813,16 @@ mod tests {
         let off = Body::new(URDF, &standing(ExoMount::Removed)).unwrap();
         let detached = Body::new(URDF, &standing(ExoMount::KneesDetached)).unwrap();
         // 70 kg wearer (Winter 2009) + 3 + 2 × (1.5 + 1.0) kg of exoskeleton.
-        assert!((off.total_mass() - 70.0).abs() < 0.05, "{}", off.total_mass());
-        assert!((worn.total_mass() - 78.0).abs() < 0.05, "{}", worn.total_mass());
+        assert!(
+            (off.total_mass() - 70.0).abs() < 0.05,
+            "{}",
+            off.total_mass()
+        );
+        assert!(
+            (worn.total_mass() - 78.0).abs() < 0.05,
+            "{}",
+            worn.total_mass()
+        );
         assert!((detached.total_mass() - 78.0).abs() < 0.05);
     }
 
@@ -833,6 +857,10 @@ mod tests {
         let s = b.state();
         assert!((s.exo_angle[1] - 0.5).abs() < 1e-4, "{:?}", s.exo_angle);
         // Lee & Sankai 2005 Table 1: M g l = 3.31 N m; at 0.5 rad from hanging, −3.31 sin 0.5.
-        assert!((s.exo_gravity[1] + 3.31 * 0.5f32.sin()).abs() < 0.01, "{:?}", s.exo_gravity);
+        assert!(
+            (s.exo_gravity[1] + 3.31 * 0.5f32.sin()).abs() < 0.01,
+            "{:?}",
+            s.exo_gravity
+        );
     }
 }

@@ -197,7 +197,11 @@ impl World {
         // 4. Actuator.
         let mut actuator = [0.0f32; JOINTS];
         for j in 0..JOINTS {
-            actuator[j] = if controller[j].is_finite() { controller[j] } else { 0.0 };
+            actuator[j] = if controller[j].is_finite() {
+                controller[j]
+            } else {
+                0.0
+            };
         }
         self.schedule.actuator(&now, &mut actuator);
         // 5. Wearer.
@@ -242,7 +246,9 @@ pub struct Headless {
 
 impl std::fmt::Debug for World {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("World").field("body", &self.body).finish_non_exhaustive()
+        f.debug_struct("World")
+            .field("body", &self.body)
+            .finish_non_exhaustive()
     }
 }
 
@@ -282,9 +288,15 @@ impl Headless {
         let _ = self.world.schedule.advance(k, t);
         let st = self.world.body.state();
         let s = &self.scenario;
-        let truth = self
-            .world
-            .physics_tick(k, t, &st, [0.0; JOINTS], self.carried, &s.motion, &s.stabiliser);
+        let truth = self.world.physics_tick(
+            k,
+            t,
+            &st,
+            [0.0; JOINTS],
+            self.carried,
+            &s.motion,
+            &s.stabiliser,
+        );
         self.k += 1;
         truth
     }
@@ -374,7 +386,10 @@ fn metadata(opts: &Options, config: &Config, world: &World) -> RunMetadata {
                 config.device.torque_sensor.name().into(),
             ),
             ("exo_mount".into(), format!("{:?}", world.body.mount())),
-            ("stabiliser_pitch_stiffness".into(), format!("{}", s.stabiliser.kp)),
+            (
+                "stabiliser_pitch_stiffness".into(),
+                format!("{}", s.stabiliser.kp),
+            ),
         ],
     }
 }
@@ -476,7 +491,15 @@ fn lockstep(
             (true, Some(f)) => f.torque,
             _ => [0.0; JOINTS],
         };
-        let truth = w.physics_tick(k, t, &st, controller, carried, &scenario.motion, &scenario.stabiliser);
+        let truth = w.physics_tick(
+            k,
+            t,
+            &st,
+            controller,
+            carried,
+            &scenario.motion,
+            &scenario.stabiliser,
+        );
         last_actuator = truth.applied_torque;
         // 8. Log.
         let record = TickRecord {

@@ -304,7 +304,10 @@ impl Effect for BenchDrive {
         let ramp = crate::scenario::motion::smooth(s, 0.0, 0.5);
         let target = self.center - self.amplitude * ramp * (w * s).sin();
         let rate = -self.amplitude * ramp * w * (w * s).cos();
-        let (a, v) = (now.state.exo_angle[self.joint], now.state.exo_velocity[self.joint]);
+        let (a, v) = (
+            now.state.exo_angle[self.joint],
+            now.state.exo_velocity[self.joint],
+        );
         torque[self.joint] += 60.0 * (target - a) + 4.0 * (rate - v);
     }
 }

@@ -146,9 +146,7 @@ impl SensorModel {
         for j in 0..JOINTS {
             let v = st.exo_velocity[j];
             let acc = (v - self.previous_velocity[j]) / DT;
-            let drive = e.rotor_inertia[j] * acc
-                + e.damping[j] * v
-                + e.coulomb[j] * smooth_sign(v)
+            let drive = e.rotor_inertia[j] * acc + e.damping[j] * v + e.coulomb[j] * smooth_sign(v)
                 - last_actuator[j];
             let torque = match self.location {
                 TorqueSensorLocation::Cuff => drive + e.arm_inertia[j] * acc - st.exo_gravity[j],
@@ -173,8 +171,8 @@ impl SensorModel {
         let mut out = [0.0; JOINTS];
         for j in 0..JOINTS {
             let v = st.exo_velocity[j];
-            out[j] = -self.exo.damping[j] * v - self.exo.coulomb[j] * smooth_sign(v)
-                + st.exo_gravity[j];
+            out[j] =
+                -self.exo.damping[j] * v - self.exo.coulomb[j] * smooth_sign(v) + st.exo_gravity[j];
         }
         out
     }

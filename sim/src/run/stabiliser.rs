@@ -20,8 +20,8 @@ pub struct Stabiliser {
     pub kp: f32,
     /// Pitch damping, N m s/rad.
     pub dp: f32,
-    /// Height below which the harness catches the trunk, m.
-    pub catch_height: f32,
+    /// How far below the trunk's reference height the harness catches it, m.
+    pub catch_depth: f32,
     /// Catch stiffness, N/m.
     pub kz: f32,
     /// Catch damping, N s/m.
@@ -32,15 +32,15 @@ pub struct Stabiliser {
 
 impl Stabiliser {
     /// A harness that holds the trunk's pitch and guides it forward, catching a fall 0.15 m
-    /// below `stand_z`.
-    pub fn harness(stand_z: f32) -> Self {
+    /// below the planned pelvis height.
+    pub fn harness() -> Self {
         Self {
             weight_support: 0.0,
             kx: 400.0,
             dx: 300.0,
-            kp: 3000.0,
-            dp: 300.0,
-            catch_height: stand_z - 0.15,
+            kp: 600.0,
+            dp: 120.0,
+            catch_depth: 0.15,
             kz: 20_000.0,
             dz: 2000.0,
             hold_height: false,
@@ -70,8 +70,8 @@ impl Stabiliser {
         let mut fz = self.weight_support * weight;
         if self.hold_height {
             fz += self.kz * (r.z - st.pelvis[1]) - self.dz * st.pelvis_velocity[1];
-        } else if st.pelvis[1] < self.catch_height {
-            fz += self.kz * (self.catch_height - st.pelvis[1])
+        } else if st.pelvis[1] < r.z - self.catch_depth {
+            fz += self.kz * (r.z - self.catch_depth - st.pelvis[1])
                 - self.dz * st.pelvis_velocity[1].min(0.0);
         }
         let ty = self.kp * (r.pitch - st.pitch) - self.dp * st.pitch_rate;

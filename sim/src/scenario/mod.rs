@@ -259,7 +259,7 @@ fn base(name: &str, task: Task, k: &Kinematics, motion: Motion, duration: f32) -
             exo: ExoMount::Worn,
         },
         motion,
-        stabiliser: Stabiliser::harness(k.dims.standing_hip_height()),
+        stabiliser: Stabiliser::harness(),
         wearer: WearerSpec::healthy(),
         motor: MotorKind::Tracking,
         condition: Condition::Profile,
@@ -287,8 +287,10 @@ fn seated(name: &str, k: &Kinematics, knee: KneeMotion, duration: f32) -> Scenar
     s.stabiliser = Stabiliser {
         kx: 20_000.0,
         dx: 2000.0,
-        catch_height: z - 0.05,
-        ..Stabiliser::harness(z)
+        kp: 3000.0,
+        dp: 300.0,
+        catch_depth: 0.05,
+        ..Stabiliser::harness()
     };
     s
 }
@@ -405,7 +407,10 @@ fn stairs(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
 }
 
 fn stairs_top(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
-    let spec = StairSpec { steps: 4, ..o.stairs };
+    let spec = StairSpec {
+        steps: 4,
+        ..o.stairs
+    };
     stairs_like("stairs-top", k, spec, 12.0)
 }
 
@@ -433,7 +438,13 @@ fn walk_support(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
 
 fn stand_still(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
     let z = k.dims.standing_hip_height() - 0.01;
-    base("stand-still", Task::Walk, k, Motion::Stand { pitch: 0.0, z }, 10.0)
+    base(
+        "stand-still",
+        Task::Walk,
+        k,
+        Motion::Stand { pitch: 0.0, z },
+        10.0,
+    )
 }
 
 fn stand_still_stand_up(k: &Kinematics, _: &ScenarioOptions) -> Scenario {

@@ -161,7 +161,8 @@ impl Walk {
                 + (a1.ankle[1] - a0.ankle[1]) * w
                 + self.clearance * (PI * sw).sin().powi(2);
             // The toe comes up early in swing (clearance) and the foot is set for heel strike.
-            let pitch = a0.pitch + (0.05 - a0.pitch) * smooth(sw, 0.0, 0.35)
+            let pitch = a0.pitch
+                + (0.05 - a0.pitch) * smooth(sw, 0.0, 0.35)
                 + (a1.pitch - 0.05) * smooth(sw, 0.6, 1.0);
             (
                 FootPose {
@@ -291,9 +292,20 @@ impl SitToStand {
             plan.load[leg] = 0.5 * feet;
             plan.cop[leg] = 0.05;
         }
-        let x = 0.33 * smooth(t, 0.9, 2.6) * if self.sit_back { settle } else { 1.0 };
+        // The pelvis moves from above the seat to above the feet (under the knees when seated,
+        // a thigh's length ahead), the centre of mass over the middle of the feet.
+        let x_end = k.dims.thigh + 0.03;
+        let x = x_end * smooth(t, 0.9, 2.6) * if self.sit_back { settle } else { 1.0 };
         let z = self.seated_z + (k.dims.standing_hip_height() - self.seated_z) * rise;
-        (plan, TrunkReference { x, vx: 0.0, z, pitch })
+        (
+            plan,
+            TrunkReference {
+                x,
+                vx: 0.0,
+                z,
+                pitch,
+            },
+        )
     }
 }
 
@@ -367,7 +379,11 @@ impl Stairs {
         };
         let k = k.clamp(-1, last);
         // At the top both feet end on the landing (the last tread).
-        if k >= last - 1 && n as usize >= self.spec.steps { last } else { k }
+        if k >= last - 1 && n as usize >= self.spec.steps {
+            last
+        } else {
+            k
+        }
     }
 
     /// The plan at `t`; `actual` is where the trunk is (pelvis x, z and pitch): the swinging
@@ -388,7 +404,11 @@ impl Stairs {
             if n <= 0 {
                 return (0.0, hip_z - 0.01);
             }
-            let stance = if n % 2 == 1 { self.tread(0, n) } else { self.tread(1, n) };
+            let stance = if n % 2 == 1 {
+                self.tread(0, n)
+            } else {
+                self.tread(1, n)
+            };
             (self.foot_x(stance) + 0.02, self.top(stance) + hip_z - 0.03)
         };
         let (pa, pb) = (pelvis_at(n), pelvis_at(n + 1));
@@ -402,7 +422,8 @@ impl Stairs {
             let moving = swinging && to != from;
             let (ax, az) = if moving {
                 let sw = (f / 0.6).min(1.0);
-                let x = self.foot_x(from) + (self.foot_x(to) - self.foot_x(from)) * smooth(sw, 0.2, 1.0);
+                let x = self.foot_x(from)
+                    + (self.foot_x(to) - self.foot_x(from)) * smooth(sw, 0.2, 1.0);
                 let z = self.top(from)
                     + (self.top(to) - self.top(from)) * smooth(sw, 0.0, 0.6)
                     + 0.05 * (PI * sw).sin();
@@ -536,6 +557,7 @@ impl Motion {
             Motion::Stairs(s) => s.plan(k, t, actual),
             Motion::Stand { pitch, z } => stand(k, 0.0, *z, *pitch),
         };
+        plan.pitch = trunk.pitch;
         // Velocities by central difference of the plan where the planner gave none.
         if plan.velocity == [0.0; WJ] {
             let h = 1e-3;
@@ -587,11 +609,15 @@ mod tests {
                     plan.angle[2 * leg + 1],
                     plan.angle[ANKLE[leg]],
                 );
-                let lowest = (pose.heel[1] - k.dims.heel_radius).min(pose.toe[1] - k.dims.toe_radius);
+                let lowest =
+                    (pose.heel[1] - k.dims.heel_radius).min(pose.toe[1] - k.dims.toe_radius);
                 if plan.load[leg] > 0.0 {
                     assert!(lowest.abs() < 2e-3, "t {t} leg {leg}: sole at {lowest}");
                 } else {
-                    assert!(lowest > -2e-3, "t {t} leg {leg}: swing foot below the floor {lowest}");
+                    assert!(
+                        lowest > -2e-3,
+                        "t {t} leg {leg}: swing foot below the floor {lowest}"
+                    );
                 }
             }
         }

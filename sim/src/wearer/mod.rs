@@ -24,6 +24,8 @@ pub struct Plan {
     pub cop: [f32; LEGS],
     /// How each joint is held.
     pub hold: [Hold; WJ],
+    /// Planned trunk pitch, rad (forward lean positive).
+    pub pitch: f32,
 }
 
 /// A wearer's body-independent parameters.
@@ -97,11 +99,17 @@ impl WearerSpec {
             strength: [1.0; WJ],
             passive: [hip, knee, hip, knee, ankle, ankle],
             impedance: Impedance {
-                k0: [60.0, 40.0, 60.0, 40.0, 40.0, 40.0],
+                // The ankles' baseline exceeds half the body's gravitational toppling stiffness
+                // m g h ≈ 700 N m/rad each, as quiet standing needs (Loram & Lakie 2002:
+                // intrinsic ankle stiffness ≈ 0.9 m g h, the rest from reflexes).
+                k0: [60.0, 40.0, 60.0, 40.0, 380.0, 380.0],
                 kappa: 8.0,
+                k_load: [200.0, 400.0, 200.0, 400.0, 0.0, 0.0],
                 zeta: 0.6,
                 inertia: [1.2, 0.45, 1.2, 0.45, 0.025, 0.025],
                 tone: 0.02,
+                trunk_stiffness: 800.0,
+                trunk_damping: 110.0,
             },
         }
     }
@@ -149,9 +157,12 @@ impl Wearer {
     /// One tick: the motor control's drive, the muscles' response, the passive tissue.
     pub fn step(&mut self, ctx: &MotorContext<'_>, plan: &Plan, state: &BodyState) -> WearerOutput {
         let drive = self.control.drive(ctx, plan, state);
-        let m = self
-            .muscles
-            .step(&drive.desired, &drive.cocontraction, &state.angle, &state.velocity);
+        let m = self.muscles.step(
+            &drive.desired,
+            &drive.cocontraction,
+            &state.angle,
+            &state.velocity,
+        );
         let mut passive = [0.0; WJ];
         for k in 0..WJ {
             passive[k] = self.spec.passive[k].torque(state.angle[k], state.velocity[k]);

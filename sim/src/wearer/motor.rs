@@ -42,6 +42,10 @@ pub struct Impedance {
     pub k0: [f32; WJ],
     /// Stiffness per N m of static load, 1/rad.
     pub kappa: f32,
+    /// Extra stiffness of a joint of a loaded leg, at a full share of the weight, N m/rad (a
+    /// weight-bearing knee co-contracts: standing on it needs more than its gravitational
+    /// toppling stiffness).
+    pub k_load: [f32; WJ],
     /// Damping ratio.
     pub zeta: f32,
     /// Inertia each joint moves (its distal segments), kg m², for the damping and the swing
@@ -49,6 +53,10 @@ pub struct Impedance {
     pub inertia: [f32; WJ],
     /// Baseline co-contraction of an active joint (0–1).
     pub tone: f32,
+    /// Trunk posture control through the loaded legs' hips: stiffness, N m/rad.
+    pub trunk_stiffness: f32,
+    /// Trunk posture damping, N m s/rad.
+    pub trunk_damping: f32,
 }
 
 /// What the motor control asks of the muscles this tick.
@@ -146,9 +154,11 @@ impl MotorControl for Tracking {
         self.previous_velocity = Some(plan.velocity);
         for leg in 0..LEGS {
             let (h, kn, a) = (2 * leg, 2 * leg + 1, ANKLE[leg]);
+            // The internal model poses the plan (planned trunk pitch too): the actual pitch would
+            // feed a trunk that leans back into a larger extensor moment that leans it further.
             let pose = k.leg(
                 state.pelvis,
-                state.pitch,
+                plan.pitch,
                 plan.angle[h],
                 plan.angle[kn],
                 plan.angle[a],
@@ -167,9 +177,12 @@ impl MotorControl for Tracking {
             }
         }
         for j in 0..WJ {
+            let leg = if j < 4 { j / 2 } else { j - 4 };
+            let load = plan.load[leg].clamp(0.0, 1.0);
             match plan.hold[j] {
                 Hold::Active => {
-                    let stiffness = imp.k0[j] + imp.kappa * d.feedforward[j].abs();
+                    let stiffness =
+                        imp.k0[j] + imp.k_load[j] * load + imp.kappa * d.feedforward[j].abs();
                     let damping = 2.0 * imp.zeta * (stiffness * imp.inertia[j]).sqrt();
                     d.stiffness[j] = stiffness;
                     d.desired[j] = d.feedforward[j]
@@ -181,6 +194,20 @@ impl MotorControl for Tracking {
                     d.feedforward[j] = 0.0;
                     d.desired[j] = 0.0;
                     d.cocontraction[j] = 0.0;
+                }
+            }
+        }
+        // Trunk posture: the loaded legs' hips keep the trunk at its planned pitch (as
+        // SIMBICON's stance hip does, Yin et al. 2007), shared by their loads. A flexor
+        // (positive) hip torque pitches the trunk forward (its reaction on the pelvis).
+        let total: f32 = plan.load.iter().map(|l| l.max(0.0)).sum();
+        if total > 0.05 {
+            let tau = imp.trunk_stiffness * (plan.pitch - state.pitch)
+                - imp.trunk_damping * state.pitch_rate;
+            for leg in 0..LEGS {
+                let h = 2 * leg;
+                if plan.hold[h] == Hold::Active {
+                    d.desired[h] += tau * plan.load[leg].max(0.0) / total;
                 }
             }
         }
@@ -256,9 +283,7 @@ impl MotorControl for Race {
     fn drive(&mut self, ctx: &MotorContext<'_>, plan: &Plan, state: &BodyState) -> Drive {
         let mut d = self.tracking.drive(ctx, plan, state);
         let knee = exo_frames::Joint::LeftKnee as usize;
-        d.desired[knee] = self
-            .swinger
-            .torque(crate::body::DT, state.velocity[knee]);
+        d.desired[knee] = self.swinger.torque(crate::body::DT, state.velocity[knee]);
         d.feedforward[knee] = d.desired[knee];
         d.cocontraction[knee] = 0.0;
         d
@@ -282,9 +307,20 @@ mod tests {
         assert!((m[1] - 40.0).abs() < 2.0, "{m:?}");
         // A thigh held horizontal (hip flexed 90°, shank hanging): the hip flexors hold the
         // weight of thigh, shank and foot about the hip.
-        let leg = k.leg([0.0, 0.93], 0.0, std::f32::consts::FRAC_PI_2, std::f32::consts::FRAC_PI_2, 0.0);
+        let leg = k.leg(
+            [0.0, 0.93],
+            0.0,
+            std::f32::consts::FRAC_PI_2,
+            std::f32::consts::FRAC_PI_2,
+            0.0,
+        );
         let m = static_moments(&k, &leg, 0.0, [0.0, 0.0]);
-        let lever = k.thigh.mass * k.thigh.com[1].abs() + (k.shank.mass + k.foot.mass) * k.dims.thigh;
-        assert!((m[0] - lever * G).abs() < 0.05 * lever * G, "{m:?} vs {}", lever * G);
+        let lever =
+            k.thigh.mass * k.thigh.com[1].abs() + (k.shank.mass + k.foot.mass) * k.dims.thigh;
+        assert!(
+            (m[0] - lever * G).abs() < 0.05 * lever * G,
+            "{m:?} vs {}",
+            lever * G
+        );
     }
 }

@@ -102,7 +102,8 @@ impl PassiveSpec {
         let high = self.limit_moment * (-self.limit_rate * (self.range[1] - angle)).exp();
         // The exponentials are capped so that a joint pushed far past its range by a fault
         // does not produce an unbounded (non-finite) moment.
-        (-self.stiffness * (angle - self.rest) + low.min(500.0) - high.min(500.0)
+        (-self.stiffness * (angle - self.rest) + low.min(500.0)
+            - high.min(500.0)
             - self.damping * velocity)
             .clamp(-600.0, 600.0)
     }
