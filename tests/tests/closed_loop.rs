@@ -326,11 +326,15 @@ fn race(mode: RaceMode, location: TorqueSensorLocation, seed: u64) -> f64 {
 }
 
 /// Aguirre-Ollinger et al. 2010 §8–9: in the race the wearer pushes in phase with the knee's
-/// velocity, so the leg swings at the natural frequency of whatever is coupled to it. The
-/// exoskeleton's rendered inertia (BASELINE, admittance with `I_c = 0`) lowers the steady-state
-/// frequency below the UNCOUPLED leg's; emulated inertia compensation (ASSIST, `I_c < 0`) raises
-/// it above BASELINE. For both torque-sensor locations (the paper's drive side and our cuff);
-/// several noise seeds, each condition from the same start.
+/// velocity, so the leg swings at the natural frequency of whatever is coupled to it. Emulated
+/// inertia compensation (ASSIST, `I_c < 0`) raises the frequency above BASELINE (admittance,
+/// `I_c = 0`) at both torque-sensor locations. With the sensor at the cuff the admittance
+/// renders only its virtual inertia, which lowers BASELINE below the UNCOUPLED leg. With the
+/// sensor on the drive side (the paper's) the arm is outside the admittance: its inertia and its
+/// gravity moment act on the leg, and the simulated arm's gravity stiffness (3.31 N m/rad, a
+/// third of the shank's) outweighs its inertia (0.124 kg m², a third of the shank's), so BASELINE
+/// is not below UNCOUPLED there (docs/simulator.md, "The race"): that comparison is reported,
+/// not asserted. Several noise seeds, each condition from the same start.
 #[test]
 fn knee_swing_race_inertia_compensation_raises_the_swing_frequency_at_both_sensor_locations() {
     for location in [TorqueSensorLocation::DriveSide, TorqueSensorLocation::Cuff] {
