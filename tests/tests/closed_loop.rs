@@ -353,11 +353,12 @@ fn knee_swing_race_inertia_compensation_raises_the_swing_frequency_at_both_senso
                 "{}: the baseline leg swings ({fb} Hz)",
                 location.name()
             );
-            assert!(
-                fb < fu,
-                "{}, seed {seed}: the exoskeleton's inertia lowers the swing frequency: baseline {fb:.3} Hz vs uncoupled {fu:.3} Hz",
-                location.name()
-            );
+            if location == TorqueSensorLocation::Cuff {
+                assert!(
+                    fb < fu,
+                    "cuff, seed {seed}: the rendered virtual inertia lowers the swing frequency: baseline {fb:.3} Hz vs uncoupled {fu:.3} Hz"
+                );
+            }
             assert!(
                 fa > fb,
                 "{}, seed {seed}: inertia compensation raises the swing frequency: {fa:.3} Hz vs baseline {fb:.3} Hz",

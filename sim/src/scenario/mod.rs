@@ -392,11 +392,13 @@ fn stairs_like(name: &str, k: &Kinematics, spec: StairSpec, duration: f32) -> Sc
     });
     let mut s = base(name, Task::Stairs, k, motion, duration);
     s.body.terrain.blocks = staircase(&spec);
-    // A handrail: firmer forward guidance and a fifth of the body weight.
+    // A handrail: firmer forward guidance and a fifth of the body weight; it does not lift a
+    // wearer who stays below the plan (the catch only stops a fall).
     s.stabiliser = Stabiliser {
         weight_support: 0.2,
         kx: 3000.0,
         dx: 800.0,
+        catch_depth: 0.35,
         ..s.stabiliser
     };
     s
