@@ -1,11 +1,10 @@
 //! One physics tick of the walk as `exo sim walk` runs it, without transport and logging: the
 //! wearer's plan, motor control and muscles, the stabiliser, the compliant contacts and one
 //! rapier step of the nine-DOF multibody (pelvis on a planar root, hips, knees, ankles).
-//! `physics_step_walk` is the whole tick; `rapier_step_walk` only the body's step under the
-//! same loads (the share rapier and the contacts cost).
+//! `physics_step_walk` is the whole tick; `physics_mujoco` (its own bench) compares the body's
+//! step alone with MuJoCo's of the same body.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use exo_sim::body::{Body, Loads, URDF};
 use exo_sim::run::Headless;
 use exo_sim::scenario::{Scenario, ScenarioOptions};
 
@@ -17,14 +16,6 @@ fn bench(c: &mut Criterion) {
         h.step();
     }
     c.bench_function("physics_step_walk", |b| b.iter(|| h.step()));
-
-    let mut body = Body::new(URDF, &scenario.body).expect("body");
-    let loads = Loads::default();
-    c.bench_function("rapier_step_walk", |b| {
-        b.iter(|| {
-            body.step(&loads);
-        })
-    });
 }
 
 criterion_group!(benches, bench);

@@ -52,8 +52,11 @@ fn main() {
         }
     }
     let (mut p1, mut p2, mut v) = (Vec::new(), Vec::new(), Vec::new());
+    let mut rise = Vec::new();
     for s in stances.iter().filter(|s| s.len() > 200) {
         let h = s.len() / 2;
+        let first = (0..h).max_by(|a, b| s[*a].total_cmp(&s[*b])).unwrap_or(0);
+        rise.push(first as f64 * 1e-3);
         p1.push(s[..h].iter().copied().fold(0.0, f64::max));
         p2.push(s[h..].iter().copied().fold(0.0, f64::max));
         v.push(
@@ -113,4 +116,18 @@ fn main() {
         100.0 * fz / bw,
         ty / mass
     );
+    println!(
+        "  loading response: initial contact to the first vertical GRF peak {:.3} s (normative ≈ 0.1–0.15 s)",
+        rise.iter().sum::<f64>() / rise.len().max(1) as f64
+    );
+    let zmin = t
+        .iter()
+        .map(|x| x.pelvis_position[1])
+        .fold(f32::INFINITY, f32::min);
+    let (pmin, pmax) = t
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), x| {
+            (a.min(x.trunk_pitch), b.max(x.trunk_pitch))
+        });
+    println!("  pelvis height min {zmin:.3} m; trunk pitch {pmin:.3} … {pmax:.3} rad");
 }

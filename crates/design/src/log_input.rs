@@ -131,8 +131,8 @@ pub fn trajectory_from_log(path: &Path, joint: Joint) -> Result<(Trajectory, Opt
     if peak < MIN_EXCITATION {
         return Err(err(format!(
             "no excitation: the actuator torque of {} ({source}) never exceeds {MIN_EXCITATION} N m \
-             in magnitude (peak {peak:.3} N m), so nothing drove the joint; record Lee & Sankai \
-             2005 §2.2's experiment (`exo sim knee-swing-identify`: the exoskeleton detached from \
+             in magnitude (peak {peak:.3} N m), so nothing drove the joint; excite it as Lee & \
+             Sankai 2005 §2.2 do (`exo sim knee-swing-identify`: the exoskeleton detached from \
              the leg, the actuator driven in sinusoids at 0.33, 0.67 and 1.33 Hz)",
             joint.name()
         )));

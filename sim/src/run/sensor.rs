@@ -13,7 +13,8 @@
 //!     the torque the arm and the wearer together apply to the drive,
 //!     `τ_cuff − I_arm θ̈ + G(θ) = I_rotor θ̈ + D θ̇ + C sgn θ̇ − τ_a` (the drive's friction
 //!     and rotor are on the drive's side of the sensor);
-//!   θ̈ is the backward difference of the physics velocity, the whole sum goes through a 50 Hz
+//!
+//!   θ̈ is the backward difference of the physics velocity; the whole sum goes through a 50 Hz
 //!   first-order low-pass (the sensor's bandwidth), + N(0, 0.05 N m), clipped to ±150 N m.
 //!
 //! The noise comes from a seeded SplitMix64, so a seed fixes the run.

@@ -438,26 +438,19 @@ fn walk_support(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
     s
 }
 
+/// Quiet standing in `task`, the trunk (and so the hips) at `pitch`, the pelvis `drop` below
+/// standing height.
+fn standing(name: &str, task: Task, k: &Kinematics, pitch: f32, drop: f32) -> Scenario {
+    let z = k.dims.standing_hip_height() - drop;
+    base(name, task, k, Motion::Stand { pitch, z }, 10.0)
+}
+
 fn stand_still(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
-    let z = k.dims.standing_hip_height() - 0.01;
-    base(
-        "stand-still",
-        Task::Walk,
-        k,
-        Motion::Stand { pitch: 0.0, z },
-        10.0,
-    )
+    standing("stand-still", Task::Walk, k, 0.0, 0.01)
 }
 
 fn stand_still_stand_up(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
-    let z = k.dims.standing_hip_height() - 0.02;
-    base(
-        "stand-still-stand-up",
-        Task::StandUp,
-        k,
-        Motion::Stand { pitch: 0.15, z },
-        10.0,
-    )
+    standing("stand-still-stand-up", Task::StandUp, k, 0.15, 0.02)
 }
 
 fn stumble(k: &Kinematics, _: &ScenarioOptions) -> Scenario {

@@ -550,19 +550,13 @@ impl Motion {
         t: f32,
         actual: Option<([f32; 2], f32)>,
     ) -> (Plan, TrunkReference) {
-        let (mut plan, trunk) = match self {
-            Motion::Seated(s) => s.plan(k, t),
-            Motion::Walk(w) => w.plan(k, t),
-            Motion::SitToStand(s) => s.plan(k, t),
-            Motion::Stairs(s) => s.plan(k, t, actual),
-            Motion::Stand { pitch, z } => stand(k, 0.0, *z, *pitch),
-        };
+        let (mut plan, trunk) = self.planned(k, t, actual);
         plan.pitch = trunk.pitch;
         // Velocities by central difference of the plan where the planner gave none.
         if plan.velocity == [0.0; WJ] {
             let h = 1e-3;
-            let (p, _) = self.plan_angles(k, t + h, actual);
-            let (m, _) = self.plan_angles(k, (t - h).max(0.0), actual);
+            let p = self.planned(k, t + h, actual).0.angle;
+            let m = self.planned(k, (t - h).max(0.0), actual).0.angle;
             let span = if t >= h { 2.0 * h } else { h };
             for j in 0..WJ {
                 plan.velocity[j] = (p[j] - m[j]) / span;
@@ -571,20 +565,19 @@ impl Motion {
         (plan, trunk)
     }
 
-    fn plan_angles(
+    fn planned(
         &self,
         k: &Kinematics,
         t: f32,
         actual: Option<([f32; 2], f32)>,
-    ) -> ([f32; WJ], ()) {
-        let plan = match self {
-            Motion::Seated(s) => s.plan(k, t).0,
-            Motion::Walk(w) => w.plan(k, t).0,
-            Motion::SitToStand(s) => s.plan(k, t).0,
-            Motion::Stairs(s) => s.plan(k, t, actual).0,
-            Motion::Stand { pitch, z } => stand(k, 0.0, *z, *pitch).0,
-        };
-        (plan.angle, ())
+    ) -> (Plan, TrunkReference) {
+        match self {
+            Motion::Seated(s) => s.plan(k, t),
+            Motion::Walk(w) => w.plan(k, t),
+            Motion::SitToStand(s) => s.plan(k, t),
+            Motion::Stairs(s) => s.plan(k, t, actual),
+            Motion::Stand { pitch, z } => stand(k, 0.0, *z, *pitch),
+        }
     }
 }
 
