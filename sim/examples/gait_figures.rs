@@ -130,4 +130,11 @@ fn main() {
             (a.min(x.trunk_pitch), b.max(x.trunk_pitch))
         });
     println!("  pelvis height min {zmin:.3} m; trunk pitch {pmin:.3} … {pmax:.3} rad");
+    let names = ["left_hip", "left_knee", "right_hip", "right_knee"];
+    for (j, name) in names.iter().enumerate() {
+        let jt = mean(&|x| x.muscle_torque[j].abs() as f64);
+        let af = mean(&|x| x.activation_flexor[j] as f64);
+        let ae = mean(&|x| x.activation_extensor[j] as f64);
+        println!("  {name}: J_tm {jt:.2} N m, activation flexors {af:.4}, extensors {ae:.4}");
+    }
 }

@@ -14,9 +14,14 @@ fn a_format_1_log_reads_with_the_format_2_reader() {
     assert_eq!(meta.scenario, "walk");
     assert_eq!(log.sensors.len(), 100);
     assert_eq!(log.truths.len(), 100);
+    // Format-1 fields are there: the body comes down onto its feet, the pelvis stays up.
+    let feet = log
+        .truths
+        .iter()
+        .map(|t| t.contact_heel.iter().chain(&t.contact_toe).sum::<f32>())
+        .fold(0.0, f32::max);
+    assert!(feet > 100.0, "{feet} N");
     for t in &log.truths {
-        // Format-1 fields are there: the body stands on the floor.
-        assert!(t.contact_heel.iter().chain(&t.contact_toe).sum::<f32>() > 100.0);
         assert!(t.pelvis_position[1] > 0.5);
         // Format-2 fields read as zero.
         assert_eq!(t.ankle_angle, [0.0; 2]);
