@@ -263,8 +263,185 @@ const KNEE_CUFFS: [(&str, &str); LEGS] = [
     ("right_shank_exo", "right_knee"),
 ];
 
+/// Every link merged into its body (across fixed joints, except the `cuts`), inserted in URDF
+/// order at its rest pose; exoskeleton links only when worn. Returns the bodies by link name and
+/// the total mass.
+fn insert_bodies<'a>(
+    world: &mut PhysicsWorld,
+    robot: &'a Robot,
+    spec: &BodySpec,
+    cuts: &[&str],
+) -> Result<(BTreeMap<&'a str, RigidBodyHandle>, f32)> {
+    let root_pose = Pose::from_translation(Vector::new(spec.pelvis[0], 0.0, spec.pelvis[1]));
+    let mut group_mass: BTreeMap<&str, MassProperties> = BTreeMap::new();
+    for link in &robot.urdf.links {
+        if Robot::is_exo(&link.name) && spec.exo == ExoMount::Removed {
+            continue;
+        }
+        let (body, p) = robot.body_of(&link.name, cuts)?;
+        *group_mass.entry(body).or_default() += mass_properties(&link.inertial).transform_by(&p);
+    }
+    let mut bodies = BTreeMap::new();
+    for (name, mp) in &group_mass {
+        let rb = RigidBodyBuilder::dynamic()
+            .pose(robot.rest_pose(name, root_pose))
+            .additional_mass_properties(*mp)
+            .build();
+        bodies.insert(*name, world.insert_body(rb));
+    }
+    Ok((bodies, group_mass.values().map(|m| m.mass()).sum()))
+}
+
+/// The planar root: forward and vertical translation and pitch of the pelvis, from a fixed
+/// anchor at the initial pelvis position.
+fn insert_planar_root(
+    world: &mut PhysicsWorld,
+    pelvis: RigidBodyHandle,
+    at: [f32; 2],
+) -> Result<MultibodyJointHandle> {
+    let anchor = world.insert_body(RigidBodyBuilder::fixed().build());
+    let planar = GenericJointBuilder::new(
+        JointAxesMask::LIN_Y | JointAxesMask::ANG_X | JointAxesMask::ANG_Z,
+    )
+    .local_anchor1(Vector::new(at[0], 0.0, at[1]))
+    .local_anchor2(Vector::ZERO)
+    .build();
+    world
+        .multibody_joints
+        .insert(anchor, pelvis, planar, true)
+        .ok_or_else(|| anyhow!("cannot attach the pelvis to the planar root"))
+}
+
+/// A joint's `<dynamics>`: viscous damping (N m s/rad) and Coulomb friction (N m).
+type Dynamics = (f32, f32);
+
+/// The revolute joints (and the undone knee cuffs, keyed `<knee>:exo`) in URDF order, parents
+/// before children, with each one's `<dynamics>` damping and friction.
+fn insert_joints(
+    world: &mut PhysicsWorld,
+    robot: &Robot,
+    cuts: &[&str],
+    body: &dyn Fn(&str) -> Result<RigidBodyHandle>,
+) -> Result<BTreeMap<String, (Dof, Dynamics)>> {
+    let mut inserted = BTreeMap::new();
+    let mut pending: Vec<&urdf_rs::Joint> = robot
+        .urdf
+        .joints
+        .iter()
+        .filter(|j| {
+            !matches!(j.joint_type, urdf_rs::JointType::Fixed) || cuts.contains(&j.name.as_str())
+        })
+        .collect();
+    let mut placed: Vec<&str> = vec![robot.root.as_str()];
+    while !pending.is_empty() {
+        let before = pending.len();
+        let mut i = 0;
+        while i < pending.len() {
+            let j = pending[i];
+            let (pb, pp) = robot.body_of(&j.parent.link, cuts)?;
+            if !placed.contains(&pb) {
+                i += 1;
+                continue;
+            }
+            // An undone cuff hinges on the knee it was strapped below.
+            let hinge = match KNEE_CUFFS.iter().find(|c| c.0 == j.name) {
+                Some((_, knee)) => robot.joint(knee)?,
+                None => j,
+            };
+            if !matches!(
+                hinge.joint_type,
+                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous
+            ) {
+                bail!(
+                    "joint {} has a type the exo simulator does not model",
+                    j.name
+                );
+            }
+            let (parent, origin) = if hinge.name == j.name {
+                (body(pb)?, pp * pose(&j.origin))
+            } else {
+                // The cuff's link is placed in the knee's parent frame at the knee.
+                let (kb, kp) = robot.body_of(&hinge.parent.link, cuts)?;
+                (body(kb)?, kp * pose(&hinge.origin))
+            };
+            let axis = (origin.rotation * v3(&hinge.axis.xyz)).normalize();
+            if axis.x.abs() > 1e-6 || axis.z.abs() > 1e-6 {
+                bail!("joint {}: the planar model needs axes along ±y", hinge.name);
+            }
+            let mut builder = RevoluteJointBuilder::new(axis)
+                .local_anchor1(origin.translation)
+                .local_anchor2(Vector::ZERO)
+                .contacts_enabled(false);
+            if matches!(hinge.joint_type, urdf_rs::JointType::Revolute) {
+                builder = builder.limits([hinge.limit.lower as f32, hinge.limit.upper as f32]);
+            }
+            let child = body(&j.child.link)?;
+            let h = world
+                .multibody_joints
+                .insert(parent, child, builder.build(), true)
+                .ok_or_else(|| anyhow!("cannot insert joint {}", j.name))?;
+            let (_, link) = world
+                .multibody_joints
+                .get(h)
+                .ok_or_else(|| anyhow!("joint {} is not in a multibody", j.name))?;
+            let key = if hinge.name == j.name {
+                j.name.clone()
+            } else {
+                format!("{}:exo", hinge.name)
+            };
+            let dynamics = hinge
+                .dynamics
+                .as_ref()
+                .map(|d| (d.damping as f32, d.friction as f32))
+                .unwrap_or((0.0, 0.0));
+            let dof = Dof {
+                link,
+                parent,
+                child,
+                axis,
+            };
+            inserted.insert(key, (dof, dynamics));
+            placed.push(j.child.link.as_str());
+            pending.remove(i);
+        }
+        if pending.len() == before {
+            bail!("the URDF's joints do not form a tree from {}", robot.root);
+        }
+    }
+    Ok(inserted)
+}
+
+/// Each exoskeleton link's mass and COM in its body, and the actuated joints that carry it.
+fn exo_masses(
+    robot: &Robot,
+    cuts: &[&str],
+    body: &dyn Fn(&str) -> Result<RigidBodyHandle>,
+) -> Result<Vec<ExoMass>> {
+    let mut v = Vec::new();
+    for link in robot.urdf.links.iter().filter(|l| Robot::is_exo(&l.name)) {
+        let (b, p) = robot.body_of(&link.name, cuts)?;
+        let above: Vec<&str> = robot
+            .joints_above(&link.name)
+            .iter()
+            .map(|j| j.name.as_str())
+            .collect();
+        let mut carried_by = [false; JOINTS];
+        for (j, c) in carried_by.iter_mut().enumerate() {
+            *c = above.contains(&WEARER_JOINTS[j]);
+        }
+        v.push(ExoMass {
+            body: body(b)?,
+            com: p.transform_point(v3(&link.inertial.origin.xyz)),
+            mass: link.inertial.mass.value as f32,
+            carried_by,
+        });
+    }
+    Ok(v)
+}
+
 impl Body {
-    /// Builds the body from URDF text.
+    /// Builds the body from URDF text: the bodies, the planar root, the joints, then what the
+    /// simulator reads and drives of them.
     pub fn new(urdf: &str, spec: &BodySpec) -> Result<Self> {
         let robot = Robot::parse(urdf)?;
         let mut world = PhysicsWorld::new();
@@ -279,197 +456,56 @@ impl Body {
             ExoMount::KneesDetached => KNEE_CUFFS.iter().map(|c| c.0).collect(),
             _ => Vec::new(),
         };
-        let root_pose = Pose::from_translation(Vector::new(spec.pelvis[0], 0.0, spec.pelvis[1]));
-
-        // Bodies: every link merged into its body; exoskeleton links only when worn.
-        let mut group_mass: BTreeMap<&str, MassProperties> = BTreeMap::new();
-        for link in &robot.urdf.links {
-            if Robot::is_exo(&link.name) && spec.exo == ExoMount::Removed {
-                continue;
-            }
-            let (body, p) = robot.body_of(&link.name, &cuts)?;
-            *group_mass.entry(body).or_default() +=
-                mass_properties(&link.inertial).transform_by(&p);
-        }
-        let mut bodies: BTreeMap<&str, RigidBodyHandle> = BTreeMap::new();
-        for (name, mp) in &group_mass {
-            let rb = RigidBodyBuilder::dynamic()
-                .pose(robot.rest_pose(name, root_pose))
-                .additional_mass_properties(*mp)
-                .build();
-            bodies.insert(name, world.insert_body(rb));
-        }
+        let (bodies, total_mass) = insert_bodies(&mut world, &robot, spec, &cuts)?;
         let body = |name: &str| -> Result<RigidBodyHandle> {
             bodies
                 .get(name)
                 .copied()
                 .ok_or_else(|| anyhow!("URDF link {name} has no mass"))
         };
-
-        // The planar root: forward and vertical translation and pitch of the pelvis.
-        let anchor = world.insert_body(RigidBodyBuilder::fixed().build());
         let pelvis = body(&robot.root)?;
-        let planar = GenericJointBuilder::new(
-            JointAxesMask::LIN_Y | JointAxesMask::ANG_X | JointAxesMask::ANG_Z,
-        )
-        .local_anchor1(Vector::new(spec.pelvis[0], 0.0, spec.pelvis[1]))
-        .local_anchor2(Vector::ZERO)
-        .build();
-        let multibody = world
-            .multibody_joints
-            .insert(anchor, pelvis, planar, true)
-            .ok_or_else(|| anyhow!("cannot attach the pelvis to the planar root"))?;
-
-        // Revolute joints (and the undone knee cuffs) in URDF order, parents before children.
-        let mut inserted: BTreeMap<String, Dof> = BTreeMap::new();
-        let mut dynamics: BTreeMap<String, (f32, f32)> = BTreeMap::new();
-        let mut pending: Vec<&urdf_rs::Joint> = robot
-            .urdf
-            .joints
-            .iter()
-            .filter(|j| {
-                !matches!(j.joint_type, urdf_rs::JointType::Fixed)
-                    || cuts.contains(&j.name.as_str())
-            })
-            .collect();
-        let mut placed: Vec<&str> = vec![robot.root.as_str()];
-        while !pending.is_empty() {
-            let before = pending.len();
-            let mut i = 0;
-            while i < pending.len() {
-                let j = pending[i];
-                let (pb, pp) = robot.body_of(&j.parent.link, &cuts)?;
-                if !placed.contains(&pb) {
-                    i += 1;
-                    continue;
-                }
-                // An undone cuff hinges on the knee it was strapped below.
-                let hinge = match KNEE_CUFFS.iter().find(|c| c.0 == j.name) {
-                    Some((_, knee)) => robot.joint(knee)?,
-                    None => j,
-                };
-                if !matches!(
-                    hinge.joint_type,
-                    urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous
-                ) {
-                    bail!(
-                        "joint {} has a type the exo simulator does not model",
-                        j.name
-                    );
-                }
-                let (parent, origin) = if hinge.name == j.name {
-                    (body(pb)?, pp * pose(&j.origin))
-                } else {
-                    // The cuff's link is placed in the knee's parent frame at the knee.
-                    let (kb, kp) = robot.body_of(&hinge.parent.link, &cuts)?;
-                    (body(kb)?, kp * pose(&hinge.origin))
-                };
-                let axis = (origin.rotation * v3(&hinge.axis.xyz)).normalize();
-                if axis.x.abs() > 1e-6 || axis.z.abs() > 1e-6 {
-                    bail!("joint {}: the planar model needs axes along ±y", hinge.name);
-                }
-                let mut builder = RevoluteJointBuilder::new(axis)
-                    .local_anchor1(origin.translation)
-                    .local_anchor2(Vector::ZERO)
-                    .contacts_enabled(false);
-                if matches!(hinge.joint_type, urdf_rs::JointType::Revolute) {
-                    builder = builder.limits([hinge.limit.lower as f32, hinge.limit.upper as f32]);
-                }
-                let child = body(&j.child.link)?;
-                let h = world
-                    .multibody_joints
-                    .insert(parent, child, builder.build(), true)
-                    .ok_or_else(|| anyhow!("cannot insert joint {}", j.name))?;
-                let (_, link) = world
-                    .multibody_joints
-                    .get(h)
-                    .ok_or_else(|| anyhow!("joint {} is not in a multibody", j.name))?;
-                let key = if hinge.name == j.name {
-                    j.name.clone()
-                } else {
-                    format!("{}:exo", hinge.name)
-                };
-                inserted.insert(
-                    key.clone(),
-                    Dof {
-                        link,
-                        parent,
-                        child,
-                        axis,
-                    },
-                );
-                let d = hinge
-                    .dynamics
-                    .as_ref()
-                    .map(|d| (d.damping as f32, d.friction as f32))
-                    .unwrap_or((0.0, 0.0));
-                dynamics.insert(key, d);
-                placed.push(j.child.link.as_str());
-                pending.remove(i);
-            }
-            if pending.len() == before {
-                bail!("the URDF's joints do not form a tree from {}", robot.root);
-            }
-        }
-        let dof = |name: &str| -> Result<Dof> {
-            inserted
+        let multibody = insert_planar_root(&mut world, pelvis, spec.pelvis)?;
+        let joints = insert_joints(&mut world, &robot, &cuts, &body)?;
+        let dof = |name: &str| -> Result<(Dof, Dynamics)> {
+            joints
                 .get(name)
                 .copied()
                 .ok_or_else(|| anyhow!("the URDF has no revolute joint named {name}"))
         };
-        let mut wearer = [dof("left_hip")?; WJ];
+        let mut wearer = [dof("left_hip")?.0; WJ];
         for (k, name) in WEARER_JOINTS.iter().enumerate() {
-            wearer[k] = dof(name)?;
+            wearer[k] = dof(name)?.0;
         }
+        // An exoskeleton joint is the wearer's while the cuffs are strapped, its own otherwise.
         let mut exo = [wearer[0]; JOINTS];
         let mut damping = [0.0; JOINTS];
         let mut coulomb = [0.0; JOINTS];
         for j in 0..JOINTS {
             let name = WEARER_JOINTS[j];
-            let key = match inserted.contains_key(&format!("{name}:exo")) {
-                true => format!("{name}:exo"),
-                false => name.to_owned(),
-            };
-            exo[j] = dof(&key)?;
+            let detached = format!("{name}:exo");
+            let (d, dynamics) = dof(if joints.contains_key(&detached) {
+                &detached
+            } else {
+                name
+            })?;
+            exo[j] = d;
             if spec.exo != ExoMount::Removed {
-                (damping[j], coulomb[j]) = dynamics.get(&key).copied().unwrap_or((0.0, 0.0));
+                (damping[j], coulomb[j]) = dynamics;
             }
         }
         let (_, root_link) = world
             .multibody_joints
             .get(multibody)
             .ok_or_else(|| anyhow!("the planar root is not in a multibody"))?;
-
         let mut segments = BTreeMap::new();
         for (name, _) in SEGMENT_LINKS {
             segments.insert(name, body(name)?);
         }
         let sites = Self::sites(&robot, &cuts, &body)?;
-        let exo_masses = if spec.exo == ExoMount::Removed {
-            Vec::new()
-        } else {
-            let mut v = Vec::new();
-            for link in robot.urdf.links.iter().filter(|l| Robot::is_exo(&l.name)) {
-                let (b, p) = robot.body_of(&link.name, &cuts)?;
-                let above: Vec<&str> = robot
-                    .joints_above(&link.name)
-                    .iter()
-                    .map(|j| j.name.as_str())
-                    .collect();
-                let mut carried_by = [false; JOINTS];
-                for (j, c) in carried_by.iter_mut().enumerate() {
-                    *c = above.contains(&WEARER_JOINTS[j]);
-                }
-                v.push(ExoMass {
-                    body: body(b)?,
-                    com: p.transform_point(v3(&link.inertial.origin.xyz)),
-                    mass: link.inertial.mass.value as f32,
-                    carried_by,
-                });
-            }
-            v
+        let exo_masses = match spec.exo {
+            ExoMount::Removed => Vec::new(),
+            _ => exo_masses(&robot, &cuts, &body)?,
         };
-        let total_mass = group_mass.values().map(|m| m.mass()).sum();
         let mut model = Self {
             world,
             pelvis,
