@@ -134,6 +134,12 @@ struct World {
     sensors: SensorModel,
     schedule: Schedule,
     weight: f32,
+    /// The weight the wearer's legs carry (less the stabiliser's share), N.
+    carried: f32,
+    /// The task's planned motion.
+    motion: crate::scenario::motion::Motion,
+    /// The stabiliser as the scenario declares it (the schedule may change it per tick).
+    stabiliser: stabiliser::Stabiliser,
 }
 
 impl World {
@@ -162,8 +168,12 @@ impl World {
         );
         let mut events = s.events.clone();
         events.extend(opts.events.iter().cloned());
+        let weight = body.total_mass() * G;
         Ok(Self {
-            weight: body.total_mass() * G,
+            weight,
+            carried: weight * (1.0 - s.stabiliser.weight_support).max(0.0),
+            motion: s.motion,
+            stabiliser: s.stabiliser,
             body,
             kinematics,
             wearer: Wearer::new(s.wearer, control),
@@ -177,16 +187,12 @@ impl World {
     /// Stages 4–7 of tick `k` from the state `st` at its start: the actuator applies the
     /// controller's torque (and the schedule's), the wearer plans and drives its muscles, the
     /// stabiliser acts, the body steps. Returns what really happened.
-    #[allow(clippy::too_many_arguments)]
     fn physics_tick(
         &mut self,
         k: u64,
         t: f32,
         st: &BodyState,
         controller: [f32; JOINTS],
-        carried: f32,
-        motion: &crate::scenario::motion::Motion,
-        declared: &stabiliser::Stabiliser,
     ) -> TruthFrame {
         let now = Tick {
             tick: k,
@@ -206,15 +212,17 @@ impl World {
         self.schedule.actuator(&now, &mut actuator);
         // 5. Wearer.
         self.schedule.strength(&now, self.wearer.strength_mut());
-        let (plan, trunk) = motion.plan(&self.kinematics, t, Some((st.pelvis, st.pitch)));
+        let (plan, trunk) = self
+            .motion
+            .plan(&self.kinematics, t, Some((st.pelvis, st.pitch)));
         let ctx = MotorContext {
             t,
             kinematics: &self.kinematics,
-            carried_weight: carried,
+            carried_weight: self.carried,
         };
         let out = self.wearer.step(&ctx, &plan, st);
         // 6. Stabiliser.
-        let mut stabiliser = *declared;
+        let mut stabiliser = self.stabiliser;
         self.schedule.stabiliser(&now, &mut stabiliser);
         let (force, pitch_torque) = stabiliser.force(&trunk, st, self.weight);
         // 7. Physics.
@@ -239,8 +247,6 @@ impl World {
 #[derive(Debug)]
 pub struct Headless {
     world: World,
-    scenario: Scenario,
-    carried: f32,
     k: u64,
 }
 
@@ -272,12 +278,8 @@ impl Headless {
             noise: false,
             events,
         };
-        let world = World::new(&opts, &Config::default())?;
-        let carried = world.weight * (1.0 - scenario.stabiliser.weight_support).max(0.0);
         Ok(Self {
-            world,
-            scenario: scenario.clone(),
-            carried,
+            world: World::new(&opts, &Config::default())?,
             k: 0,
         })
     }
@@ -287,16 +289,7 @@ impl Headless {
         let (k, t) = (self.k, self.k as f32 * DT);
         let _ = self.world.schedule.advance(k, t);
         let st = self.world.body.state();
-        let s = &self.scenario;
-        let truth = self.world.physics_tick(
-            k,
-            t,
-            &st,
-            [0.0; JOINTS],
-            self.carried,
-            &s.motion,
-            &s.stabiliser,
-        );
+        let truth = self.world.physics_tick(k, t, &st, [0.0; JOINTS]);
         self.k += 1;
         truth
     }
@@ -429,7 +422,6 @@ fn lockstep(
     let scenario = &opts.scenario;
     let ticks = (opts.duration.max(0.0) / DT).round() as u64;
     let applies = scenario.condition.applies_torque(opts.assist);
-    let carried = w.weight * (1.0 - scenario.stabiliser.weight_support).max(0.0);
     link.connect()?;
     let mut pacer = Pacer {
         start: Instant::now(),
@@ -437,7 +429,9 @@ fn lockstep(
         jitter: Vec::new(),
     };
     let mut last_actuator = [0.0f32; JOINTS];
+    // Reused every tick: the loop allocates only when an event or a transport effect adds.
     let mut events: Vec<Event> = Vec::new();
+    let mut outgoing: Vec<exo_frames::SensorFrame> = Vec::with_capacity(4);
     for k in 0..ticks {
         let t = k as f32 * DT;
         let tick_start = pacer.wait(k, summary);
@@ -463,7 +457,8 @@ fn lockstep(
         let mut sensor = w.sensors.read(k, &st, &last_actuator);
         w.schedule.sensor(&now, &mut sensor);
         // 3. Transport.
-        let mut outgoing = vec![sensor];
+        outgoing.clear();
+        outgoing.push(sensor);
         w.schedule.outgoing(&now, &mut outgoing);
         for f in &outgoing {
             link.send(f)?;
@@ -491,15 +486,7 @@ fn lockstep(
             (true, Some(f)) => f.torque,
             _ => [0.0; JOINTS],
         };
-        let truth = w.physics_tick(
-            k,
-            t,
-            &st,
-            controller,
-            carried,
-            &scenario.motion,
-            &scenario.stabiliser,
-        );
+        let truth = w.physics_tick(k, t, &st, controller);
         last_actuator = truth.applied_torque;
         // 8. Log.
         let record = TickRecord {
