@@ -10,6 +10,7 @@
 
 pub mod body;
 pub mod controller_process;
+pub mod foxglove;
 pub mod run;
 pub mod scenario;
 pub mod transport;

@@ -48,7 +48,10 @@ fn the_right_leg_climbs_one_stair_and_starts_the_next() {
     let d = rig.diag();
     assert_eq!(d.mode[Joint::RightHip as usize], JointMode::Active.code());
     assert_eq!(d.mode[Joint::RightKnee as usize], JointMode::Free.code());
-    // Hip flexion +16 N m while the right leg lifts.
+    // Hip flexion +16 N m while the right leg lifts (at 2 rad/s, as a person lifts a leg).
+    for k in 1..=200 {
+        rig.step(&f(0.1 + 0.4 * k as f32 / 200.0, 400.0, 0.0));
+    }
     let out = rig.run(50, &f(0.5, 400.0, 0.0));
     assert_eq!(out.torque[Joint::RightHip as usize], 16.0);
     // The hip attains 0.9 rad: phase 2, both joints free.
@@ -79,14 +82,17 @@ fn the_right_leg_climbs_one_stair_and_starts_the_next() {
         Phase::P2,
         Phase::P3,
     );
-    // The same right-front contact starts the left leg's phase 1 (it had been unloaded).
+    // The same right-front contact starts the left leg's phase 1 (it had been unloaded), but
+    // a loaded leg gets no hip flexion (issue 8, H-STAIRS-1): none while the left foot stands.
     assert_eq!(rig.diag().phase[Leg::Left as usize], Phase::P1.code());
     let out = rig.run(60, &f(0.6, 300.0, 500.0));
     assert_eq!(out.torque[Joint::RightHip as usize], -12.0);
     assert_eq!(out.torque[Joint::RightKnee as usize], -20.0);
+    assert_eq!(out.torque[Joint::LeftHip as usize], 0.0);
+    // The left foot leaves: its hip flexion ramps in.
+    let out = rig.run(100, &f(0.2, 0.0, 600.0));
     assert_eq!(out.torque[Joint::LeftHip as usize], 16.0);
-    // The left foot leaves and lands on the next stair: right phase 3 → 1.
-    rig.run(100, &f(0.2, 0.0, 600.0));
+    // ... and lands on the next stair: right phase 3 → 1.
     expect_shift(
         &mut rig,
         &f(0.2, 300.0, 600.0),
@@ -94,4 +100,36 @@ fn the_right_leg_climbs_one_stair_and_starts_the_next() {
         Phase::P3,
         Phase::P1,
     );
+}
+
+/// H-STAIRS-2: at the top of the stairs the last leg lands beside the other, which then stays
+/// down: the phase-3 extension push ends after the lift window instead of pushing a standing
+/// wearer's hip into extension until the timeout; a foot landing flat (forefoot below V_lf)
+/// counts as the other foot's landing.
+#[test]
+fn phase_3_ends_when_the_wearer_stands_at_the_top() {
+    let config = exo_control::Config::default();
+    let mut rig = Rig::default_config();
+    rig.run(100, &f(0.1, 300.0, 300.0));
+    rig.run(200, &f(0.1, 0.0, 500.0));
+    rig.run(DEBOUNCE, &f(0.1, 400.0, 500.0));
+    assert_eq!(rig.diag().phase[Leg::Right as usize], Phase::P1.code());
+    for k in 1..=400 {
+        rig.step(&f(0.1 + 0.9 * k as f32 / 400.0, 400.0, 0.0));
+    }
+    rig.run(DEBOUNCE, &f(1.0, 400.0, 0.0));
+    assert_eq!(rig.diag().phase[Leg::Right as usize], Phase::P2.code());
+    rig.run(DEBOUNCE, &f(1.0, 400.0, 300.0));
+    assert_eq!(rig.diag().phase[Leg::Right as usize], Phase::P3.code());
+    let entered = rig.tick();
+    // The left foot stays on the top landing beside the right: standing.
+    let mut out = rig.step(&f(0.1, 300.0, 300.0));
+    while phase(&out, Leg::Right) == Phase::P3 {
+        out = rig.step(&f(0.1, 300.0, 300.0));
+    }
+    assert_eq!(
+        rig.tick(),
+        entered + u64::from(config.stairs.lift_window_ticks)
+    );
+    assert_eq!(phase(&out, Leg::Right), Phase::Idle);
 }

@@ -40,7 +40,7 @@ pub struct TruthFrame {
     pub trunk_pitch: f32,
     /// Stabiliser torque on the trunk about the lateral axis, N m.
     pub stabiliser_torque: f32,
-    /// The wearer's ankle angle per leg, rad (dorsiflexion positive; log format 2).
+    /// The wearer's ankle angle per leg, rad (dorsiflexion positive; log format 3).
     pub ankle_angle: [f32; LEGS],
     /// The wearer's ankle velocity per leg, rad/s.
     pub ankle_velocity: [f32; LEGS],

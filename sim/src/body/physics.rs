@@ -217,6 +217,8 @@ pub struct Body {
     /// Coulomb friction of each exoskeleton joint, N m.
     coulomb: [f32; JOINTS],
     mount: ExoMount,
+    /// Every URDF link on the body: its name, the body it is merged into, its pose there.
+    links: Vec<(String, RigidBodyHandle, Pose)>,
 }
 
 impl std::fmt::Debug for Body {
@@ -506,6 +508,14 @@ impl Body {
             ExoMount::Removed => Vec::new(),
             _ => exo_masses(&robot, &cuts, &body)?,
         };
+        let mut links = Vec::new();
+        for link in &robot.urdf.links {
+            if Robot::is_exo(&link.name) && spec.exo == ExoMount::Removed {
+                continue;
+            }
+            let (b, p) = robot.body_of(&link.name, &cuts)?;
+            links.push((link.name.clone(), body(b)?, p));
+        }
         let mut model = Self {
             world,
             pelvis,
@@ -522,6 +532,7 @@ impl Body {
             damping,
             coulomb,
             mount: spec.exo,
+            links,
         };
         model.set_dof_dynamics(spec)?;
         model.update_contacts();
@@ -657,15 +668,13 @@ impl Body {
         ([p.x, p.z], [v.x, v.z])
     }
 
-    /// World pose of every URDF link's body (for viewers): name, position, rotation.
-    pub fn link_poses(&self) -> Vec<(&'static str, Pose)> {
-        SEGMENT_LINKS
-            .iter()
-            .filter_map(|(name, _)| {
-                let rb = self.world.bodies.get(*self.segments.get(name)?)?;
-                Some((*name, *rb.position()))
-            })
-            .collect()
+    /// World pose of every URDF link, by link name (for the Foxglove `/tf` channel,
+    /// `crate::foxglove`); a link merged into a body moves with it.
+    pub fn link_poses(&self) -> impl Iterator<Item = (&str, Pose)> + '_ {
+        self.links.iter().filter_map(|(name, body, in_body)| {
+            let rb = self.world.bodies.get(*body)?;
+            Some((name.as_str(), *rb.position() * *in_body))
+        })
     }
 
     fn segment_body(&self, segment: Segment) -> Option<&RigidBody> {

@@ -108,8 +108,17 @@ pub fn scenario_config(scenario: &Scenario, assist: bool, base: &Config) -> Conf
 }
 
 /// Runs one scenario to the end (or to the first fatal fault) with the host controller
-/// process, logging to `opts.out`.
+/// process, logging to `opts.out` with the default log options.
 pub fn run(opts: &Options, on_tick: impl FnMut(u64, u64)) -> Result<Summary> {
+    run_with(opts, exo_log::LogOptions::default(), on_tick)
+}
+
+/// [`run`] with the log's profile and tap (the live view) chosen by the caller.
+pub fn run_with(
+    opts: &Options,
+    log_options: exo_log::LogOptions,
+    on_tick: impl FnMut(u64, u64),
+) -> Result<Summary> {
     let config = scenario_config(&opts.scenario, opts.assist, &opts.config);
     config
         .validate()
@@ -117,7 +126,7 @@ pub fn run(opts: &Options, on_tick: impl FnMut(u64, u64)) -> Result<Summary> {
     let profile_toml = exo_profile::to_toml_string(&config);
     let run_id = new_run_id();
     let mut link = ProcessLink::start(&opts.controller, &run_id, &profile_toml, opts.peer_timeout)?;
-    let result = run_with(opts, &config, &mut link, &mut [], on_tick);
+    let result = run_link(opts, &config, &mut link, &mut [], log_options, on_tick);
     link.stop();
     let mut result = result;
     if let Ok(s) = result.as_mut() {
@@ -305,13 +314,15 @@ impl Headless {
     }
 }
 
-/// Runs one scenario with any controller behind `link` and any extra per-tick consumers
-/// (`sinks`, beside the MCAP log). `config` is the configuration the controller runs with.
-pub fn run_with(
+/// Runs one scenario with any controller behind `link` (another controller, a replay) and any
+/// extra per-tick consumers (`sinks`, beside the MCAP log and its `/tf`). `config` is the
+/// configuration the controller runs with.
+pub fn run_link(
     opts: &Options,
     config: &Config,
     link: &mut dyn ControllerLink,
     sinks: &mut [&mut dyn TickSink],
+    log_options: exo_log::LogOptions,
     mut on_tick: impl FnMut(u64, u64),
 ) -> Result<Summary> {
     let mut world = World::new(opts, config)?;
@@ -320,12 +331,16 @@ pub fn run_with(
         std::fs::create_dir_all(dir)
             .with_context(|| format!("creating the log's directory {}", dir.display()))?;
     }
-    let log = LogWriter::create(&opts.out, &meta)
+    let log = LogWriter::create_with(&opts.out, &meta, log_options)
         .with_context(|| format!("creating the log {}", opts.out.display()))?;
     let mut mcap = McapSink::new(&log);
+    let mut tf = crate::foxglove::TfSink {
+        tf: crate::foxglove::TfPublisher::new(URDF, &log)?,
+        log: &log,
+    };
     let mut summary = Summary::default();
     let result = {
-        let mut all: Vec<&mut dyn TickSink> = vec![&mut mcap];
+        let mut all: Vec<&mut dyn TickSink> = vec![&mut mcap, &mut tf];
         for s in sinks.iter_mut() {
             all.push(&mut **s);
         }
