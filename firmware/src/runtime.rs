@@ -1,67 +1,79 @@
 //! The 1 kHz task: acquire, step, command, supervise.
 //!
-//! The task is the SysTick exception, reloaded every 1 ms of the core clock. The whole tick runs
-//! in the handler; `main` only idles (`wfi`). Keeping one interrupt and no other work makes the
-//! tick's timing depend on nothing but the tick itself, and lets the overrun test be exact: the
-//! SysTick exception is pending again at the end of a tick exactly when the next tick was due.
+//! The task is the SysTick exception, at priority [`TICK_PRIORITY`] (above the link's
+//! interrupts, below only the stack guard's MemManage fault), reloaded every
+//! 1 ms of the core clock; under processor-in-the-loop the SysTick timer does not interrupt
+//! and the link's receive handler pends the exception once per sensor frame instead. The whole
+//! tick runs in the handler; `main` only idles (`wfi`). The link's interrupts run at a lower
+//! priority, so the tick preempts them and they add nothing to its timing; the tick owns its
+//! state outright ([`HandlerCell`]), so no critical section masks interrupts around it. The
+//! overrun test stays exact: the SysTick exception is pending again at the end of a tick
+//! exactly when the next tick was due (or, frame-paced, its frame already arrived).
 
-use crate::board::{Acquired, Board, TickReport};
-use crate::overrun::OverrunSupervisor;
-use core::cell::RefCell;
-use cortex_m::interrupt::Mutex;
+use crate::board::{Board, TickReport};
+use crate::cell::HandlerCell;
+use cortex_m::peripheral::scb::SystemHandler;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::{SCB, SYST};
 use exo_control::Controller;
+use exo_runtime::{TickDriver, TickOutcome};
 
 /// The tick rate, Hz.
 pub const TICK_HZ: u32 = 1000;
+
+/// The tick's priority: above every interrupt of the link (0x80), below only MemManage (0, the
+/// stack guard). Lower numbers are more urgent.
+pub const TICK_PRIORITY: u8 = 0x10;
 
 /// Everything the control task owns.
 #[derive(Debug)]
 pub struct App<B: Board> {
     board: B,
-    controller: Controller,
-    supervisor: OverrunSupervisor,
-    /// Ticks run since start.
-    ticks: u64,
-    /// SysTick reload value (counts per tick minus one).
-    reload: u32,
+    /// The controller, the overrun rules and the tick count (`exo_runtime`).
+    driver: TickDriver,
     /// Stack high-water mark of the boot, bytes.
     boot_stack: u32,
 }
 
 /// The application, owned by the SysTick handler once `main` has put it here. Borrowed in place
 /// each tick (never moved out), so the ~3 KB controller is not copied onto the handler's stack.
-static APP: Mutex<RefCell<Option<App<crate::board::Active>>>> = Mutex::new(RefCell::new(None));
+static APP: HandlerCell<App<crate::board::Active>> = HandlerCell::new();
 
 /// Hands the application to the control task (before [`run`] starts it).
 pub fn install(board: crate::board::Active, controller: Controller) {
-    let reload = <crate::board::Active as Board>::CORE_CLOCK_HZ / TICK_HZ - 1;
-    cortex_m::interrupt::free(|cs| {
-        *APP.borrow(cs).borrow_mut() = Some(App {
-            board,
-            controller,
-            supervisor: OverrunSupervisor::new(),
-            ticks: 0,
-            reload,
-            boot_stack: 0,
-        });
+    APP.install(App {
+        board,
+        driver: TickDriver::new(controller),
+        boot_stack: 0,
     });
 }
 
 /// Starts the 1 kHz task and idles; never returns. `boot_stack` is the stack the boot used
 /// (reported at the end of a QEMU run).
-pub fn run(mut syst: SYST, boot_stack: u32) -> ! {
-    let reload = <crate::board::Active as Board>::CORE_CLOCK_HZ / TICK_HZ - 1;
-    cortex_m::interrupt::free(|cs| {
-        if let Some(app) = APP.borrow(cs).borrow_mut().as_mut() {
-            app.boot_stack = boot_stack;
-        }
-    });
+pub fn run(mut syst: SYST, mut scb: SCB, boot_stack: u32) -> ! {
+    let reload = crate::board::tick_reload(<crate::board::Active as Board>::CORE_CLOCK_HZ);
+    // SAFETY: the tick's handler is not running yet (SysTick is off), and SysTick alone runs at
+    // this priority: raising it breaks no priority-based critical section. MemManage (the stack
+    // guard) goes above it, so an overflow inside the tick is reported as one instead of
+    // escalating to HardFault.
+    unsafe {
+        scb.set_priority(SystemHandler::SysTick, TICK_PRIORITY);
+        scb.set_priority(SystemHandler::MemoryManagement, 0);
+    }
+    // SAFETY: SysTick is still off and no interrupt can pend it yet (the link starts below):
+    // nothing else touches the application.
+    unsafe {
+        APP.with(|app| app.boot_stack = boot_stack);
+    }
+    // Outside the borrow above: from here the link's receive handler may pend the tick.
+    <crate::board::Active as Board>::start_link();
     syst.set_clock_source(SystClkSource::Core);
     syst.set_reload(reload);
     syst.clear_current();
-    syst.enable_interrupt();
+    if !<crate::board::Active as Board>::frame_paced() {
+        syst.enable_interrupt();
+    }
+    // Frame-paced, the counter still runs: it times `step`.
     syst.enable_counter();
     loop {
         <crate::board::Active as Board>::idle();
@@ -69,55 +81,29 @@ pub fn run(mut syst: SYST, boot_stack: u32) -> ! {
     }
 }
 
-/// Body of the SysTick handler: one tick. The critical section costs a `cpsid`/`cpsie` pair;
-/// SysTick is the only interrupt, and NMI/HardFault are not masked by it.
+/// Body of the SysTick handler: one tick.
 pub fn run_tick() {
-    cortex_m::interrupt::free(|cs| {
-        if let Some(app) = APP.borrow(cs).borrow_mut().as_mut() {
-            app.tick();
-        }
-    });
+    // SAFETY: called only from the SysTick handler, which owns APP and does not preempt itself.
+    unsafe {
+        APP.with(|app| app.tick());
+    }
 }
 
 impl<B: Board> App<B> {
     /// One tick. Nothing here formats text: logs are the board's business, off the tick path.
     fn tick(&mut self) {
-        let frame = match self.board.acquire(self.ticks) {
-            Acquired::Frame(f) => Some(f),
-            Acquired::Missing => None,
-            Acquired::End => {
-                // The sensor source has ended (the QEMU replay): report and stop.
-                let report = TickReport {
-                    ticks: self.ticks,
-                    overruns: self.supervisor.total,
-                    boot_stack: self.boot_stack,
-                };
-                self.board.finish(&report)
-            }
-        };
-        let before = SYST::get_current();
-        let mut torque = match &frame {
-            Some(f) => self.controller.step(f),
-            None => self.controller.stale_tick(),
-        };
-        let after = SYST::get_current();
-        self.supervisor.apply(&mut torque);
-        self.board.command(&torque);
-        let cost = elapsed_counts(before, after, self.reload);
-        self.board
-            .record(&torque, self.controller.diagnostics(), cost);
-        self.board.injection_point(self.ticks);
+        self.board.tick_entry();
+        if self.driver.run_tick(&mut self.board) == TickOutcome::Ended {
+            // The sensor source has ended (the QEMU replay): report and stop.
+            let report = TickReport {
+                ticks: self.driver.ticks(),
+                overruns: self.driver.supervisor().total,
+                boot_stack: self.boot_stack,
+            };
+            self.board.finish(&report)
+        }
+        self.board.injection_point(self.driver.ticks());
         self.board.feed_watchdog();
-        self.supervisor.end_tick(SCB::is_pendst_pending());
-        self.ticks = self.ticks.wrapping_add(1);
-    }
-}
-
-/// SysTick counts elapsed from `before` to `after` (it counts down and wraps at `reload`).
-fn elapsed_counts(before: u32, after: u32, reload: u32) -> u32 {
-    if after <= before {
-        before - after
-    } else {
-        before + (reload + 1 - after)
+        self.driver.end_tick(SCB::is_pendst_pending());
     }
 }

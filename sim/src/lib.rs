@@ -11,7 +11,10 @@
 pub mod body;
 pub mod controller_process;
 pub mod foxglove;
+pub mod pil;
 pub mod run;
 pub mod scenario;
+pub mod scratch;
+pub mod signals;
 pub mod transport;
 pub mod wearer;

@@ -59,7 +59,9 @@ pub fn options(
         seed,
         realtime: false,
         controller: controller(program),
-        peer_timeout: Duration::from_millis(2000),
+        // Long enough that a loaded machine never looks hung; a dead controller is seen at once
+        // from its exit status whatever this is.
+        peer_timeout: Duration::from_secs(5),
         noise: true,
         events: Vec::new(),
     }

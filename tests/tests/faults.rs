@@ -23,7 +23,8 @@ fn a_controller_killed_mid_run_ends_the_run_with_an_error_and_a_readable_log() {
             program: PathBuf::from("env"),
             args: vec!["EXO_TEST_KILL_AFTER_TICKS=800".into(), CONTROLLER.into()],
         },
-        peer_timeout: Duration::from_millis(250),
+        // Long: the kill must be seen from the exit status, not by a timeout.
+        peer_timeout: Duration::from_secs(5),
         noise: true,
         events: Vec::new(),
     };

@@ -1,6 +1,6 @@
 //! Building the firmware images: cargo for thumbv7em in `firmware/`, then `.bin` and `.hex`.
 
-use crate::{image, paths, scenario};
+use crate::{image, paths, proof_script};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -12,6 +12,8 @@ pub enum Board {
     Qemu,
     /// STM32F407 Discovery.
     Stm32,
+    /// STM32F407 Discovery with its USB CDC telemetry (feature `usb`).
+    Stm32Usb,
 }
 
 impl Board {
@@ -20,6 +22,7 @@ impl Board {
         match self {
             Board::Qemu => "qemu",
             Board::Stm32 => "stm32",
+            Board::Stm32Usb => "stm32-usb",
         }
     }
 
@@ -28,8 +31,9 @@ impl Board {
         Ok(match s {
             "qemu" => vec![Board::Qemu],
             "stm32" => vec![Board::Stm32],
-            "all" => vec![Board::Stm32, Board::Qemu],
-            other => bail!("unknown board {other:?}: qemu, stm32 or all"),
+            "stm32-usb" => vec![Board::Stm32Usb],
+            "all" => vec![Board::Stm32, Board::Stm32Usb, Board::Qemu],
+            other => bail!("unknown board {other:?}: qemu, stm32, stm32-usb or all"),
         })
     }
 
@@ -37,6 +41,7 @@ impl Board {
         match self {
             Board::Qemu => "board-qemu",
             Board::Stm32 => "board-stm32",
+            Board::Stm32Usb => "usb",
         }
     }
 
@@ -44,7 +49,7 @@ impl Board {
     pub fn default_profile(self) -> PathBuf {
         let name = match self {
             Board::Qemu => "qemu-proof.toml",
-            Board::Stm32 => "default.toml",
+            Board::Stm32 | Board::Stm32Usb => "default.toml",
         };
         paths::firmware().join("profiles").join(name)
     }
@@ -59,13 +64,13 @@ pub struct Built {
     pub profile: PathBuf,
 }
 
-/// Builds a board's image. The QEMU image embeds the standard scenario, generated first.
+/// Builds a board's image. The QEMU image embeds the standard replay script, generated first.
 pub fn build_board(board: Board, profile: Option<&Path>) -> Result<Built> {
     match board {
-        Board::Stm32 => build(board, profile, None),
+        Board::Stm32 | Board::Stm32Usb => build(board, profile, None),
         Board::Qemu => {
             let out = paths::board_out(board.name());
-            let sc = scenario::standard();
+            let sc = proof_script::standard();
             let files = sc.write(&out)?;
             build(board, profile, Some(&files))
         }
@@ -75,8 +80,8 @@ pub fn build_board(board: Board, profile: Option<&Path>) -> Result<Built> {
 /// Runs clippy (`-D warnings`) on the firmware for one board.
 pub fn clippy(board: Board) -> Result<()> {
     let files = match board {
-        Board::Qemu => Some(scenario::standard().write(&paths::board_out(board.name()))?),
-        Board::Stm32 => None,
+        Board::Qemu => Some(proof_script::standard().write(&paths::board_out(board.name()))?),
+        Board::Stm32 | Board::Stm32Usb => None,
     };
     let status = cargo(board, "clippy", None, files.as_ref())?
         .args(["--", "-D", "warnings"])
@@ -97,8 +102,9 @@ fn cargo(
     board: Board,
     subcommand: &str,
     profile: Option<&Path>,
-    replay: Option<&scenario::ScenarioFiles>,
+    replay: Option<&proof_script::ScriptFiles>,
 ) -> Result<Command> {
+    crate::toolchain::require_target(crate::toolchain::THUMB)?;
     let profile = match profile {
         Some(p) => p.to_path_buf(),
         None => board.default_profile(),
@@ -124,10 +130,10 @@ fn cargo(
     match replay {
         Some(f) => {
             cmd.env("EXO_REPLAY", &f.replay)
-                .env("EXO_EVENTS", &f.events);
+                .env("EXO_INJECTIONS", &f.injections);
         }
         None => {
-            cmd.env_remove("EXO_REPLAY").env_remove("EXO_EVENTS");
+            cmd.env_remove("EXO_REPLAY").env_remove("EXO_INJECTIONS");
         }
     }
     Ok(cmd)
@@ -137,7 +143,7 @@ fn cargo(
 pub fn build(
     board: Board,
     profile: Option<&Path>,
-    replay: Option<&scenario::ScenarioFiles>,
+    replay: Option<&proof_script::ScriptFiles>,
 ) -> Result<Built> {
     let mut cmd = cargo(board, "build", profile, replay)?;
     let profile = std::fs::canonicalize(match profile {

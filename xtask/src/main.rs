@@ -5,10 +5,15 @@
 //! - `cargo xtask fw clippy`: clippy `-D warnings` on the firmware, for both boards.
 //! - `cargo xtask fw size`: flash, static RAM and maximum stack of both images; exits non-zero
 //!   when a budget is exceeded.
-//! - `cargo xtask qemu`: the QEMU proof: a recorded scenario of walking, standing up, stairs,
+//! - `cargo xtask qemu`: the QEMU proof: a replay script of walking, standing up, stairs,
 //!   safety-envelope faults, compensation and injected overruns runs on the QEMU image and on
 //!   the host build of exo-control; every torque and diagnostics frame must match bit for bit.
 //!   Also reports the instruction count of `step` per tick and task.
+//! - `cargo xtask pil [SCENARIO] [--duration S] [--seed N]`: processor-in-the-loop: the same
+//!   simulated run (default 10 s of walking) with the host controller process and with the
+//!   image under QEMU must give bit-identical torque and diagnostics frames.
+//! - `cargo xtask record`: `exo record --serial` against the QEMU image's UART (a pty) standing
+//!   in for a board: every recorded frame bit-identical to the host build's.
 //!
 //! Options common to all: `--profile PATH` (the subject profile compiled in; default
 //! `firmware/profiles/qemu-proof.toml` for the QEMU image, `firmware/profiles/default.toml`
@@ -17,28 +22,28 @@
 mod compare;
 mod cost;
 mod firmware;
+mod fuzz;
 mod image;
 mod paths;
+mod pil;
+mod proof_script;
 mod qemu;
+mod record;
 mod reference;
-mod scenario;
 mod size;
-
-/// The firmware's overrun rules, compiled here too so the host reference applies the very same.
-#[path = "../../firmware/src/overrun.rs"]
-#[allow(dead_code)]
-mod overrun;
-#[cfg(test)]
-mod overrun_tests;
+mod toolchain;
 
 use anyhow::{Result, bail};
 use std::path::PathBuf;
 
 const USAGE: &str = "usage:
-  cargo xtask fw build [--board qemu|stm32|all] [--profile PATH]
+  cargo xtask fw build [--board qemu|stm32|stm32-usb|all] [--profile PATH]
   cargo xtask fw size [--profile PATH]
   cargo xtask fw clippy
-  cargo xtask qemu [--profile PATH]";
+  cargo xtask qemu [--profile PATH]
+  cargo xtask fuzz [--for DURATION] [--target NAME|all] [--engine auto|libfuzzer|mutator]
+  cargo xtask pil [SCENARIO] [--duration S] [--seed N]
+  cargo xtask record";
 
 /// Parsed command-line options.
 #[derive(Debug, Default)]
@@ -85,7 +90,11 @@ fn run() -> Result<()> {
             Ok(())
         }
         ["fw", "clippy"] => {
-            for board in [firmware::Board::Stm32, firmware::Board::Qemu] {
+            for board in [
+                firmware::Board::Stm32,
+                firmware::Board::Stm32Usb,
+                firmware::Board::Qemu,
+            ] {
                 firmware::clippy(board)?;
             }
             Ok(())
@@ -98,8 +107,29 @@ fn run() -> Result<()> {
             let o = parse_options(&to_owned(rest))?;
             qemu::prove(o.profile.as_deref())
         }
+        ["fuzz", rest @ ..] => fuzz::run(&to_owned(rest)),
+        ["record"] => record::run(),
+        ["pil", rest @ ..] => {
+            let mut scenario = "walk".to_owned();
+            let (mut duration, mut seed) = (10.0f32, 1u64);
+            let mut it = rest.iter();
+            while let Some(a) = it.next() {
+                match *a {
+                    "--duration" => duration = parse(it.next(), "--duration")?,
+                    "--seed" => seed = parse(it.next(), "--seed")?,
+                    s if !s.starts_with('-') => scenario = s.to_owned(),
+                    other => bail!("unknown option {other:?}\n{USAGE}"),
+                }
+            }
+            pil::run(&scenario, duration, seed)
+        }
         _ => bail!("{USAGE}"),
     }
+}
+
+fn parse<T: std::str::FromStr>(v: Option<&&str>, what: &str) -> Result<T> {
+    v.and_then(|s| s.parse().ok())
+        .ok_or_else(|| anyhow::anyhow!("{what} needs a number\n{USAGE}"))
 }
 
 fn to_owned(words: &[&str]) -> Vec<String> {

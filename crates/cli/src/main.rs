@@ -1,13 +1,19 @@
 //! `exo`: the project's command line. Each subcommand lives in its own module and only parses
-//! arguments and prints; the work is done by the library crates.
+//! arguments and prints; the work is done by the library crates. Exit statuses follow one
+//! table (docs/exit-codes.md, [`exit::Status`]); output goes through [`out`], which never
+//! panics on a closed or full stdout.
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod design;
+mod exit;
 mod export;
 mod live;
+mod out;
+mod output;
 mod plot;
+mod record;
 mod review;
 mod sim;
 
@@ -23,6 +29,8 @@ struct Cli {
 enum Command {
     /// Run a simulated scenario in lockstep with the host controller process.
     Sim(sim::Args),
+    /// Record a board's telemetry (the exo link on a serial port) into an MCAP log.
+    Record(record::Args),
     /// Review one MCAP log, or compare two.
     Review(review::Args),
     /// Plot a log (or two, assisted vs unassisted) as PNG, SVG or HTML.
@@ -35,19 +43,39 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // First thing: from here on SIGINT/SIGTERM only set a flag that a run checks every tick
+    // (and at every stage before its loop), so a signal at any moment ends the run with a
+    // finalised log and no orphan controller. The controller process keeps iceoryx2's own
+    // handling (it is stopped by the simulator's command).
+    let controller_mode = std::env::args().any(|a| a == "--controller-process");
+    if !controller_mode {
+        exo_sim::signals::install();
+    }
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // Help and version go to stdout through `out` (a closed or full stdout is handled
+        // like any other output); usage errors to stderr with clap's status, 2.
+        Err(e) if !e.use_stderr() => {
+            return match out::write(format_args!("{e}")).and_then(|()| out::flush()) {
+                Ok(()) => exit::Status::Success.into(),
+                Err(err) => exit::report(&err).into(),
+            };
+        }
+        Err(e) => {
+            eprint!("{e}");
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+        }
+    };
     let result = match cli.command {
         Command::Sim(args) => sim::run(args),
+        Command::Record(args) => record::run(args),
         Command::Review(args) => review::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Export(args) => export::run(args),
         Command::Design(cmd) => design::run(cmd),
     };
-    match result {
+    match result.and_then(|code| out::flush().map(|()| code)) {
         Ok(code) => code,
-        Err(e) => {
-            eprintln!("exo: error: {e:#}");
-            ExitCode::FAILURE
-        }
+        Err(e) => exit::report(&e).into(),
     }
 }

@@ -23,6 +23,21 @@ use nalgebra::{Matrix4, Vector4};
 
 /// Standard deviation of the Gaussian smoothing kernel, s.
 pub const SMOOTHING_SIGMA_S: f64 = 0.015;
+/// Shortest sample step accepted, s (1 MHz): the smoothing kernel spans 8σ/dt samples, so a
+/// step of 1e-10 s asked for a 9 GB kernel, and 1e-203 s overflowed its length.
+pub const MIN_STEP_S: f64 = 1e-6;
+/// Longest sample step accepted, s (20 Hz): the 1.33 Hz excitation needs at least 15 samples a
+/// period, and σ = 15 ms smoothing is meaningless on coarser data.
+pub const MAX_STEP_S: f64 = 0.05;
+
+/// Largest |angle| accepted, rad: a joint never turns a full turn (a larger value is a unit
+/// mistake, degrees for radians, or damage).
+pub const MAX_ANGLE_RAD: f64 = std::f64::consts::TAU;
+/// Largest |torque| accepted, N m: far above any human joint or exoskeleton actuator, far
+/// below where the squares of eq (8) overflow (a torque of 8e187 N m in a fuzzed CSV gave
+/// "parameters" of 1e182 and an infinite residual, reported as a result).
+pub const MAX_TORQUE_NM: f64 = 1e4;
+
 /// Fewest samples accepted (1 s at 1 kHz): fewer cannot hold one period of the 0.33 Hz
 /// excitation's neighbours, let alone separate four parameters.
 pub const MIN_SAMPLES: usize = 1000;
@@ -130,18 +145,40 @@ pub fn identify(traj: &Trajectory) -> Result<Identified> {
     {
         return Err(err(format!("sample {} is not finite", i % n.max(1))));
     }
+    for (what, values, max, unit) in [
+        (
+            "angle",
+            &traj.angle,
+            MAX_ANGLE_RAD,
+            "rad (radians, not degrees?)",
+        ),
+        ("torque", &traj.torque, MAX_TORQUE_NM, "N m"),
+    ] {
+        if let Some(i) = values.iter().position(|v| v.abs() > max) {
+            return Err(err(format!(
+                "{what} sample {i} is {:e}: outside ±{max} {unit}",
+                values[i]
+            )));
+        }
+    }
     let dt = traj.dt;
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(err(format!("bad sample step {dt}")));
+    if !(dt.is_finite() && (MIN_STEP_S..=MAX_STEP_S).contains(&dt)) {
+        return Err(err(format!(
+            "sample step {dt:e} s is outside {MIN_STEP_S:e}..={MAX_STEP_S} s (a sample rate of \
+             20 Hz to 1 MHz); check the time column's unit (seconds)"
+        )));
+    }
+    // Checked in f64 before anything is allocated: the kernel must fit the data.
+    let kernel_len = 2.0 * (4.0 * SMOOTHING_SIGMA_S / dt).ceil() + 1.0;
+    let needed = (MIN_SAMPLES as f64).max(kernel_len + 3.0);
+    if (n as f64) < needed {
+        return Err(err(format!(
+            "too few samples: {n} at a step of {dt:e} s (need at least {needed:.0}: the \
+             {SMOOTHING_SIGMA_S} s smoothing kernel alone spans {kernel_len:.0} samples)"
+        )));
     }
     let kernel = gaussian_kernel(dt);
     let half = kernel.len() / 2;
-    if n < MIN_SAMPLES.max(kernel.len() + 3) {
-        return Err(err(format!(
-            "too few samples: {n} (need at least {})",
-            MIN_SAMPLES.max(kernel.len() + 3)
-        )));
-    }
     // Smoothed angle θ_s[i] ↔ raw index i + half.
     let theta_s = smooth(&traj.angle, &kernel);
     // Central differences of the smoothed angle: index j ↔ θ_s[j + 1] ↔ raw j + 1 + half.
@@ -237,12 +274,18 @@ pub fn identify(traj: &Trajectory) -> Result<Identified> {
         let e = tau_s[j + 1] - phi(j).dot(&x);
         ss += e * e;
     }
+    let residual_rms = (ss / rows.len() as f64).sqrt();
+    if !(x.iter().all(|v| v.is_finite()) && residual_rms.is_finite()) {
+        return Err(err(
+            "the least-squares solution is not finite: the data are degenerate".to_owned(),
+        ));
+    }
     Ok(Identified {
         inertia: x[0],
         viscous: x[1],
         gravity: x[2],
         coulomb: x[3],
-        residual_rms: (ss / rows.len() as f64).sqrt(),
+        residual_rms,
         samples: rows.len(),
         rate_hz: 1.0 / dt,
     })
@@ -252,4 +295,39 @@ pub fn identify(traj: &Trajectory) -> Result<Identified> {
 pub fn identify_csv(path: &std::path::Path) -> Result<Identified> {
     let table = Table::load(path)?;
     identify(&Trajectory::from_table(&table)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trajectory(dt: f64, n: usize) -> Trajectory {
+        Trajectory {
+            origin: "t.csv".into(),
+            dt,
+            angle: (0..n).map(|i| (i as f64 * 0.01).sin()).collect(),
+            torque: vec![0.0; n],
+        }
+    }
+
+    #[test]
+    fn issue_11_a_tiny_time_step_is_an_error_before_any_kernel_is_built() {
+        // Before: 1e-10 s allocated 9.4 GB, 1e-12 s aborted, 1e-203 s panicked.
+        for dt in [1e-10, 1e-12, 1e-203, 5e-324, 1.0, f64::INFINITY] {
+            let e = identify(&trajectory(dt, 2000)).unwrap_err().to_string();
+            assert!(e.contains("sample step"), "{dt}: {e}");
+        }
+        // A torque of 8e187 N m (found by the fuzzer) and an angle in degrees.
+        let mut t = trajectory(1e-3, 2000);
+        t.torque[78] = 7.96e187;
+        let e = identify(&t).unwrap_err().to_string();
+        assert!(e.contains("torque sample 78"), "{e}");
+        let mut t = trajectory(1e-3, 2000);
+        t.angle[5] = 90.0;
+        let e = identify(&t).unwrap_err().to_string();
+        assert!(e.contains("not degrees"), "{e}");
+        // In range, but the kernel is longer than the data: the count is checked first.
+        let e = identify(&trajectory(2e-6, 2000)).unwrap_err().to_string();
+        assert!(e.contains("too few samples") && e.contains("kernel"), "{e}");
+    }
 }

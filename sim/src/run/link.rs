@@ -54,7 +54,7 @@ pub struct ProcessLink {
     ports: SimPorts,
     child: Child,
     seq: SeqChecker,
-    profile: PathBuf,
+    profile: crate::scratch::ScratchFile,
     peer_timeout: Duration,
     last_answer: Instant,
 }
@@ -62,24 +62,28 @@ pub struct ProcessLink {
 impl std::fmt::Debug for ProcessLink {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ProcessLink")
-            .field("profile", &self.profile)
+            .field("profile", &self.profile.path())
             .finish_non_exhaustive()
     }
 }
 
 impl ProcessLink {
-    /// Creates the run's services and starts the controller process with the profile TOML.
+    /// Creates the run's services and starts the controller process with the profile TOML
+    /// (in a scratch file removed when the link goes). With `realtime` a tick period without a
+    /// frame is a stale tick for the controller.
     pub fn start(
         command: &ControllerCommand,
         run_id: &str,
         profile_toml: &str,
         peer_timeout: Duration,
+        realtime: bool,
     ) -> Result<Self> {
-        let profile = std::env::temp_dir().join(format!("{}.toml", run_id.replace('/', "-")));
-        std::fs::write(&profile, profile_toml)
-            .with_context(|| format!("writing {}", profile.display()))?;
+        let profile = crate::scratch::ScratchFile::create(
+            std::env::temp_dir().join(format!("{}.toml", run_id.replace('/', "-"))),
+            profile_toml,
+        )?;
         let ports = SimPorts::create(run_id)?;
-        let child = spawn(command, run_id, &profile, peer_timeout)?;
+        let child = spawn(command, run_id, profile.path(), peer_timeout, realtime)?;
         Ok(Self {
             ports,
             child,
@@ -109,6 +113,7 @@ fn spawn(
     run_id: &str,
     profile: &Path,
     peer_timeout: Duration,
+    realtime: bool,
 ) -> Result<Child> {
     let mut cmd = std::process::Command::new(&command.program);
     cmd.args(&command.args)
@@ -119,6 +124,11 @@ fn spawn(
         .arg("--peer-timeout-ms")
         .arg((peer_timeout.as_millis() as u64 * 4).max(1000).to_string())
         .stdin(Stdio::null());
+    crate::signals::supervise(&mut cmd);
+    if realtime {
+        // A tick period without a frame is a stale tick for the controller (exo_runtime).
+        cmd.arg("--tick-timeout-us").arg("1000");
+    }
     cmd.spawn().with_context(|| {
         format!(
             "starting the controller process {}",
@@ -131,6 +141,7 @@ impl ControllerLink for ProcessLink {
     fn connect(&mut self) -> Result<()> {
         let startup = Instant::now() + Duration::from_secs(10);
         while !self.ports.peer_connected() {
+            crate::signals::check()?;
             if let Some(why) = self.exited() {
                 bail!("{why} before connecting");
             }
@@ -223,7 +234,7 @@ impl ControllerLink for ProcessLink {
     }
 
     fn interrupted(&self) -> bool {
-        self.ports.termination_requested()
+        self.ports.termination_requested() || crate::signals::check().is_err()
     }
 
     fn stop(&mut self) {
@@ -242,7 +253,6 @@ impl ControllerLink for ProcessLink {
                 }
             }
         }
-        let _ = std::fs::remove_file(&self.profile);
     }
 }
 

@@ -125,7 +125,13 @@ pub fn run_with(
         .map_err(|e| anyhow!("the controller configuration is invalid: {e}"))?;
     let profile_toml = exo_profile::to_toml_string(&config);
     let run_id = new_run_id();
-    let mut link = ProcessLink::start(&opts.controller, &run_id, &profile_toml, opts.peer_timeout)?;
+    let mut link = ProcessLink::start(
+        &opts.controller,
+        &run_id,
+        &profile_toml,
+        opts.peer_timeout,
+        opts.realtime,
+    )?;
     let result = run_link(opts, &config, &mut link, &mut [], log_options, on_tick);
     link.stop();
     let mut result = result;
@@ -380,6 +386,10 @@ fn metadata(opts: &Options, config: &Config, world: &World) -> RunMetadata {
         extra: vec![
             ("duration_s".into(), format!("{}", opts.duration)),
             ("realtime".into(), opts.realtime.to_string()),
+            (
+                "controller".into(),
+                crate::pil::controller_label(&opts.controller),
+            ),
             ("task".into(), s.task.name().into()),
             (
                 "weight_support".into(),
@@ -450,6 +460,9 @@ fn lockstep(
     for k in 0..ticks {
         let t = k as f32 * DT;
         let tick_start = pacer.wait(k, summary);
+        if let Err(e) = crate::signals::check() {
+            bail!("{e} at tick {k}");
+        }
         if k % 64 == 0 && link.interrupted() {
             bail!("interrupted at tick {k}");
         }
