@@ -4,10 +4,11 @@
 //!
 //! Generic over the body: the frame tree is the URDF's own (each link's parent is the parent of
 //! the joint it hangs from, the root hangs from `world`), and every pose is read from the
-//! rapier bodies the model built from that URDF ([`Model::link_poses`]). A link added to the
+//! rapier bodies the body built from that URDF ([`Body::link_poses`]). A link added to the
 //! URDF appears on `/tf` with nothing changed here.
 
-use crate::model::Model;
+use crate::body::Body;
+use crate::run::sink::{TickRecord, TickSink};
 use anyhow::{Context, Result};
 use exo_log::LogWriter;
 use exo_log::foxglove::{FrameTransform, WORLD_FRAME};
@@ -48,14 +49,14 @@ impl TfPublisher {
 
     /// Logs the frame tree at tick `k` if `/tf` is due then (one call per tick; nothing is
     /// computed on the other ticks).
-    pub fn tick(&self, k: u64, model: &Model, log: &LogWriter) {
+    pub fn tick(&self, k: u64, model: &Body, log: &LogWriter) {
         if log.transforms_due(k) {
             log.transforms(k, self.transforms(model));
         }
     }
 
     /// Every link's pose in its parent's frame, from the bodies' world poses.
-    pub fn transforms(&self, model: &Model) -> Vec<FrameTransform> {
+    pub fn transforms(&self, model: &Body) -> Vec<FrameTransform> {
         let world: HashMap<&str, Pose> = model.link_poses().collect();
         self.edges
             .iter()
@@ -77,11 +78,26 @@ impl TfPublisher {
     }
 }
 
+/// `/tf` as a per-tick consumer of the run (`run::sink`): the publisher and the log it writes to.
+#[derive(Debug)]
+pub struct TfSink<'a> {
+    /// The frame tree.
+    pub tf: TfPublisher,
+    /// The log.
+    pub log: &'a LogWriter,
+}
+
+impl TickSink for TfSink<'_> {
+    fn tick(&mut self, r: &TickRecord<'_>) {
+        self.tf.tick(r.tick, r.body, self.log);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::URDF;
-    use crate::scenario::{Kind, Scenario};
+    use crate::body::URDF;
+    use crate::scenario::{Scenario, ScenarioOptions};
 
     /// The pose of a link composed along the tree from the transforms equals the body's world
     /// pose (a transform tree Foxglove would build the same way).
@@ -89,8 +105,8 @@ mod tests {
     fn composed_transforms_give_the_world_poses() {
         let path = std::env::temp_dir().join(format!("exo-tf-{}.mcap", std::process::id()));
         let log = LogWriter::create(&path, &exo_log::RunMetadata::default()).unwrap();
-        let scenario = Scenario::new(Kind::Walk, None);
-        let model = Model::new(URDF, &scenario.world).unwrap();
+        let scenario = Scenario::named("walk", &ScenarioOptions::default()).unwrap();
+        let model = Body::new(URDF, &scenario.body).unwrap();
         let tf = TfPublisher::new(URDF, &log).unwrap();
         let all = tf.transforms(&model);
         let robot = urdf_rs::read_from_string(URDF).unwrap();
