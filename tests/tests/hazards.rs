@@ -36,6 +36,8 @@ fn hazard(test: &str, name: &str, stabiliser: f32, seconds: f32) -> exo_tests::R
 
 /// What a hazard scenario must not do, judged from the simulator's truth; returns the
 /// scenario's figures as a line for the report.
+// Joint indices read four per-joint arrays at once.
+#[allow(clippy::needless_range_loop)]
 fn assert_safe(name: &str, r: &exo_tests::Run) -> String {
     let c = Config::default();
     let (m, y) = (c.monitor, c.safety);

@@ -225,9 +225,9 @@ fn a_latch_commands_the_safe_state_through_the_rate_limit_until_standby() {
     let mut last = out.torque;
     for _ in 0..2000 {
         let out = rig.step(&f(Task::Walk));
-        for j in 0..JOINTS {
-            assert!((out.torque[j] - last[j]).abs() <= step + 1e-5);
-            assert!(out.torque[j].abs() <= last[j].abs() + 1e-5);
+        for (t, l) in out.torque.iter().zip(&last) {
+            assert!((t - l).abs() <= step + 1e-5);
+            assert!(t.abs() <= l.abs() + 1e-5);
         }
         last = out.torque;
     }
