@@ -258,6 +258,8 @@ mod tests {
         let _ = handle.join();
         assert_eq!(first.seq, 1);
         assert_eq!(stale.seq, 1, "a stale tick repeats the last frame's seq");
-        assert_eq!(stale.tick, first.tick + 1);
+        // How many stale ticks pass before this process reads the answer depends on the
+        // machine's load; that they count on does not.
+        assert!(stale.tick > first.tick, "{} after {}", stale.tick, first.tick);
     }
 }
