@@ -260,6 +260,11 @@ mod tests {
         assert_eq!(stale.seq, 1, "a stale tick repeats the last frame's seq");
         // How many stale ticks pass before this process reads the answer depends on the
         // machine's load; that they count on does not.
-        assert!(stale.tick > first.tick, "{} after {}", stale.tick, first.tick);
+        assert!(
+            stale.tick > first.tick,
+            "{} after {}",
+            stale.tick,
+            first.tick
+        );
     }
 }
