@@ -9,7 +9,8 @@
 //! module (creating a node or shared memory), and resets its record of the last signal around
 //! some calls: a Ctrl-C in the first 20–30 ms of a run was lost that way, and SIGTERM before it
 //! killed `exo` with no log. [`install`] therefore lets iceoryx2 install its handlers first and
-//! then replaces them, so ours are the ones in force for the whole process.
+//! then replaces them, with the signals blocked in between, so ours are the ones in force for
+//! the whole process and none is lost in the hand-over.
 //!
 //! The controller process is supervised by [`supervise`]: its own process group (a Ctrl-C in
 //! the terminal reaches only `exo`, which stops it by command after the log's last tick), and
@@ -33,6 +34,20 @@ extern "C" fn record(signal: libc::c_int) {
 pub fn install() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
+        // The signals are blocked while handlers change hands: one that arrives between
+        // iceoryx2's installation and ours stays pending and reaches ours on unblocking
+        // (otherwise iceoryx2's handler would record it where no run looks, and it was lost).
+        // SAFETY: a zeroed sigset_t is a valid argument for sigemptyset, which initialises it;
+        // pthread_sigmask only changes this (the only) thread's mask.
+        let blocked = unsafe {
+            let mut set: libc::sigset_t = std::mem::zeroed();
+            libc::sigemptyset(&mut set);
+            for signal in SIGNALS {
+                libc::sigaddset(&mut set, signal);
+            }
+            libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut());
+            set
+        };
         // iceoryx2's handlers go in first (on its first use), so that ours replace them.
         let _ = iceoryx2_bb_posix::signal::SignalHandler::last_signal();
         for signal in SIGNALS {
@@ -46,6 +61,11 @@ pub fn install() {
                 libc::sigemptyset(&mut action.sa_mask);
                 libc::sigaction(signal, &action, std::ptr::null_mut());
             }
+        }
+        // SAFETY: unblocks exactly the set blocked above; a pending signal is delivered now,
+        // to `record`.
+        unsafe {
+            libc::pthread_sigmask(libc::SIG_UNBLOCK, &blocked, std::ptr::null_mut());
         }
     });
 }
