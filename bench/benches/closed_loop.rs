@@ -1,8 +1,8 @@
 //! The closed loop: a simulated minute of `exo sim walk` (physics + iceoryx2 lockstep with the
 //! controller process + control + MCAP logging), reported as wall time per tick, real-time
 //! factor, and MCAP size per simulated minute. One run, not a criterion sample: a minute of
-//! simulation is the unit the budget is stated in (DESIGN.md: "a closed-loop simulated minute
-//! in a few seconds"; issue 5: under 10 s on this 2-core machine).
+//! simulation is the unit the budget is stated in (docs/architecture.md "Budgets": a closed-loop simulated minute
+//! in a few seconds; under 10 s on a 2-core machine).
 //!
 //! Needs the controller binary built with the same profile: `cargo build --release -p exo-sim`
 //! (or set `EXO_CONTROLLER`). Seconds simulated: `EXO_BENCH_SECONDS` (default 60).

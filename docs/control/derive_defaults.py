@@ -23,7 +23,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 DT = 1e-3  # 1 kHz control rate
 RATE = 1.0 / DT
 
-# Seed 002 §7.3: exoskeleton drive and arm, and the human leg segment (knee).
+# Aguirre-Ollinger et al. 2010 §7.3: exoskeleton drive and arm, and the human leg segment (knee).
 I_M, I_S, I_ARM = 0.0059, 0.0091, 0.185
 I_H, B_H, K_H = 0.26, 2.0, 11.0
 # Plant for LQ and Kalman design: exoskeleton (motor + output drive + arm) rigidly coupled to
@@ -38,8 +38,8 @@ AD, BD, _, _, _ = ss.cont2discrete((AC, BC, np.eye(2), np.zeros((2, 1))), DT, "z
 A_LQ = np.block([[AD, np.zeros((2, 1))], [np.array([[DT, 0.0, 1.0]])]])
 B_LQ = np.vstack([BD, [[0.0]]])
 # Bryson-style weights: 50 mrad angle error, 0.5 rad/s velocity error, a 1e5 integral weight
-# (3.2 mrad s), 1 N m actuator torque. What bounds them is the seed's compliant cable drive
-# (seed 002 §7.3: omega_ne = 1131 rad/s, undamped, motor-side encoder): above the cable
+# (3.2 mrad s), 1 N m actuator torque. What bounds them is the paper's compliant cable drive
+# (Aguirre-Ollinger et al. 2010 §7.3: omega_ne = 1131 rad/s, undamped, motor-side encoder): above the cable
 # resonance (~141 Hz with arm and leg attached) the motor is a free I_m = 0.0059 kg m^2 inertia,
 # and a 1 kHz velocity loop on it is stable only for k[1] dt / I_m well below 1, i.e.
 # k[1] < ~9 N m s/rad (the detailed model of docs/control/stability.md finds none stable above
@@ -62,7 +62,7 @@ K_LQ = np.linalg.solve(R_LQ + B_LQ.T @ P_LQ @ B_LQ, B_LQ.T @ P_LQ @ A_LQ)
 # 1 N m (L = [0.32, 63], error poles ~200 rad/s) the observer's phase lag at 140-190 Hz turns
 # the velocity feedback into negative damping of the undamped cable mode (spectral radius 1.2-2
 # for every tracker weight tried). Cost: one encoder count flip moves the torque by
-# k[0] L[0] q + k[1] L[1] q = 0.82 N m (16-bit per output turn; the seed's motor encoder,
+# k[0] L[0] q + k[1] L[1] q = 0.82 N m (16-bit per output turn; the paper's motor encoder,
 # reflected through the reduction, is much finer).
 SIGMA_TAU = 100.0
 Q_KF = BD @ BD.T * SIGMA_TAU**2
@@ -84,16 +84,16 @@ C2 = np.eye(2)
 R2 = np.diag([R_ANGLE, R_VEL])
 _, L2 = kalman(C2, R2)
 
-# Admittance model, seed 002 eq (15): virtual inertia 0.035 kg m^2 (the seed's experiments),
-# no virtual damping or stiffness (the drive's damping and weight are masked, seed §7.2).
+# Admittance model, Aguirre-Ollinger et al. 2010 eq (15): virtual inertia 0.035 kg m^2 (the paper's experiments),
+# no virtual damping or stiffness (the drive's damping and weight are masked, Aguirre-Ollinger et al. 2010 §7.2).
 I_BAR, B_BAR, K_BAR = 0.035, 0.0, 0.0
 F = np.array([[0, 1, 0], [-K_BAR / I_BAR, -B_BAR / I_BAR, 0], [1, 0, 0]], dtype=float)
 G = np.array([[0], [1 / I_BAR], [0]])
 PHI, GAMMA, _, _, _ = ss.cont2discrete((F, G, np.eye(3), np.zeros((3, 1))), DT, "zoh")
 
-# Inertia compensator low-pass: 4th-order Butterworth at 4 Hz (seed 002 §7.1, Fig. 10).
+# Inertia compensator low-pass: 4th-order Butterworth at 4 Hz (Aguirre-Ollinger et al. 2010 §7.1, Fig. 10).
 SOS_INERTIA = ss.butter(4, 4.0, fs=RATE, output="sos")
-# Smoothed differences (seed 000 §2.2): backward difference, then a 2nd-order Butterworth
+# Smoothed differences (Lee & Sankai 2005 §2.2): backward difference, then a 2nd-order Butterworth
 # low-pass at 25 Hz, for velocity and again for acceleration.
 SOS_SMOOTH = ss.butter(2, 25.0, fs=RATE, output="sos")
 
@@ -148,13 +148,13 @@ pub const SMOOTHING_SOS: [f32; 6] = {rust_arr(SOS_SMOOTH[0])};
 /// Inertia compensator low-pass (4th-order Butterworth, 4 Hz at 1 kHz), two sections.
 pub const INERTIA_SOS: [[f32; 6]; 2] = {rust_mat(SOS_INERTIA)};
 
-/// Admittance model virtual inertia, damping, stiffness (seed 002 §8: 0.035 kg m², masking only).
+/// Admittance model virtual inertia, damping, stiffness (Aguirre-Ollinger et al. 2010 §8: 0.035 kg m², masking only).
 pub const ADMITTANCE_MODEL: [f32; 3] = {rust_arr([I_BAR, B_BAR, K_BAR])};
 
-/// Zero-order-hold discretisation of seed 002 eq (15) at 1 kHz: state transition Φ.
+/// Zero-order-hold discretisation of Aguirre-Ollinger et al. 2010 eq (15) at 1 kHz: state transition Φ.
 pub const ADMITTANCE_PHI: [[f32; 3]; 3] = {rust_mat(PHI)};
 
-/// Zero-order-hold discretisation of seed 002 eq (15) at 1 kHz: input matrix Γ.
+/// Zero-order-hold discretisation of Aguirre-Ollinger et al. 2010 eq (15) at 1 kHz: input matrix Γ.
 pub const ADMITTANCE_GAMMA: [f32; 3] = {rust_arr(GAMMA[:, 0])};
 
 /// LQ tracker gain on `[θ − θ_ref, θ̇ − θ̇_ref, ∫(θ − θ_ref)]` (`docs/control/models/lq_knee.toml`).

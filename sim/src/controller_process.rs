@@ -33,7 +33,7 @@ pub struct Args {
     /// The run prefix of the iceoryx2 services (given by `exo sim`).
     #[arg(long)]
     pub run_id: String,
-    /// Subject profile (TOML); the seed defaults without one.
+    /// Subject profile (TOML); the papers' defaults without one.
     #[arg(long)]
     pub profile: Option<PathBuf>,
     /// How long the simulator may stay silent before it is declared gone, ms.

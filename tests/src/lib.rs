@@ -1,6 +1,6 @@
 //! Helpers shared by the closed-loop integration tests in `tests/tests/`: run a scenario
 //! through the real transport (this package's controller process over iceoryx2), read its log
-//! back, and compute the seed metrics the assertions need straight from the logged frames.
+//! back, and compute the papers' metrics the assertions need straight from the logged frames.
 
 use exo_frames::{JOINTS, TruthFrame};
 use exo_log::LogContents;
@@ -41,7 +41,7 @@ pub fn scenario(name: &str) -> Scenario {
         .unwrap_or_else(|e| panic!("scenario {name}: {e}"))
 }
 
-/// The run options of a test: seed defaults, noise seed `seed`, the log at `log_name`.
+/// The run options of a test: the papers' defaults, noise seed `seed`, the log at `log_name`.
 pub fn options(
     program: &str,
     log_name: &str,
@@ -75,7 +75,7 @@ pub fn run_options(opts: &Options) -> Run {
     Run { result, log, path }
 }
 
-/// Runs the catalog's scenario `name` for `duration` s with the seed defaults and noise seed
+/// Runs the catalog's scenario `name` for `duration` s with the papers' defaults and noise seed
 /// `seed`.
 pub fn run(
     program: &str,
@@ -95,7 +95,7 @@ pub fn run(
     ))
 }
 
-/// Wearer effort J_τm per joint (seed 000 eq (12)): the mean absolute muscle torque over the
+/// Wearer effort J_τm per joint (Lee & Sankai 2005 eq (12)): the mean absolute muscle torque over the
 /// truth frames from `from_tick` on, N m.
 pub fn effort(truths: &[TruthFrame], from_tick: u64) -> [f64; JOINTS] {
     let mut sum = [0.0f64; JOINTS];

@@ -2,7 +2,7 @@
 //! standard script itself, generated deterministically from `exo_runtime::synthetic`.
 //!
 //! 45,300 ticks (45.3 s) of sensor frames that drive every state machine of the controller
-//! through its transitions with the seed thresholds (walking 640 / 180 N, standing up
+//! through its transitions with the papers' thresholds (walking 640 / 180 N, standing up
 //! 60 N / 350 N / 0.1 rad, stairs 160 N / 0.9 rad / 160 N, walking support α = β = 50 N and
 //! T_wait = 5 s), hit the safety envelope (NaN and negative readings, an unknown task code, a
 //! refused task switch, repeated and skipped sequence numbers), swing the knees in standby for
@@ -238,7 +238,7 @@ pub fn standard() -> ProofScript {
             ..Expect::default()
         },
     );
-    // Intention-based walking support (seed 001): four steps, then both feet down until T_wait
+    // Intention-based walking support (Suzuki et al. 2007): four steps, then both feet down until T_wait
     // (5 s) returns both legs to standing.
     b.segment(
         "walk_support",

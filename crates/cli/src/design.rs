@@ -19,7 +19,7 @@ use exo_design::stability::simplified::{
     admittance_gain_db, numeric_ic_lower_bound, numeric_min_virtual_inertia,
 };
 use exo_design::stability::{
-    DetailedModel, Seed002Parameters, SensorPort, SimplifiedModel, alpha_threshold,
+    DetailedModel, StabilityParameters, SensorPort, SimplifiedModel, alpha_threshold,
     controller_bound,
 };
 use serde_json::json;
@@ -29,7 +29,7 @@ use std::process::ExitCode;
 /// The design subcommands.
 #[derive(Debug, clap::Subcommand)]
 pub enum Command {
-    /// Least-squares identification of I, D, Mgl, C (seed 000 eq (1)–(8)) from a CSV with
+    /// Least-squares identification of I, D, Mgl, C (Lee & Sankai 2005 eq (1)–(8)) from a CSV with
     /// columns t (s), angle (rad), torque (N m).
     Identify {
         /// CSV file with a header and columns t, angle, torque, uniformly sampled; or an exo
@@ -80,9 +80,9 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Seed 002 stability analyses: eq (9)/(10), eq (13), Fig. 9 and the α_i threshold.
+    /// Aguirre-Ollinger et al. 2010 stability analyses: eq (9)/(10), eq (13), Fig. 9 and the α_i threshold.
     Stability(StabilityArgs),
-    /// Per-subject thresholds from an unassisted trial (seed 000 §3.3, §4.1), as a profile.
+    /// Per-subject thresholds from an unassisted trial (Kawamoto & Sankai 2005 §3.3, §4.1), as a profile.
     Calibrate {
         /// An exo MCAP log, or a CSV with columns t, frf_heel_left, frf_toe_left,
         /// frf_heel_right, frf_toe_right, angle_left_hip, angle_left_knee, angle_right_hip,
@@ -91,7 +91,7 @@ pub enum Command {
         /// The motion of the trial (default for a log: the task its sensor frames name).
         #[arg(long, value_enum)]
         task: Option<TaskArg>,
-        /// Profile to start from (default: the seed defaults).
+        /// Profile to start from (default: the papers' defaults).
         #[arg(long)]
         base: Option<PathBuf>,
         /// Where to write the calibrated profile TOML (default: print it). An existing file is
@@ -117,7 +117,7 @@ pub enum TaskArg {
     Stairs,
 }
 
-/// Parameters of `exo design stability` (defaults: seed 002 §7.3).
+/// Parameters of `exo design stability` (defaults: Aguirre-Ollinger et al. 2010 §7.3).
 #[derive(Debug, clap::Args)]
 pub struct StabilityArgs {
     /// Motor inertia reflected on the output, kg m².
@@ -132,7 +132,7 @@ pub struct StabilityArgs {
     /// Drive natural frequency ω_n,e, rad/s.
     #[arg(long, default_value_t = 1131.0)]
     omega_ne: f64,
-    /// Cable damping b_c, N m s/rad (the seed neglects it: 0).
+    /// Cable damping b_c, N m s/rad (the paper neglects it: 0).
     #[arg(long, default_value_t = 0.0)]
     b_c: f64,
     /// Inertia compensator cutoff ω_lo, rad/s.
@@ -159,7 +159,7 @@ pub struct StabilityArgs {
     /// Detailed model: virtual inertia of the admittance model (default: exo-control's).
     #[arg(long)]
     virtual_inertia: Option<f64>,
-    /// Detailed model: encoder on the motor (the seed's) or on the output shaft.
+    /// Detailed model: encoder on the motor (the paper's) or on the output shaft.
     #[arg(long, value_enum, default_value = "motor")]
     encoder: EncoderArg,
     /// Where the torque sensor sits: between drive and arm (port S, Aguirre-Ollinger et al.
@@ -171,7 +171,7 @@ pub struct StabilityArgs {
     /// (the controller's `inertia.min_wearer_damping`; default its default).
     #[arg(long)]
     min_wearer_damping: Option<f64>,
-    /// Detailed model: the seed's compliant cable drive, or a rigid one.
+    /// Detailed model: the paper's compliant cable drive, or a rigid one.
     #[arg(long, value_enum, default_value = "compliant")]
     drive: DriveArg,
     /// Print JSON instead of a table.
@@ -307,7 +307,7 @@ fn identify(
             "rate_hz": x.rate_hz,
         }));
     }
-    outln!("identification of seed 000 eq (1) from {}", path.display());
+    outln!("identification of Lee & Sankai 2005 eq (1) from {}", path.display());
     outln!("  {} samples used at {:.1} Hz", x.samples, x.rate_hz);
     outln!("  {:<28} {:>12}", "parameter", "value");
     outln!("  {:<28} {:>12.5} kg m²", "inertia I", x.inertia);
@@ -409,7 +409,7 @@ fn filter(order: usize, cutoff: f64, rate: f64, json: bool) -> anyhow::Result<Ex
 }
 
 fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
-    let params = Seed002Parameters {
+    let params = StabilityParameters {
         i_m: a.i_m,
         i_s: a.i_s,
         i_arm: a.i_arm,
@@ -495,7 +495,7 @@ fn stability(a: &StabilityArgs) -> anyhow::Result<ExitCode> {
             "controller_bound": bound,
         }));
     }
-    outln!("seed 002 stability analyses");
+    outln!("Aguirre-Ollinger et al. 2010 stability analyses");
     outln!("simplified model (Fig. 6–8, k_p = {} N m s/rad):", a.k_p);
     outln!(
         "  min virtual inertia eq (9)      {:>10.6} kg m²  (poles: {:.6}; eq (10) ≈ I_m = {})",
@@ -632,7 +632,7 @@ fn calibrate(
         task,
         path.display()
     );
-    outln!("  {:<40} {:>10} {:>10}  basis", "key", "value", "seed");
+    outln!("  {:<40} {:>10} {:>10}  basis", "key", "value", "paper");
     for f in &cal.findings {
         outln!(
             "  {:<40} {:>10.3} {:>10.3}  {}",

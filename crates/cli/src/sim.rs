@@ -26,7 +26,7 @@ pub enum OnOff {
     Off,
 }
 
-/// The race condition of seed 002 §8.
+/// The race condition of Aguirre-Ollinger et al. 2010 §8.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Race {
     /// Leg without the exoskeleton.
@@ -66,7 +66,7 @@ pub struct Args {
     /// Replace an existing --out file (never a symbolic link, never the --profile).
     #[arg(long)]
     pub force: bool,
-    /// Subject profile TOML (exo-profile); seed defaults without one.
+    /// Subject profile TOML (exo-profile); the papers' defaults without one.
     #[arg(long)]
     pub profile: Option<PathBuf>,
     /// Seed of the sensor noise: the same seed gives the same log.

@@ -49,7 +49,7 @@ fn models() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/control/models")
 }
 
-/// Seed 000 eq (1) with Table 1 values under a position excitation at 0.33, 0.67, 1.33 Hz.
+/// Lee & Sankai 2005 eq (1) with Table 1 values under a position excitation at 0.33, 0.67, 1.33 Hz.
 fn trial(seconds: f64) -> (Vec<f64>, Vec<f64>) {
     trial_at(seconds, 0.0)
 }
@@ -301,7 +301,7 @@ fn filter_prints_sections_and_rejects_bad_specifications() {
 }
 
 #[test]
-fn stability_reports_the_seed_002_figures() {
+fn stability_reports_the_aguirre_ollinger_2010_figures() {
     let v = ok_json(&["design", "stability", "--json"]);
     assert!((v["min_virtual_inertia"].as_f64().unwrap() - 0.005_781_8).abs() < 1e-6);
     assert!((v["ic_lower_bound"].as_f64().unwrap() + 0.4509).abs() < 1e-9);

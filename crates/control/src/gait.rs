@@ -1,6 +1,6 @@
 //! Reference gait: a healthy gait cycle for hip and knee as a fixed table, interpolated per tick.
 //!
-//! Seed 001 §4.3 tracks "reference walking patterns based on a healthy person's walk" (its
+//! Suzuki et al. 2007 §4.3 tracks "reference walking patterns based on a healthy person's walk" (its
 //! Fig. 7a) in the swing phase, but does not print the numbers. The default table is the mean
 //! sagittal-plane hip and knee flexion of adult level walking at natural cadence, read off at 5 %
 //! steps of the gait cycle (0 % = heel strike) from the normative curves in D. A. Winter,
@@ -9,7 +9,7 @@
 //! Pathological Function*, 2nd ed., SLACK 2010 (Fig. 4-3 hip, Fig. 4-9 knee): hip 30° flexed at
 //! heel strike, ≈ 10° extended at 50 %, peak flexion ≈ 33° in late swing; knee ≈ 19° in loading
 //! response, ≈ 61° peak in swing. Values are rounded to whole degrees: this is a shape to track,
-//! and the per-joint gains c of seed 001 eq (17) scale it for each wearer.
+//! and the per-joint gains c of Suzuki et al. 2007 eq (17) scale it for each wearer.
 //!
 //! The table is cyclic (sample 20 = sample 0) and is interpolated with a Catmull-Rom cubic, so
 //! the reference angle is C¹ and the reference velocity (its exact derivative) is continuous:

@@ -1,6 +1,6 @@
 //! The assist ramp: each rectangular assist step becomes a linear slope.
 //!
-//! Seed 000 §4.1 generates the assist of each active mode "as a rectangular wave". A true step
+//! Kawamoto & Sankai 2005 §4.1 generates the assist of each active mode "as a rectangular wave". A true step
 //! of 24 N m would jerk the joint, so every change of the target torque is spread linearly over
 //! exactly [`crate::config::RampConfig::assist_ticks`] ticks (default 50 ms): on the tick the
 //! target changes, the ramp computes `(target − output) / ticks` and adds it each tick until

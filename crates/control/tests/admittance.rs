@@ -1,8 +1,8 @@
-//! Issue 3 / seed 002 §9: the admittance + emulated inertia compensation stack, running inside
+//! Issue 3 / Aguirre-Ollinger et al. 2010 §9: the admittance + emulated inertia compensation stack, running inside
 //! `Controller::step` (task Standby), coupled to a simulated 1-DOF leg, raises the leg's
 //! free-swing frequency when `I_c < 0`.
 //!
-//! The "leg" is a plain ODE: the seed 002 §7.3 exoskeleton (I_m + I_s + I_arm) rigidly coupled
+//! The "leg" is a plain ODE: Aguirre-Ollinger et al. 2010 §7.3 exoskeleton (I_m + I_s + I_arm) rigidly coupled
 //! to the human shank (I_h, b_h, k_h about its rest angle), integrated at 1 kHz with 10
 //! sub-steps. The sensor frame carries the knee angle (16-bit-per-turn encoder) and the torque
 //! the leg applies to the exoskeleton, `τ_int = τ_h − (I_h θ̈ + b_h θ̇ + k_h (θ − θ_rest))`,
@@ -68,7 +68,7 @@ struct Run {
 enum Sensor {
     /// Between wearer and exoskeleton (our conventions, port P): it reads the leg's reaction.
     Cuff,
-    /// Between drive and arm (seed 002's port S): it reads the arm's and the leg's reaction.
+    /// Between drive and arm (Aguirre-Ollinger et al. 2010's port S): it reads the arm's and the leg's reaction.
     Drive,
 }
 
@@ -204,7 +204,7 @@ fn inertia_compensation_raises_the_free_swing_frequency() {
         "the virtual inertia still slows the leg"
     );
     // Emulated inertia compensation: higher than with I_c = 0, and higher than the unaided leg
-    // (the seed's aim: an assisted natural frequency above the unaided one).
+    // (the paper's aim: an assisted natural frequency above the unaided one).
     assert!(f_assist > 1.2 * f_baseline, "{f_assist} vs {f_baseline}");
     assert!(f_assist > f_leg, "{f_assist} vs unaided {f_leg}");
     assert!(n_assist > 1.2 * n_baseline, "{n_assist} vs {n_baseline}");
@@ -251,7 +251,7 @@ fn the_inertia_gain_bound_refuses_the_oscillating_gain_and_its_edge_is_stable() 
 }
 
 /// The loop through the torque sensor (the actuator's own torque reappears in the model input
-/// within a tick) must be stable also when the sensor sits between drive and arm, as in seed 002 (docs/control/admittance.md, "Choosing the weights").
+/// within a tick) must be stable also when the sensor sits between drive and arm, as in Aguirre-Ollinger et al. 2010 (docs/control/admittance.md, "Choosing the weights").
 /// With the sensor there the wearer also feels the arm: Ī + I_arm + I_h at I_c = 0.
 #[test]
 fn admittance_stack_is_stable_with_the_sensor_behind_the_drive() {

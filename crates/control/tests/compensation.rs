@@ -196,7 +196,7 @@ fn impedance_torque_matches_eq_10_with_table_1_and_2_values() {
     c.virtual_viscous = 1.564;
     c.virtual_gravity = 2.483;
     c.virtual_coulomb = 0.28;
-    c.gravity_hip_coupling = 0.0; // seed 000's seated swing: φ = θ from the hanging position
+    c.gravity_hip_coupling = 0.0; // Lee & Sankai 2005's seated swing: φ = θ from the hanging position
     let (theta, vel, acc) = (0.4f64, 1.5f64, -3.0f64);
     let want = (0.17 - 0.05) * acc
         + (3.13 - 1.564) * vel
@@ -333,7 +333,7 @@ fn lq_tracker_follows_the_admittance_model_on_the_design_plant() {
         }
     }
     // The model swings 0.2 / (Ī ω²) ≈ 0.145 rad either side of its mean. The tracker's
-    // bandwidth (≈ 1.5 Hz) is bounded by the seed's compliant drive (docs/control/admittance.md,
+    // bandwidth (≈ 1.5 Hz) is bounded by the paper's compliant drive (docs/control/admittance.md,
     // "Choosing the weights"), so at 1 Hz it follows with a measured 15 % of the span.
     assert!(span.1 - span.0 > 0.25, "reference span {span:?}");
     assert!(

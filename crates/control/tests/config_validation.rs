@@ -1,4 +1,4 @@
-//! `Config::validate`: the seed defaults are valid, and each rule has a test that breaks it
+//! `Config::validate`: the papers' defaults are valid, and each rule has a test that breaks it
 //! and expects its own `ConfigErrorKind`, the field it names, and a message that names it. A bad config never builds a controller.
 
 use exo_control::config::ConfigErrorKind;

@@ -1,4 +1,4 @@
-//! HAL-3 going up stairs (seed 000 §3.3.3, §4.2.3): 160 N other-foot front FRF, 0.9 rad own
+//! HAL-3 going up stairs (Kawamoto & Sankai 2005 §3.3.3, §4.2.3): 160 N other-foot front FRF, 0.9 rad own
 //! hip, 160 N own front FRF; hip 16 N m flexion in phase 1, hip 12 / knee 20 N m extension in
 //! phase 3.
 

@@ -1,4 +1,4 @@
-//! HAL-5 intention-based walking support (seed 001 §4.2–4.3, §5): the reconstructed
+//! HAL-5 intention-based walking support (Suzuki et al. 2007 §4.2–4.3, §5): the reconstructed
 //! conditions (1)–(10), the 0.9 s swing with PD tracking (gains 100 / 0.10), landing until
 //! heel-on, support, and the return to standing after T_wait = 5 s. Thresholds α = β = 50 N,
 //! 5-tick debounce.

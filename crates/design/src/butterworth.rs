@@ -1,5 +1,5 @@
 //! `exo design filter`: digital Butterworth low-pass filters as second-order sections (SOS),
-//! for the acceleration filter H_lo of the emulated inertia compensator (seed 002 §7.2 and
+//! for the acceleration filter H_lo of the emulated inertia compensator (Aguirre-Ollinger et al. 2010 §7.2 and
 //! Fig. 10: 4th order, 4 Hz) and any other low-pass the controller needs.
 //!
 //! Design: the analog Butterworth prototype has its N poles evenly spaced on the left half of

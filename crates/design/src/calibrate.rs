@@ -1,18 +1,18 @@
 //! `exo design calibrate`: per-subject phase-sequence thresholds from an unassisted trial,
 //! written as a subject profile (through `exo-profile`, the one profile format).
 //!
-//! Seed 000 §4.1: "Each threshold of the FRF for the Phase shift is determined based on the
+//! Kawamoto & Sankai 2005 §4.1: "Each threshold of the FRF for the Phase shift is determined based on the
 //! exoskeleton performance without any power assist", and §3.3.2: V_max "is obtained from
 //! previous data of motion without the power assistance"; §4.3: "the thresholds for
 //! Phase-shift timing are determined based on the motion analysis data of individual users".
-//! The seed gives the values it used but, except for the 80 % of V_max, not the rule that
+//! The paper gives the values it used but, except for the 80 % of V_max, not the rule that
 //! produced them. The rules below are our reconstruction (docs/control/design-tools.md):
 //! each threshold is a fixed fraction of a robust statistic of the subject's own trial (the
 //! median over steps of the per-contact FRF peak, or a level of the unloaded signal), with the
 //! fraction chosen so that a wearer of about 80 kg (FRF peaks ≈ 800 N toe, 720 N heel, standing
-//! rear-FRF peak ≈ 440 N) gets the seed's numbers.
+//! rear-FRF peak ≈ 440 N) gets the paper's numbers.
 //!
-//! | threshold | rule | seed value |
+//! | threshold | rule | paper's value |
 //! |---|---|---|
 //! | walk.front_threshold | 0.80 × median toe peak (smaller foot) | 640 N |
 //! | walk.rear_threshold | 0.25 × median heel peak (smaller foot) | 180 N |
@@ -160,7 +160,7 @@ pub struct Finding {
     pub key: String,
     /// The calibrated value.
     pub value: f64,
-    /// The seed's value for comparison.
+    /// The paper's value for comparison.
     pub seed: f64,
     /// The statistic it came from, in words.
     pub basis: String,
@@ -354,7 +354,7 @@ pub fn calibrate(series: &SensorSeries, task: TrialTask, base: &Config) -> Resul
                 "stand_up.v_max",
                 v_max,
                 437.5,
-                "maximum right rear FRF (seed 000 §3.3.2)".to_owned(),
+                "maximum right rear FRF (Kawamoto & Sankai 2005 §3.3.2)".to_owned(),
             );
             findings_push_ratio(&mut findings, &c);
             c.stand_up.rear_threshold = {

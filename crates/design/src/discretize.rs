@@ -4,7 +4,7 @@
 //!
 //! Both come from one matrix exponential of the augmented matrix [[A, B], [0, 0]]·dt
 //! (Van Loan's construction), whose top blocks are Φ and Γ. This is exact even when A is
-//! singular (an integrator state such as ξ = ∫θ of seed 002 eq (15)), where the textbook
+//! singular (an integrator state such as ξ = ∫θ of Aguirre-Ollinger et al. 2010 eq (15)), where the textbook
 //! A⁻¹(Φ − I)B is not defined.
 
 use crate::error::{DesignError, Result};

@@ -1,5 +1,5 @@
 //! `exo design identify`: least-squares identification of the exoskeleton joint model,
-//! seed 000 (Lee & Sankai) eq (1)–(8):
+//! Lee & Sankai 2005 eq (1)–(8):
 //!
 //!   I θ̈ + D θ̇ + Mgl sin θ + C sign θ̇ = τ_a                       (eq (1))
 //!   Ω(t) X = τ_a,  Ω = [θ̈  θ̇  sin θ  sign θ̇],  X = [I D Mgl C]ᵀ    (eq (2)–(4))
@@ -7,9 +7,9 @@
 //!
 //! θ is measured from the gravity-neutral (hanging) position, as in eq (1).
 //!
-//! Velocity and acceleration come from "smoothed differences of angle data" (seed 000 §2.2).
+//! Velocity and acceleration come from "smoothed differences of angle data" (Lee & Sankai 2005 §2.2).
 //! Off-line the smoothing can be zero-phase: a centred Gaussian kernel G (σ = 15 ms), then
-//! central differences. The seed's recipe leaves one trap: smoothing θ̈ but not τ_a biases the
+//! central differences. The paper's recipe leaves one trap: smoothing θ̈ but not τ_a biases the
 //! inertia (the filter attenuates the 1.33 Hz part of θ̈ but not of τ_a). So the SAME filter G
 //! is applied to every column of eq (2) and to τ_a: because G is linear, eq (1) holds exactly
 //! for the filtered signals, G[τ_a] = I G[θ̈] + D G[θ̇] + Mgl G[sin θ] + C G[sign θ̇], and the
@@ -260,7 +260,7 @@ pub fn identify(traj: &Trajectory) -> Result<Identified> {
     if min.is_nan() || min <= 1e-8 * max {
         return Err(err(format!(
             "the excitation does not separate the four parameters (condition number {:.1e}); \
-             excite the joint at several frequencies (seed 000: 0.33, 0.67, 1.33 Hz)",
+             excite the joint at several frequencies (Lee & Sankai 2005: 0.33, 0.67, 1.33 Hz)",
             max / min.max(f64::MIN_POSITIVE)
         )));
     }

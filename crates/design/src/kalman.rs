@@ -1,4 +1,4 @@
-//! `exo design kalman`: the steady-state Kalman filter of the state observer of seed 002 §7.1
+//! `exo design kalman`: the steady-state Kalman filter of the state observer of Aguirre-Ollinger et al. 2010 §7.1
 //! (Fig. 10, "a state observer with a Kalman filter").
 //!
 //! Model: x[k+1] = A x[k] + B u[k] + w, y[k] = C x[k] + v, cov(w) = Q, cov(v) = R. The a-priori

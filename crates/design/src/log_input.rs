@@ -172,7 +172,7 @@ pub struct LoggedTrial {
 }
 
 /// The sensor series of a calibration trial. The log's run metadata must not say the trial
-/// was assisted: seed 000 §4.1 calibrates on motion "without any power assist".
+/// was assisted: Kawamoto & Sankai 2005 §4.1 calibrates on motion "without any power assist".
 pub fn series_from_log(path: &Path) -> Result<LoggedTrial> {
     let contents = read(path)?;
     let origin = path.display().to_string();
@@ -180,7 +180,7 @@ pub fn series_from_log(path: &Path) -> Result<LoggedTrial> {
         return Err(DesignError::Data {
             origin,
             message: "the log's run metadata says assist = true; calibrate from an unassisted \
-                      trial (seed 000 §4.1)"
+                      trial (Kawamoto & Sankai 2005 §4.1)"
                 .to_owned(),
         });
     }

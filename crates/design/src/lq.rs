@@ -1,6 +1,6 @@
 //! `exo design lq`: the discrete LQ regulator gain, u = −K x, from the DARE.
 //!
-//! Used for the trajectory-tracking LQ controller of seed 002 §7.1 (Fig. 10): the state is
+//! Used for the trajectory-tracking LQ controller of Aguirre-Ollinger et al. 2010 §7.1 (Fig. 10): the state is
 //! the tracking error of [θ, θ̇, ξ] (eq (15)–(17), ξ = ∫θ gives the error-integral action).
 
 use crate::error::Result;

@@ -6,7 +6,7 @@
 //! Solved by the structure-preserving doubling algorithm (SDA; Chu, Fan, Lin 2005), which
 //! converges quadratically to the stabilising solution whenever one exists, followed by Newton
 //! (Hewer) refinement steps so that the residual is at rounding level. Why not plain value
-//! iteration: the seed 002 tracker has an integrator state (ξ = ∫θ) whose mode sits at z = 1,
+//! iteration: Aguirre-Ollinger et al. 2010 tracker has an integrator state (ξ = ∫θ) whose mode sits at z = 1,
 //! where value iteration converges slowly; doubling does not care.
 //!
 //! Inputs are checked first (shapes, finiteness, symmetry and definiteness of Q and R, and the

@@ -1,7 +1,7 @@
-//! `exo design stability`: the coupled-stability analyses of seed 002 (Aguirre-Ollinger et
+//! `exo design stability`: the coupled-stability analyses of Aguirre-Ollinger et al. 2010 (Aguirre-Ollinger et
 //! al.), each on the model its figure belongs to.
 //!
-//! **Simplified model** (seed 002 Fig. 6–8): the drive is the motor inertia I_m coupled by the
+//! **Simplified model** (Aguirre-Ollinger et al. 2010 Fig. 6–8): the drive is the motor inertia I_m coupled by the
 //! cable (stiffness k_c, damping b_c) to the output inertia I_s; the torque sensor sits between
 //! I_s and the load I_arm + I_h (eq (7)); the minimal admittance controller is a pure-inertia
 //! model Ȳ = 1/(Ī s) (eq (4)) followed by proportional velocity tracking τ_m = k_p (w_ref − w_m)
@@ -13,7 +13,7 @@
 //! - the gain of Y_e^h (eq (14)) at 1 Hz for I_c = −0.8 (I_arm + I_h) relative to I_c = 0
 //!   (Fig. 9), from the two-port admittance of the drive, eq (3) and (6).
 //!
-//! **Detailed model** (seed 002 Fig. 10, §7.3): the same physical drive and arm, coupled to the
+//! **Detailed model** (Aguirre-Ollinger et al. 2010 Fig. 10, §7.3): the same physical drive and arm, coupled to the
 //! leg Z_h = (I_h s² + b_h s + k_h)/s (eq (19)), under OUR controller as exo-control runs it:
 //! see [`detailed`]. The threshold α_i of eq (20) is where its closed-loop poles leave the unit
 //! circle.
@@ -91,9 +91,9 @@ pub fn controller_bound(
     })
 }
 
-/// Seed 002 §7.3 parameters of the physical exoskeleton and the human limb.
+/// Aguirre-Ollinger et al. 2010 §7.3 parameters of the physical exoskeleton and the human limb.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct Seed002Parameters {
+pub struct StabilityParameters {
     /// Motor inertia reflected on the output shaft, kg m².
     pub i_m: f64,
     /// Output drive inertia (cable to torque sensor), kg m².
@@ -104,7 +104,7 @@ pub struct Seed002Parameters {
     pub omega_ne: f64,
     /// Inertia compensator low-pass cutoff, rad/s (4 Hz).
     pub omega_lo: f64,
-    /// Cable damping b_c, N m s/rad (the seed neglects it: 0).
+    /// Cable damping b_c, N m s/rad (the paper neglects it: 0).
     pub b_c: f64,
     /// Human limb inertia, kg m².
     pub i_h: f64,
@@ -114,7 +114,7 @@ pub struct Seed002Parameters {
     pub k_h: f64,
 }
 
-impl Default for Seed002Parameters {
+impl Default for StabilityParameters {
     fn default() -> Self {
         Self {
             i_m: 0.0059,
@@ -130,7 +130,7 @@ impl Default for Seed002Parameters {
     }
 }
 
-impl Seed002Parameters {
+impl StabilityParameters {
     /// Cable stiffness from eq (33): k_c = ω_n,e² I_m I_s / (I_m + I_s).
     pub fn k_c(&self) -> f64 {
         self.omega_ne * self.omega_ne * self.i_m * self.i_s / (self.i_m + self.i_s)

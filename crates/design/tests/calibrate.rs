@@ -1,5 +1,5 @@
 //! Calibration from simulated unassisted trials: the thresholds follow the subject's own FRF
-//! and angle statistics, a subject shaped like the seed's wearer gets the seed's numbers, and
+//! and angle statistics, a subject shaped like the paper's wearer gets the paper's numbers, and
 //! trials that do not show the motion are errors.
 
 mod support;
@@ -60,7 +60,7 @@ fn value(c: &exo_design::calibrate::Calibration, key: &str) -> f64 {
 fn walking_thresholds_follow_the_subjects_frf_peaks() {
     let s = walking(12.0, 720.0, 800.0, 1);
     let c = calibrate(&s, TrialTask::Walk, &Config::default()).expect("calibrates");
-    // Seed-shaped wearer (peaks 720 / 800 N) -> the seed's 640 / 180 N.
+    // A wearer shaped like the paper's (peaks 720 / 800 N) -> the paper's 640 / 180 N.
     assert!(
         (c.config.walk.front_threshold - 640.0).abs() < 6.0,
         "{}",

@@ -7,7 +7,7 @@ use exo_control::compensation::{
 };
 use exo_design::discretize::zoh;
 use exo_design::matrix::Mat;
-use exo_design::stability::Seed002Parameters;
+use exo_design::stability::StabilityParameters;
 use exo_design::stability::detailed::ControllerDesign;
 use exo_frames::Joint;
 
@@ -17,13 +17,13 @@ struct Plant {
     phi: Mat,
     gamma: Mat,
     x: [f64; 2],
-    p: Seed002Parameters,
+    p: StabilityParameters,
     j: f64,
 }
 
 impl Plant {
     fn new() -> Self {
-        let p = Seed002Parameters::default();
+        let p = StabilityParameters::default();
         let j = p.i_m + p.i_s + p.i_arm + p.i_h;
         let a = Mat::from_row_slice(2, 2, &[0.0, 1.0, -p.k_h / j, -p.b_h / j]);
         let b = Mat::from_row_slice(2, 2, &[0.0, 0.0, 1.0 / j, 1.0 / j]);

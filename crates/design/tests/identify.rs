@@ -1,4 +1,4 @@
-//! Identification recovery, seed 000 eq (1)–(8), on data simulated with Table 1 values.
+//! Identification recovery, Lee & Sankai 2005 eq (1)–(8), on data simulated with Table 1 values.
 
 mod support;
 

@@ -1,4 +1,4 @@
-//! The seed 002 stability figures, each on the model its figure belongs to, against the seed's
+//! Aguirre-Ollinger et al. 2010 stability figures, each on the model its figure belongs to, against the paper's
 //! numbers. Tolerances: the closed forms eq (9) and (13) are exact statements about the
 //! simplified model, so the numerical pole search must agree to bisection precision; Fig. 9's
 //! "about 10 dB" is read off a plot, so ±1 dB.
@@ -8,12 +8,12 @@ use exo_design::stability::simplified::{
     admittance_gain_db, numeric_ic_lower_bound, numeric_min_virtual_inertia,
 };
 use exo_design::stability::{
-    DetailedModel, Seed002Parameters, SensorPort, SimplifiedModel, alpha_threshold,
+    DetailedModel, StabilityParameters, SensorPort, SimplifiedModel, alpha_threshold,
 };
 
 #[test]
 fn eq9_min_virtual_inertia_matches_the_closed_loop_poles_for_any_kp() {
-    let p = Seed002Parameters::default();
+    let p = StabilityParameters::default();
     let analytic = p.min_virtual_inertia();
     assert!((analytic - 0.005_781_77).abs() < 1e-8, "{analytic}");
     // Eq (10): I_arm + I_h ≫ I_s, so the bound is close to I_m.
@@ -33,7 +33,7 @@ fn eq9_min_virtual_inertia_matches_the_closed_loop_poles_for_any_kp() {
 
 #[test]
 fn eq13_ic_bound_matches_the_closed_loop_poles() {
-    let p = Seed002Parameters::default();
+    let p = StabilityParameters::default();
     assert!((p.ic_lower_bound() + 0.4509).abs() < 1e-12);
     for k_p in [0.3, 1.0, 3.0] {
         let m = SimplifiedModel {
@@ -68,7 +68,7 @@ fn eq13_ic_bound_matches_the_closed_loop_poles() {
 
 #[test]
 fn fig9_admittance_gain_at_1hz_is_about_10_db() {
-    let p = Seed002Parameters::default();
+    let p = StabilityParameters::default();
     let m = SimplifiedModel::new(p, 0.0);
     let db = admittance_gain_db(&m, -0.8 * (p.i_arm + p.i_h), 1.0);
     assert!((db - 10.0).abs() < 1.0, "{db} dB");
@@ -95,9 +95,9 @@ fn the_alpha_threshold_is_a_true_stability_boundary_of_the_detailed_model() {
     assert!((d.params.ic_for_alpha(alpha) - ic).abs() < 1e-12);
 }
 
-/// Issue 3: the default design (docs/control/derive_defaults.py) is stable on the seed's own
+/// Issue 3: the default design (docs/control/derive_defaults.py) is stable on the paper's own
 /// compliant cable drive with its motor encoder, and the α_i threshold exists at both sensor
-/// ports. The figures are ours (stability.md explains why they differ from the seed's 0.53).
+/// ports. The figures are ours (stability.md explains why they differ from the paper's 0.53).
 #[test]
 fn default_design_is_stable_on_the_seed_compliant_drive_with_a_finite_alpha() {
     for (port, alpha_expected) in [(SensorPort::S, 0.257), (SensorPort::P, 0.141)] {
@@ -151,7 +151,7 @@ fn the_controllers_inertia_gain_table_is_the_analysis_rounded_toward_zero() {
 
 #[test]
 fn our_default_design_on_the_seed_drive_is_reported_not_hidden() {
-    // The default gains on the seed's compliant drive: whatever the verdict, the analysis
+    // The default gains on the paper's compliant drive: whatever the verdict, the analysis
     // must give a finite radius and either a boundary or an explicit "unstable at I_c = 0".
     for encoder in [Encoder::Motor, Encoder::Output] {
         let d = DetailedModel {

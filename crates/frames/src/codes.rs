@@ -41,26 +41,26 @@ macro_rules! wire_enum {
 wire_enum! {
     /// The task the wearer selected (the `task` field of a [`crate::SensorFrame`]).
     ///
-    /// Seed 000 (HAL-3) gives walking, standing up and going up stairs; seed 001 (HAL-5) gives
+    /// Kawamoto & Sankai 2005 (HAL-3) gives walking, standing up and going up stairs; Suzuki et al. 2007 (HAL-5) gives
     /// intention-based walking support. `Standby` runs no phase sequence: only the joint-level
     /// compensation (impedance, admittance) acts, which is also the seated knee-swing task.
     pub enum Task {
         /// No phase sequence; joint-level compensation only.
         Standby = 0 => "standby",
-        /// HAL-3 walking, seed 000 §3.3.1.
+        /// HAL-3 walking, Kawamoto & Sankai 2005 §3.3.1.
         Walk = 1 => "walk",
-        /// HAL-3 standing up, seed 000 §3.3.2.
+        /// HAL-3 standing up, Kawamoto & Sankai 2005 §3.3.2.
         StandUp = 2 => "stand_up",
-        /// HAL-3 going up stairs, seed 000 §3.3.3.
+        /// HAL-3 going up stairs, Kawamoto & Sankai 2005 §3.3.3.
         Stairs = 3 => "stairs",
-        /// HAL-5 intention-based walking support, seed 001 §4.
+        /// HAL-5 intention-based walking support, Suzuki et al. 2007 §4.
         WalkSupport = 4 => "walk_support",
     }
 }
 
 wire_enum! {
-    /// The phase of one leg. HAL-3 tasks number their phases 1–4 (seed 000 Fig. 6–7);
-    /// walking support names its own (seed 001 §4.2–4.3).
+    /// The phase of one leg. HAL-3 tasks number their phases 1–4 (Kawamoto & Sankai 2005 Fig. 6–7);
+    /// walking support names its own (Suzuki et al. 2007 §4.2–4.3).
     pub enum Phase {
         /// No phase sequence runs (standby, or a fault holds the leg safe).
         Idle = 0 => "idle",
@@ -84,19 +84,19 @@ wire_enum! {
 }
 
 wire_enum! {
-    /// How a joint is driven in the current phase (seed 000 §3.1, Fig. 6; seed 001 §4.3).
+    /// How a joint is driven in the current phase (Kawamoto & Sankai 2005 §3.1, Fig. 6; Suzuki et al. 2007 §4.3).
     pub enum JointMode {
         /// The wearer moves the joint; the exoskeleton adds no assist (compensation still acts).
         Free = 0 => "free",
         /// The joint is moved by external forces (the body's weight); no assist.
         Passive = 1 => "passive",
-        /// Rectangular assist torque in the phase's direction (seed 000 §4.1).
+        /// Rectangular assist torque in the phase's direction (Kawamoto & Sankai 2005 §4.1).
         Active = 2 => "active",
-        /// Posture held (seed 000 standing-up phases 1 and 4).
+        /// Posture held (Kawamoto & Sankai 2005 standing-up phases 1 and 4).
         Static = 3 => "static",
-        /// PD tracking of the reference gait (seed 001 eq (11)–(12), swing phase).
+        /// PD tracking of the reference gait (Suzuki et al. 2007 eq (11)–(12), swing phase).
         Tracking = 4 => "tracking",
-        /// Constant-value control (seed 001 §4.3, landing and support phases).
+        /// Constant-value control (Suzuki et al. 2007 §4.3, landing and support phases).
         Hold = 5 => "hold",
         /// The safety envelope commands the safe torque.
         Safe = 6 => "safe",

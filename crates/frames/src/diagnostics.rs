@@ -37,15 +37,15 @@ pub struct DiagnosticsFrame {
     pub seq: u64,
     /// The controller's tick count.
     pub tick: u64,
-    /// Phase-sequence rectangular assist after its ramp (seed 000 §4.1), N m.
+    /// Phase-sequence rectangular assist after its ramp (Kawamoto & Sankai 2005 §4.1), N m.
     pub assist: [f32; JOINTS],
-    /// Walking-support PD tracking / constant-value control (seed 001 eq (11)–(12)), N m.
+    /// Walking-support PD tracking / constant-value control (Suzuki et al. 2007 eq (11)–(12)), N m.
     pub tracking: [f32; JOINTS],
-    /// Virtual impedance compensation (seed 000 eq (10)), N m.
+    /// Virtual impedance compensation (Lee & Sankai 2005 eq (10)), N m.
     pub impedance: [f32; JOINTS],
-    /// Admittance LQ tracker output (seed 002 §7.1), N m.
+    /// Admittance LQ tracker output (Aguirre-Ollinger et al. 2010 §7.1), N m.
     pub admittance: [f32; JOINTS],
-    /// Emulated inertia compensation (seed 002 eq (11)), N m.
+    /// Emulated inertia compensation (Aguirre-Ollinger et al. 2010 eq (11)), N m.
     pub inertia: [f32; JOINTS],
     /// Sum of the terms above, before the safety envelope, N m.
     pub requested: [f32; JOINTS],

@@ -8,7 +8,7 @@ use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 
 /// Ground truth of one simulated tick. The controller never sees it; review metrics
-/// (wearer effort, seed 000 eq (12)) are computed from it.
+/// (wearer effort, Lee & Sankai 2005 eq (12)) are computed from it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, FromBytes, IntoBytes, KnownLayout, Immutable)]
 #[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend))]
 #[cfg_attr(feature = "iceoryx2", type_name("exo::TruthFrame"))]

@@ -8,7 +8,7 @@ use exo_frames::{Fault, FaultFlags, Leg, Phase, TorqueFrame};
 /// Something that happened at one tick.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Event {
-    /// A leg's phase changed (seed 000 Fig. 6–7 sequences, seed 001 §4.2).
+    /// A leg's phase changed (Kawamoto & Sankai 2005 Fig. 6–7 sequences, Suzuki et al. 2007 §4.2).
     PhaseTransition {
         /// Tick of the torque frame that shows the new phase.
         tick: u64,

@@ -1,14 +1,14 @@
 //! exo MCAP logs: what one run of the controller (simulated or real) leaves behind, and the
-//! review that turns it into the seeds' metrics.
+//! review that turns it into the papers' metrics.
 //!
 //! * [`LogWriter`] writes the four frame channels and the event channel to an MCAP file from a
 //!   logger thread, so the 1 ms loop never waits on the disk (an inline zstd chunk flush can take
-//!   several milliseconds, DESIGN.md "Measured here").
+//!   1–7 ms, docs/architecture.md "Measured on the development machine").
 //! * [`read`] reads a log back into frames, bit-exact, and tolerates a truncated or corrupt file:
 //!   it returns what was readable and says what was not.
-//! * [`review`] computes the seed metrics (wearer effort seed 000 eq (12), activation level per
-//!   phase seed 000 eq (1), RMS angular velocity seed 002 eq (23), steady-state swing frequency
-//!   seed 002 §8–9) and compares two runs.
+//! * [`review`] computes the papers' metrics (wearer effort Lee & Sankai 2005 eq (12), activation level per
+//!   phase Kawamoto & Sankai 2005 eq (1), RMS angular velocity Aguirre-Ollinger et al. 2010 eq (23), steady-state swing frequency
+//!   Aguirre-Ollinger et al. 2010 §8–9) and compares two runs.
 //!
 //! Messages are protobuf, with the schemas generated from one table per frame ([`schema`]), so
 //! Foxglove and the Python `mcap` library read the files natively. Every channel and field is

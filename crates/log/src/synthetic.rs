@@ -5,7 +5,7 @@
 //! Per tick k (t = k ms):
 //! * angles: hips `HIP_AMPLITUDE · sin(2π · HIP_HZ · t)`, knees `KNEE_AMPLITUDE · sin(2π ·
 //!   KNEE_HZ · t)`, the right leg half a period behind; velocities are the exact derivatives.
-//!   `HIP_HZ` = 10/3 Hz makes the 0.15 s window of seed 002 eq (23) half a period, so
+//!   `HIP_HZ` = 10/3 Hz makes the 0.15 s window of Aguirre-Ollinger et al. 2010 eq (23) half a period, so
 //!   Ω_h = √2·π·A·f exactly (eq (22)).
 //! * phases: each leg repeats `phase1` for `P1_TICKS` then `phase2` until `CYCLE_TICKS`; the
 //!   right leg is `CYCLE_TICKS / 2` later.

@@ -6,7 +6,7 @@
 //! sleeps 1 ms when the queue is empty), so queuing a frame is a lock-free copy with no system
 //! call: a blocking receiver would turn every send into a futex wake-up. The queue holds
 //! [`QUEUE_CAPACITY`] messages, about four seconds of simulated time, far more than the
-//! longest chunk flush measured here (7 ms, DESIGN.md).
+//! longest chunk flush measured (7 ms, docs/architecture.md).
 
 use crate::error::LogError;
 use crate::event::Event;

@@ -35,7 +35,7 @@ fn metrics_of_the_synthetic_run_match_hand_computed_values() {
     assert_eq!(r.scenario.as_deref(), Some("synthetic"));
     assert_eq!(r.assist, Some(false));
 
-    // Effort, seed 000 eq (12): per cycle 400 ticks at |phase1 torque| and 600 at |phase2|.
+    // Effort, Lee & Sankai 2005 eq (12): per cycle 400 ticks at |phase1 torque| and 600 at |phase2|.
     // Hip: (400·3 + 600·2)/1000 = 2.4 N m; knee: (400·1 + 600·0.5)/1000 = 0.7 N m; the right leg
     // is shifted by half a cycle, the same over whole cycles.
     for (joint, want) in [
@@ -83,7 +83,7 @@ fn metrics_of_the_synthetic_run_match_hand_computed_values() {
     );
     assert_eq!(right.last().unwrap().end_tick, 9999);
 
-    // Activation level, seed 000 eq (1): constant torque per phase, so every occurrence's mean
+    // Activation level, Kawamoto & Sankai 2005 eq (1): constant torque per phase, so every occurrence's mean
     // is that constant. Left: 10 occurrences of each phase; right: 10 of phase1 and 11 of phase2
     // (cut at both ends of the log).
     let act = |leg: &str, phase: &str| {
@@ -112,7 +112,7 @@ fn metrics_of_the_synthetic_run_match_hand_computed_values() {
     assert_eq!(r.lockstep_misses, 1);
     assert_eq!(r.lockstep_miss_list[0].tick, 7000);
 
-    // Ω_h, seed 002 eq (23): the hips swing at 10/3 Hz, so the 0.15 s window is half a period
+    // Ω_h, Aguirre-Ollinger et al. 2010 eq (23): the hips swing at 10/3 Hz, so the 0.15 s window is half a period
     // and Ω_h = √2·π·A·f (eq (22)) at every tick: √2·π·0.3·10/3.
     let hip = 2f64.sqrt() * PI * 0.3 * (10.0 / 3.0);
     for j in ["left_hip", "right_hip"] {

@@ -1,7 +1,7 @@
 //! The one generator of synthetic sensor frames.
 //!
 //! Plain piecewise-linear and sinusoidal patterns of each task, as pure functions of the tick,
-//! with the seed thresholds crossed by clear margins: walking (Kawamoto & Sankai 2005 §3.2:
+//! with the papers' thresholds crossed by clear margins: walking (Kawamoto & Sankai 2005 §3.2:
 //! heel above the 180 N rear threshold, toe above the 640 N front one), standing up (§4.1:
 //! right heel above 60 N, feet above 350 N, hips below 0.1 rad), stairs (§4.2: toe unloaded,
 //! hip above 0.9 rad, toe landing above 160 N), supported walking (Suzuki et al. 2007: the

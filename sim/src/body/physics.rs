@@ -1,7 +1,7 @@
 //! The rapier3d model of the wearer in the exoskeleton, built from the URDF (`urdf.rs`).
 //!
 //! Reduced-coordinate (multibody) joints throughout: impulse joints drift and load the legs
-//! unevenly (DESIGN.md, "Measured here"). The pelvis hangs from a fixed anchor by a planar
+//! unevenly (docs/architecture.md, "Measured on the development machine"). The pelvis hangs from a fixed anchor by a planar
 //! multibody joint (forward and vertical translation, pitch), which keeps the whole model in the
 //! sagittal plane; hips, knees and ankles are chained revolutes. Links joined by URDF `fixed`
 //! joints (trunk to pelvis, each exoskeleton link to its segment) are merged into one rigid

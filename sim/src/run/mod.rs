@@ -1,6 +1,6 @@
 //! One simulated run: the loop and its stages.
 //!
-//! Per tick `k` (DESIGN.md "Data flow and timing"), in this order:
+//! Per tick `k` (docs/simulator.md, "Lockstep"), in this order:
 //! 1. **schedule**: timed events start or end (`schedule.rs`);
 //! 2. **sensor model**: the physics state becomes `SensorFrame{seq: k}` (`sensor.rs`);
 //! 3. **transport**: the frame goes to the controller behind the [`ControllerLink`] and its

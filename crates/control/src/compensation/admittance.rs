@@ -1,4 +1,4 @@
-//! Admittance control, seed 002 §7.1 and Fig. 10: a virtual admittance model generates the
+//! Admittance control, Aguirre-Ollinger et al. 2010 §7.1 and Fig. 10: a virtual admittance model generates the
 //! reference state, an LQ tracker with error-integral action makes the joint follow it.
 //!
 //! Model, eq (15)–(17), `q = [θ, θ̇, ξ]`, `ξ = ∫θ`:

@@ -1,4 +1,4 @@
-//! Compensation configuration: plain data, the seed values by default, every rule checked once by
+//! Compensation configuration: plain data, the papers' values by default, every rule checked once by
 //! [`CompensationConfig::validate`] before a controller exists.
 //!
 //! The numbers that come from an off-line design (filter sections, admittance model
@@ -18,7 +18,7 @@ use exo_frames::Joint;
 
 /// Everything the joint-level compensation needs, per joint.
 ///
-/// Every feature is **off** by default. The numbers are the seed values, but which terms act is
+/// Every feature is **off** by default. The numbers are the papers' values, but which terms act is
 /// the subject profile's decision: an admittance controller fights a phase-sequence assist it
 /// does not know about, and impedance compensation changes what the wearer feels, so neither may
 /// switch on by surprise. A profile turns a feature on with, for example,
@@ -39,7 +39,7 @@ pub struct CompensationConfig {
     pub right_knee: KneeCompensationConfig,
 }
 
-/// Smoothed differences (seed 000 §2.2): a backward difference of the angle, then a low-pass
+/// Smoothed differences (Lee & Sankai 2005 §2.2): a backward difference of the angle, then a low-pass
 /// section; the acceleration is the backward difference of that velocity (or of the measured
 /// velocity), then a second low-pass section.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -92,22 +92,22 @@ impl JointKind for Knee {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields, bound = ""))]
 pub struct JointCompensationConfig<K: JointKind> {
-    /// Virtual impedance compensation, seed 000 eq (10).
+    /// Virtual impedance compensation, Lee & Sankai 2005 eq (10).
     pub impedance: ImpedanceConfig<K>,
-    /// Admittance model and LQ tracker, seed 002 §7.1.
+    /// Admittance model and LQ tracker, Aguirre-Ollinger et al. 2010 §7.1.
     pub admittance: AdmittanceConfig,
-    /// Kalman state observer, seed 002 §7.1 (always runs; it feeds the LQ tracker and, if
+    /// Kalman state observer, Aguirre-Ollinger et al. 2010 §7.1 (always runs; it feeds the LQ tracker and, if
     /// selected, the impedance and inertia terms).
     pub observer: ObserverConfig,
-    /// Emulated inertia compensation, seed 002 eq (11).
+    /// Emulated inertia compensation, Aguirre-Ollinger et al. 2010 eq (11).
     pub inertia: InertiaConfig,
 }
 
-/// A hip's compensation: our own hip segment values for the impedance (the seeds identify only a
+/// A hip's compensation: our own hip segment values for the impedance (the papers identify only a
 /// knee); the admittance and observer gains are the knee design, to be redesigned for a hip with
 /// `exo design lq|kalman` before a hip's admittance is enabled.
 pub type HipCompensationConfig = JointCompensationConfig<Hip>;
-/// A knee's compensation: seed 000 Table 1 and seed 002 §7.3 / §8 numbers.
+/// A knee's compensation: Lee & Sankai 2005 Table 1 and Aguirre-Ollinger et al. 2010 §7.3 / §8 numbers.
 pub type KneeCompensationConfig = JointCompensationConfig<Knee>;
 
 impl<K: JointKind> Default for JointCompensationConfig<K> {
@@ -126,14 +126,14 @@ impl<K: JointKind> Default for JointCompensationConfig<K> {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum EstimateSource {
-    /// Smoothed differences of the angle (seed 000 §2.2); model-free.
+    /// Smoothed differences of the angle (Lee & Sankai 2005 §2.2); model-free.
     #[default]
     Difference,
     /// The Kalman observer's velocity, and its backward difference as acceleration.
     Observer,
 }
 
-/// Virtual impedance compensation, seed 000 eq (10)–(11).
+/// Virtual impedance compensation, Lee & Sankai 2005 eq (10)–(11).
 ///
 /// The identified parameters `X = [I_h, D_h, M_h g l_h, C_a]` of eq (4) are `inertia`,
 /// `viscous`, `gravity`, `coulomb`; the virtual impedance of eq (11) the wearer should feel is
@@ -143,8 +143,8 @@ pub enum EstimateSource {
 /// The gravity term needs the angle of the segment from its hanging position, measured in the
 /// joint's positive direction: `φ = gravity_sign · θ + gravity_hip_coupling · θ_hip + gravity_offset`
 /// where `θ_hip` is the same leg's hip angle. With the trunk upright, the knee's shank hangs when
-/// `θ_knee = θ_hip`, so the knee default is `φ = θ_knee − θ_hip` (coupling −1); for the seed's
-/// seated swing (hip flexed π/2) this is the knee angle from the hanging position, as the seed's θ.
+/// `θ_knee = θ_hip`, so the knee default is `φ = θ_knee − θ_hip` (coupling −1); for the paper's
+/// seated swing (hip flexed π/2) this is the knee angle from the hanging position, as the paper's θ.
 /// The hip default is `φ = θ_hip` (thigh hanging at 0). Without a trunk-orientation sensor, trunk
 /// pitch is not included (see docs/control/compensation.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -153,7 +153,7 @@ pub enum EstimateSource {
 pub struct ImpedanceConfig<K: JointKind> {
     /// Adds the compensating torque of eq (10).
     pub enabled: bool,
-    /// Identified moment of inertia `I_h`, kg m² (> 0; seed 000 Table 1 knee: 0.17).
+    /// Identified moment of inertia `I_h`, kg m² (> 0; Lee & Sankai 2005 Table 1 knee: 0.17).
     pub inertia: f32,
     /// Identified viscous coefficient `D_h`, N m s/rad (≥ 0; knee: 3.13).
     pub viscous: f32,
@@ -190,7 +190,7 @@ pub type HipImpedanceConfig = ImpedanceConfig<Hip>;
 pub type KneeImpedanceConfig = ImpedanceConfig<Knee>;
 
 impl<K: JointKind> Default for ImpedanceConfig<K> {
-    /// Knee: seed 000 Table 1; virtual values from the seed's criteria (§4–5): less inertia
+    /// Knee: Lee & Sankai 2005 Table 1; virtual values from the paper's criteria (§4–5): less inertia
     /// (20 %) and no Coulomb friction, viscous friction at the stress trough (positive, 25 %),
     /// gravity kept. Hip: our exoskeleton hip segment (thigh frame carrying the knee drive),
     /// plausible values of the same kind, to be replaced by `exo design identify`; virtual values
@@ -238,7 +238,7 @@ impl<K: JointKind> ImpedanceConfig<K> {
     }
 }
 
-/// Admittance model (seed 002 eq (15)–(17)) and LQ tracker with error integral.
+/// Admittance model (Aguirre-Ollinger et al. 2010 eq (15)–(17)) and LQ tracker with error integral.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -316,7 +316,7 @@ impl Default for ObserverConfig {
     }
 }
 
-/// Emulated inertia compensation, seed 002 eq (11) and Fig. 10: `τ_ic = −I_c · H_lo(θ̈)`.
+/// Emulated inertia compensation, Aguirre-Ollinger et al. 2010 eq (11) and Fig. 10: `τ_ic = −I_c · H_lo(θ̈)`.
 ///
 /// With `I_c < 0` this is positive acceleration feedback: a negative inertia at low frequency.
 /// With admittance on, `τ_ic` is added to the measured torque at the model's input (Fig. 10);

@@ -25,14 +25,14 @@ pub const INERTIA_SOS: [[f32; 6]; 2] = [
     [1.0, 2.0, 1.0, 1.0, -1.9803239, 0.98094946],
 ];
 
-/// Admittance model virtual inertia, damping, stiffness (seed 002 §8: 0.035 kg m², masking only).
+/// Admittance model virtual inertia, damping, stiffness (Aguirre-Ollinger et al. 2010 §8: 0.035 kg m², masking only).
 pub const ADMITTANCE_MODEL: [f32; 3] = [0.035, 0.0, 0.0];
 
-/// Zero-order-hold discretisation of seed 002 eq (15) at 1 kHz: state transition Φ.
+/// Zero-order-hold discretisation of Aguirre-Ollinger et al. 2010 eq (15) at 1 kHz: state transition Φ.
 pub const ADMITTANCE_PHI: [[f32; 3]; 3] =
     [[1.0, 0.001, 0.0], [0.0, 1.0, 0.0], [0.001, 5.0e-07, 1.0]];
 
-/// Zero-order-hold discretisation of seed 002 eq (15) at 1 kHz: input matrix Γ.
+/// Zero-order-hold discretisation of Aguirre-Ollinger et al. 2010 eq (15) at 1 kHz: input matrix Γ.
 pub const ADMITTANCE_GAMMA: [f32; 3] = [1.4285714e-05, 0.028571429, 4.7619046e-09];
 
 /// LQ tracker gain on `[θ − θ_ref, θ̇ − θ̇_ref, ∫(θ − θ_ref)]` (`docs/control/models/lq_knee.toml`).

@@ -1,4 +1,4 @@
-//! Velocity and acceleration by smoothed differences (seed 000 §2.2: "angular acceleration and
+//! Velocity and acceleration by smoothed differences (Lee & Sankai 2005 §2.2: "angular acceleration and
 //! angular velocity were calculated from the smoothed difference values of angle data").
 //!
 //! velocity = LP(Δθ / dt), acceleration = LP(Δv / dt), each LP one second-order section

@@ -1,4 +1,4 @@
-//! Virtual impedance compensation, seed 000 eq (10):
+//! Virtual impedance compensation, Lee & Sankai 2005 eq (10):
 //!
 //! ```text
 //! τ_a = (I_h − I_v) θ̈ + (D_h − D_v) θ̇ + (M_h − M_v) g l_h · s · sin φ + (C_a − C_v) tanh(θ̇ / ε)

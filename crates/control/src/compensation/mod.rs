@@ -1,6 +1,6 @@
-//! Joint-level compensation: velocity/acceleration estimation (seed 000 §2.2), virtual impedance
-//! compensation (seed 000 eq (10)), admittance control with an LQ tracker and a Kalman observer
-//! (seed 002 §7.1, Fig. 10) and emulated inertia compensation (seed 002 eq (11)).
+//! Joint-level compensation: velocity/acceleration estimation (Lee & Sankai 2005 §2.2), virtual impedance
+//! compensation (Lee & Sankai 2005 eq (10)), admittance control with an LQ tracker and a Kalman observer
+//! (Aguirre-Ollinger et al. 2010 §7.1, Fig. 10) and emulated inertia compensation (Aguirre-Ollinger et al. 2010 eq (11)).
 //!
 //! Everything is per joint, in the joint order of [`exo_frames::Joint`]. The controller calls
 //! [`Compensation::step`] once per tick and adds the torque terms of [`CompensationOutput`]
@@ -225,14 +225,14 @@ fn step_joint<K: JointKind>(
         return;
     }
 
-    // 1. smoothed differences (seed 000 §2.2)
+    // 1. smoothed differences (Lee & Sankai 2005 §2.2)
     let (velocity, acceleration) = s.difference.step(
         &e.velocity_sos,
         &e.acceleration_sos,
         angle,
         measured_velocity,
     );
-    // 2. Kalman observer (seed 002 Fig. 10)
+    // 2. Kalman observer (Aguirre-Ollinger et al. 2010 Fig. 10)
     let x = s.observer.step(
         &c.observer,
         s.last_torque,
@@ -248,7 +248,7 @@ fn step_joint<K: JointKind>(
     out.observer_velocity[j] = x[1];
 
     let enabled = input.enabled[j];
-    // 3. inertia compensator (seed 002 eq (11)); filtered every tick so enabling is bumpless
+    // 3. inertia compensator (Aguirre-Ollinger et al. 2010 eq (11)); filtered every tick so enabling is bumpless
     let (_, a_ic) = pick(
         c.inertia.source,
         velocity,
@@ -260,7 +260,7 @@ fn step_joint<K: JointKind>(
     out.acceleration_filtered[j] = filtered;
     let tau_ic = if c.inertia.enabled { tau_ic } else { 0.0 };
 
-    // 4. virtual impedance (seed 000 eq (10)); with a hip coupling the gravity term needs the
+    // 4. virtual impedance (Lee & Sankai 2005 eq (10)); with a hip coupling the gravity term needs the
     //    same leg's hip angle, and without a valid one the term is not computed this tick
     let hip = if c.impedance.gravity_hip_coupling == 0.0 {
         Some(0.0)
@@ -281,7 +281,7 @@ fn step_joint<K: JointKind>(
         _ => 0.0,
     };
 
-    // 5. admittance + LQ tracker (seed 002 eq (15)–(17), Fig. 10)
+    // 5. admittance + LQ tracker (Aguirre-Ollinger et al. 2010 eq (15)–(17), Fig. 10)
     let (admittance, inertia) = if c.admittance.enabled && enabled {
         let t = s.tracker.step(&c.admittance, x, torque_in + tau_ic);
         out.reference_angle[j] = t.reference_angle;

@@ -1,4 +1,4 @@
-//! Steady-state Kalman state observer (seed 002 §7.1, Fig. 10: "a state observer with a Kalman
+//! Steady-state Kalman state observer (Aguirre-Ollinger et al. 2010 §7.1, Fig. 10: "a state observer with a Kalman
 //! filter computes an estimate of the full feedback state").
 //!
 //! Plant `x⁺ = A x + B u`, `x = [θ, θ̇]`, measurement `y = C x` with `C = [1 0]` (encoder angle)

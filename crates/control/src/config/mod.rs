@@ -1,4 +1,4 @@
-//! Controller configuration: plain data, seed values by default, validated once.
+//! Controller configuration: plain data, the papers' values by default, validated once.
 //!
 //! Every threshold, torque, gain, limit, ramp and reference table the controller uses lives
 //! here, so a subject profile (TOML, read by `exo-profile`) can change any of them. Durations
@@ -43,13 +43,13 @@ pub struct Config {
     pub debounce: DebounceConfig,
     /// Ramp of the rectangular assist torques (see [`crate::ramp`]).
     pub ramp: RampConfig,
-    /// HAL-3 walking (seed 000 §3.3.1, §4.2.1).
+    /// HAL-3 walking (Kawamoto & Sankai 2005 §3.3.1, §4.2.1).
     pub walk: WalkConfig,
-    /// HAL-3 standing up (seed 000 §3.3.2, §4.2.2).
+    /// HAL-3 standing up (Kawamoto & Sankai 2005 §3.3.2, §4.2.2).
     pub stand_up: StandUpConfig,
-    /// HAL-3 going up stairs (seed 000 §3.3.3, §4.2.3).
+    /// HAL-3 going up stairs (Kawamoto & Sankai 2005 §3.3.3, §4.2.3).
     pub stairs: StairsConfig,
-    /// HAL-5 intention-based walking support (seed 001 §4.2–4.3, §5.1).
+    /// HAL-5 intention-based walking support (Suzuki et al. 2007 §4.2–4.3, §5.1).
     pub walk_support: WalkSupportConfig,
     /// Reference gait table tracked in the walking-support swing phase.
     pub gait: GaitTable,

@@ -4,16 +4,16 @@
 use super::REFERENCE_BODY_MASS;
 use exo_frames::{JOINTS, LEGS};
 
-/// HAL-3 walking: two phases per leg, timed by the other foot (seed 000 §3.3.1, Fig. 6a, 7a).
+/// HAL-3 walking: two phases per leg, timed by the other foot (Kawamoto & Sankai 2005 §3.3.1, Fig. 6a, 7a).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct WalkConfig {
-    /// V_lf / V_rf: other foot's front FRF for phase 1 → 2, N (seed §4.2.1: 640 N).
+    /// V_lf / V_rf: other foot's front FRF for phase 1 → 2, N (Kawamoto & Sankai 2005 §4.2.1: 640 N).
     pub front_threshold: f32,
-    /// V_lr / V_rr: other foot's rear FRF for phase 2 → 1, N (seed §4.2.1: 180 N).
+    /// V_lr / V_rr: other foot's rear FRF for phase 2 → 1, N (Kawamoto & Sankai 2005 §4.2.1: 180 N).
     pub rear_threshold: f32,
-    /// Hip assist magnitude in phases 1 (flexion) and 2 (extension), N m (seed §4.2.1: 8).
+    /// Hip assist magnitude in phases 1 (flexion) and 2 (extension), N m (Kawamoto & Sankai 2005 §4.2.1: 8).
     pub hip_assist: f32,
     /// A phase lasting longer than this ends the sequence (both legs idle), ticks.
     pub phase_timeout_ticks: u32,
@@ -38,22 +38,22 @@ impl Default for WalkConfig {
     }
 }
 
-/// HAL-3 standing up: four phases (seed 000 §3.3.2, Fig. 6b, 7b).
+/// HAL-3 standing up: four phases (Kawamoto & Sankai 2005 §3.3.2, Fig. 6b, 7b).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct StandUpConfig {
-    /// V_r: rear FRF of the right foot for phase 1 → 2, N (seed §4.2.2: 60 N).
+    /// V_r: rear FRF of the right foot for phase 1 → 2, N (Kawamoto & Sankai 2005 §4.2.2: 60 N).
     pub rear_threshold: f32,
     /// V_max: the largest rear FRF of an unassisted stand-up, N (350 N / 0.8).
     pub v_max: f32,
-    /// Fraction of V_max that shifts phase 2 → 3 (seed §3.3.2: 80 %).
+    /// Fraction of V_max that shifts phase 2 → 3 (Kawamoto & Sankai 2005 §3.3.2: 80 %).
     pub v_max_ratio: f32,
-    /// V_th: the right hip angle below which phase 3 → 4, rad (seed §4.2.2: 0.1 rad).
+    /// V_th: the right hip angle below which phase 3 → 4, rad (Kawamoto & Sankai 2005 §4.2.2: 0.1 rad).
     pub hip_threshold: f32,
-    /// Hip assist magnitude in phases 2 and 3, N m (seed §4.2.2: 24).
+    /// Hip assist magnitude in phases 2 and 3, N m (Kawamoto & Sankai 2005 §4.2.2: 24).
     pub hip_assist: f32,
-    /// Knee assist magnitude in phases 2 and 3, N m (seed §4.2.2: 24).
+    /// Knee assist magnitude in phases 2 and 3, N m (Kawamoto & Sankai 2005 §4.2.2: 24).
     pub knee_assist: f32,
     /// Phase 2 or 3 lasting longer than this ends the assist (idle, disarmed), ticks.
     pub phase_timeout_ticks: u32,
@@ -95,22 +95,22 @@ impl Default for StandUpConfig {
     }
 }
 
-/// HAL-3 going up stairs: three phases per leg (seed 000 §3.3.3, Fig. 6c, 7c).
+/// HAL-3 going up stairs: three phases per leg (Kawamoto & Sankai 2005 §3.3.3, Fig. 6c, 7c).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct StairsConfig {
-    /// V_lf: the other foot's front FRF that starts phase 1, N (seed §4.2.3: 160 N).
+    /// V_lf: the other foot's front FRF that starts phase 1, N (Kawamoto & Sankai 2005 §4.2.3: 160 N).
     pub other_front_threshold: f32,
-    /// V_th: own hip angle for phase 1 → 2, rad (seed §4.2.3: 0.9 rad).
+    /// V_th: own hip angle for phase 1 → 2, rad (Kawamoto & Sankai 2005 §4.2.3: 0.9 rad).
     pub hip_threshold: f32,
-    /// V_rf: own front FRF for phase 2 → 3, N (seed §4.2.3: 160 N).
+    /// V_rf: own front FRF for phase 2 → 3, N (Kawamoto & Sankai 2005 §4.2.3: 160 N).
     pub own_front_threshold: f32,
-    /// Hip flexion assist in phase 1, N m (seed §4.2.3: 16).
+    /// Hip flexion assist in phase 1, N m (Kawamoto & Sankai 2005 §4.2.3: 16).
     pub lift_hip_assist: f32,
-    /// Hip extension assist in phase 3, N m (seed §4.2.3: 12).
+    /// Hip extension assist in phase 3, N m (Kawamoto & Sankai 2005 §4.2.3: 12).
     pub push_hip_assist: f32,
-    /// Knee extension assist in phase 3, N m (seed §4.2.3: 20).
+    /// Knee extension assist in phase 3, N m (Kawamoto & Sankai 2005 §4.2.3: 20).
     pub push_knee_assist: f32,
     /// A phase lasting longer than this ends the sequence (both legs idle), ticks.
     pub phase_timeout_ticks: u32,
@@ -205,22 +205,22 @@ pub const REFERENCE_LIMB_INERTIA: [f32; JOINTS] = [2.83, 0.457, 2.83, 0.457];
 /// `compensation.*.impedance.inertia` (hip 0.35, knee Lee & Sankai 2005 Table 1: 0.17).
 pub const EXO_SEGMENT_INERTIA: [f32; JOINTS] = [0.35, 0.17, 0.35, 0.17];
 
-/// HAL-5 intention-based walking support (seed 001 §4.2–4.3, §5.1).
+/// HAL-5 intention-based walking support (Suzuki et al. 2007 §4.2–4.3, §5.1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct WalkSupportConfig {
-    /// α_*h: heel-on (contact) threshold per foot's heel, N (seed §5.1: 50).
+    /// α_*h: heel-on (contact) threshold per foot's heel, N (Suzuki et al. 2007 §5.1: 50).
     pub alpha_heel: [f32; LEGS],
-    /// α_*t: contact threshold per foot's toe, N (seed §5.1: 50).
+    /// α_*t: contact threshold per foot's toe, N (Suzuki et al. 2007 §5.1: 50).
     pub alpha_toe: [f32; LEGS],
-    /// β_*h: toe-off (release) threshold per foot's heel, N (seed §5.1: 50).
+    /// β_*h: toe-off (release) threshold per foot's heel, N (Suzuki et al. 2007 §5.1: 50).
     pub beta_heel: [f32; LEGS],
-    /// β_*t: toe-off threshold per foot's toe, N (seed §5.1: 50).
+    /// β_*t: toe-off threshold per foot's toe, N (Suzuki et al. 2007 §5.1: 50).
     pub beta_toe: [f32; LEGS],
-    /// T_wait of eq (9)–(10), ticks (seed §4.2: 5.0 s).
+    /// T_wait of eq (9)–(10), ticks (Suzuki et al. 2007 §4.2: 5.0 s).
     pub t_wait_ticks: u32,
-    /// Swing span, ticks (seed §5.1: 0.9 s).
+    /// Swing span, ticks (Suzuki et al. 2007 §5.1: 0.9 s).
     pub swing_ticks: u32,
     /// Ticks over which a new phase's reference blends in from the previous reference.
     pub blend_ticks: u32,
@@ -233,7 +233,7 @@ pub struct WalkSupportConfig {
     /// c_*: gains on the reference angle and velocity per joint, eq (17) (1 = the table).
     pub c: [f32; JOINTS],
     /// The constant reference of the support and standing phases per joint, rad ("almost
-    /// zero", seed §4.2–4.3).
+    /// zero", Suzuki et al. 2007 §4.2–4.3).
     pub support_posture: [f32; JOINTS],
     /// The inertia each PD moves, kg m²: the wearer's limb beyond the joint plus the
     /// exoskeleton segment. The gains are checked against it for [`MIN_DAMPING_RATIO`].

@@ -1,7 +1,7 @@
-//! The human intention estimator (HIE) of seed 001 §4.2: per leg standing → swing → landing →
+//! The human intention estimator (HIE) of Suzuki et al. 2007 §4.2: per leg standing → swing → landing →
 //! support, from the FRF of the heel and toe of both feet.
 //!
-//! The seed's conditions (1)–(8) are missing from the text; they are reconstructed from §4.3,
+//! The paper's conditions (1)–(8) are missing from the text; they are reconstructed from §4.3,
 //! §5.1 and the captions of Fig. 10–12 (see `docs/control/state-machines.md`). With `α` the
 //! contact ("heel-on") thresholds and `β` the release ("toe-off") thresholds, all 50 N:
 //!

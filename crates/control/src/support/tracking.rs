@@ -1,4 +1,4 @@
-//! PD tracking of the reference gait and constant-value control (seed 001 §4.3, eq (11)–(17)).
+//! PD tracking of the reference gait and constant-value control (Suzuki et al. 2007 §4.3, eq (11)–(17)).
 //!
 //! Per leg, with the diagonal gains of eq (16)–(17) applied joint by joint:
 //!

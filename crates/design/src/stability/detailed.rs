@@ -1,4 +1,4 @@
-//! The detailed model of seed 002 Fig. 10 and §7.3, built from OUR controller: the physical
+//! The detailed model of Aguirre-Ollinger et al. 2010 Fig. 10 and §7.3, built from OUR controller: the physical
 //! two-mass drive of §7.3 (motor I_m, cable k_c from eq (33), output I_s), the arm I_arm and the
 //! leg Z_h of eq (19) rigidly coupled behind the torque sensor, sampled with a zero-order hold
 //! at the controller's 1 kHz, in closed loop with a step-for-step f64 mirror of exo-control's
@@ -15,13 +15,13 @@
 //! The closed loop is linear (the runtime's clamps are inactive near equilibrium), so its
 //! one-tick map is a matrix M, built column by column by running the step on unit vectors;
 //! the coupled system is stable iff the spectral radius of M is < 1 (the discrete
-//! counterpart of the seed's Nyquist test of [Y_e^p Z_h]⁻¹). The α_i threshold of eq (20) is
+//! counterpart of the paper's Nyquist test of [Y_e^p Z_h]⁻¹). The α_i threshold of eq (20) is
 //! the I_c at which that radius crosses 1, found by bisection.
 //!
-//! The seed's own tracker and observer weights are not published, so its 0.53 cannot be
+//! The paper's own tracker and observer weights are not published, so its 0.53 cannot be
 //! reproduced exactly; docs/control/stability.md compares the two.
 
-use super::{Seed002Parameters, bisect};
+use super::{StabilityParameters, bisect};
 use crate::Result;
 use crate::discretize::zoh;
 use crate::error::DesignError;
@@ -31,8 +31,8 @@ use crate::matrix::{Mat, spectral_radius};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Encoder {
-    /// The motor's emulated encoder, reflected on the output shaft (seed 002 §3): the
-    /// non-collocated arrangement of the seed's hardware.
+    /// The motor's emulated encoder, reflected on the output shaft (Aguirre-Ollinger et al. 2010 §3): the
+    /// non-collocated arrangement of the paper's hardware.
     Motor,
     /// An encoder on the output shaft (collocated with the torque sensor).
     Output,
@@ -79,7 +79,7 @@ impl ControllerDesign {
         }
     }
 
-    /// The same controller with another admittance model (seed 002 eq (15)): Φ and Γ are
+    /// The same controller with another admittance model (Aguirre-Ollinger et al. 2010 eq (15)): Φ and Γ are
     /// rediscretised by zero-order hold; the LQ and Kalman gains are kept.
     pub fn with_admittance_model(
         &self,
@@ -170,7 +170,7 @@ impl ControllerDesign {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SensorPort {
-    /// Port S, between the drive output and the arm (seed 002 Fig. 5, 10): the arm's inertia
+    /// Port S, between the drive output and the arm (Aguirre-Ollinger et al. 2010 Fig. 5, 10): the arm's inertia
     /// is outside the loop, and eq (20) reads I_c = (α_i − 1) I_h − I_arm.
     S,
     /// Port P, between the arm and the wearer (our `interaction_torque`, the cuff): the arm is
@@ -182,7 +182,7 @@ pub enum SensorPort {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Drive {
-    /// The seed's cable drive: I_m and I_s joined by the cable spring k_c (eq (33)).
+    /// The paper's cable drive: I_m and I_s joined by the cable spring k_c (eq (33)).
     Compliant,
     /// A rigid drive (k_c → ∞): motor, output, arm and leg move as one inertia, which is the
     /// plant exo-control's LQ and Kalman designs assume.
@@ -193,22 +193,22 @@ pub enum Drive {
 #[derive(Clone, Debug, PartialEq)]
 pub struct DetailedModel {
     /// Physical parameters (§7.3).
-    pub params: Seed002Parameters,
+    pub params: StabilityParameters,
     /// The controller's numbers.
     pub controller: ControllerDesign,
     /// Which angle the encoder reads (ignored for a rigid drive).
     pub encoder: Encoder,
-    /// Compliant (the seed's) or rigid drive.
+    /// Compliant (the paper's) or rigid drive.
     pub drive: Drive,
     /// Where the admittance model's torque sensor sits.
     pub port: SensorPort,
 }
 
 impl DetailedModel {
-    /// §7.3 parameters, exo-control's default knee design, the seed's motor encoder.
+    /// §7.3 parameters, exo-control's default knee design, the paper's motor encoder.
     pub fn seed_with_our_controller() -> Self {
         Self {
-            params: Seed002Parameters::default(),
+            params: StabilityParameters::default(),
             controller: ControllerDesign::from_control_defaults(),
             encoder: Encoder::Motor,
             drive: Drive::Compliant,

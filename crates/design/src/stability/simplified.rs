@@ -1,7 +1,7 @@
-//! The simplified model of seed 002 Fig. 6–8 (see the parent module): closed-loop poles for
+//! The simplified model of Aguirre-Ollinger et al. 2010 Fig. 6–8 (see the parent module): closed-loop poles for
 //! eq (9) and (13), and the frequency response Y_e^h of eq (14) for Fig. 9.
 
-use super::Seed002Parameters;
+use super::StabilityParameters;
 use crate::Result;
 use crate::error::DesignError;
 use crate::matrix::{Mat, eigenvalues};
@@ -11,8 +11,8 @@ use nalgebra::{Complex, Matrix2};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimplifiedModel {
     /// Physical parameters (§7.3).
-    pub params: Seed002Parameters,
-    /// Velocity-tracking gain k_p of eq (5), N m s/rad. The seed gives no value (its stability
+    pub params: StabilityParameters,
+    /// Velocity-tracking gain k_p of eq (5), N m s/rad. The paper gives no value (its stability
     /// results do not depend on it); the default 1.0 puts the velocity loop at
     /// k_p / I_m ≈ 170 rad/s, well below the 1131 rad/s drive resonance.
     pub k_p: f64,
@@ -24,7 +24,7 @@ pub struct SimplifiedModel {
 
 impl SimplifiedModel {
     /// The model with §7.3 parameters, k_p = 1, Ī = I_m (the limit case of Appendix B) and I_c.
-    pub fn new(params: Seed002Parameters, ic: f64) -> Self {
+    pub fn new(params: StabilityParameters, ic: f64) -> Self {
         Self {
             params,
             k_p: 1.0,
@@ -67,7 +67,7 @@ impl SimplifiedModel {
     }
 
     /// Closed-loop poles other than the one at s = 0. That one is the free motion of the
-    /// coupled inertia (a pure inertia has a pole at the origin, Y = 1/(I s)); the seed's
+    /// coupled inertia (a pure inertia has a pole at the origin, Y = 1/(I s)); the paper's
     /// characteristic equation 1 + G(s) = 0 excludes it too.
     pub fn poles(&self) -> Result<Vec<Complex<f64>>> {
         let mut eig = eigenvalues(&self.state_matrix())?;

@@ -1,11 +1,11 @@
 //! Shared helpers of the exo-design tests: a deterministic RNG and the simulated
-//! identification trial of seed 000 eq (1) with Table 1 values.
+//! identification trial of Lee & Sankai 2005 eq (1) with Table 1 values.
 #![allow(dead_code)]
 
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 
-/// Seed 000 Table 1: inertia, viscous, gravity moment, Coulomb friction.
+/// Lee & Sankai 2005 Table 1: inertia, viscous, gravity moment, Coulomb friction.
 pub const TABLE1: [f64; 4] = [0.17, 3.13, 3.31, 0.57];
 
 /// SplitMix64: a tiny, deterministic, well-mixed generator (no dependency, same on every run).
@@ -35,7 +35,7 @@ impl Rng {
 }
 
 /// One simulated identification trial: the knee driven in position along a sum of sinusoids at
-/// the seed's 0.33, 0.67 and 1.33 Hz, the actuator torque computed from eq (1) exactly
+/// the paper's 0.33, 0.67 and 1.33 Hz, the actuator torque computed from eq (1) exactly
 /// (inverse dynamics of the analytic trajectory), sampled at 1 kHz for `seconds`.
 /// With `noisy`, the angle is quantised to 16 bits per turn and the torque gets N(0, 0.05²).
 pub fn simulated_trial(seconds: f64, noisy: bool, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {

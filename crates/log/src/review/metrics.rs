@@ -1,10 +1,10 @@
-//! The seed metrics as plain functions of sample series (1 sample per 1 ms tick), so each can be
+//! The papers' metrics as plain functions of sample series (1 sample per 1 ms tick), so each can be
 //! checked against a hand-computed value.
 
 /// Samples per second: one per 1 ms tick.
 pub const SAMPLE_RATE_HZ: f64 = 1000.0;
 
-/// Window of the running RMS angular velocity, seed 002 eq (23): T = 0.15 s.
+/// Window of the running RMS angular velocity, Aguirre-Ollinger et al. 2010 eq (23): T = 0.15 s.
 pub const OMEGA_WINDOW_S: f64 = 0.15;
 
 /// Smallest swing amplitude (rad, ≈ 3°) for which a swing frequency is reported; below it the
@@ -15,7 +15,7 @@ pub const MIN_SWING_AMPLITUDE_RAD: f64 = 0.05;
 /// Hysteresis of the zero-crossing detector as a fraction of the swing amplitude.
 pub const SWING_HYSTERESIS: f64 = 0.25;
 
-/// Wearer effort, seed 000 eq (12): J_τm = (1/t_f) ∫₀^t_f |τ_m(t)| dt, the mean absolute muscle
+/// Wearer effort, Lee & Sankai 2005 eq (12): J_τm = (1/t_f) ∫₀^t_f |τ_m(t)| dt, the mean absolute muscle
 /// torque over the trial, here the mean of |τ_m| over equally spaced samples. `None` for no
 /// samples.
 pub fn mean_abs(samples: &[f64]) -> Option<f64> {
@@ -25,7 +25,7 @@ pub fn mean_abs(samples: &[f64]) -> Option<f64> {
     Some(samples.iter().map(|x| x.abs()).sum::<f64>() / samples.len() as f64)
 }
 
-/// The running RMS angular velocity of seed 002 eq (23),
+/// The running RMS angular velocity of Aguirre-Ollinger et al. 2010 eq (23),
 /// Ω_h(t) = sqrt((1/T) ∫_{t−T}^{t} θ̇(τ)² dτ), for every sample whose window of `window`
 /// samples is complete (the first `window − 1` samples have none). The window sum slides, and
 /// is recomputed from scratch every window length so rounding cannot accumulate.
@@ -53,7 +53,7 @@ pub fn running_rms(velocity: &[f64], window: usize) -> Vec<f64> {
 pub struct OmegaSummary {
     /// Mean of Ω_h(t) over the whole run, rad/s.
     pub mean_rad_s: f64,
-    /// Mean of Ω_h(t) over the steady state (the second half of the run, as seed 002 §8 takes
+    /// Mean of Ω_h(t) over the steady state (the second half of the run, as Aguirre-Ollinger et al. 2010 §8 takes
     /// the last 7.5 s of its 15 s trials), rad/s.
     pub steady_state_rad_s: f64,
     /// Largest Ω_h(t), rad/s.
@@ -90,8 +90,8 @@ pub struct Swing {
     pub cycles: usize,
 }
 
-/// Steady-state swing frequency f_c,ss of an angle series (seed 002 §8: the average frequency
-/// over the steady-state interval). Seed 002 takes it from the Hilbert transform of the lowest
+/// Steady-state swing frequency f_c,ss of an angle series (Aguirre-Ollinger et al. 2010 §8: the average frequency
+/// over the steady-state interval). Aguirre-Ollinger et al. 2010 takes it from the Hilbert transform of the lowest
 /// intrinsic mode and notes (footnote 4) that other methods serve for a steady swing; this uses
 /// upward zero crossings of the mean-removed angle with hysteresis (a crossing counts only after
 /// the angle went below −h, h = 25 % of the amplitude, so sensor noise cannot add crossings),
@@ -175,7 +175,7 @@ mod tests {
     #[test]
     fn omega_of_a_sinusoid_matches_eq_22_when_the_window_spans_half_periods() {
         // With T = 0.15 s exactly one half period (f = 10/3 Hz) the window mean of cos² is 1/2 at
-        // every t, so Ω_h(t) = A·2πf/√2 = √2·π·A·f, seed 002 eq (22), at every sample.
+        // every t, so Ω_h(t) = A·2πf/√2 = √2·π·A·f, Aguirre-Ollinger et al. 2010 eq (22), at every sample.
         let (a, f) = (0.4, 10.0 / 3.0);
         let s = omega_summary(&sine_velocity(a, f, 6000), 3000).unwrap();
         let eq22 = 2f64.sqrt() * PI * a * f;

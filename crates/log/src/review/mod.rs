@@ -122,9 +122,9 @@ fn across_gap(gaps: &[Gap], a: u64, b: u64) -> bool {
     gaps.iter().any(|g| g.after_tick >= a && g.next_tick <= b)
 }
 
-/// Activation level of seed 000 eq (1), A = (1/T_p) ∫_{t_s}^{t_s+T_p} E(t) dt, with the muscle
+/// Activation level of Kawamoto & Sankai 2005 eq (1), A = (1/T_p) ∫_{t_s}^{t_s+T_p} E(t) dt, with the muscle
 /// torque |τ_m| as the activation proxy E: for each occurrence of the phase the mean |τ_m| of
-/// each joint of the leg, then averaged over the occurrences (seed 000 §4.2 averages 10 steps).
+/// each joint of the leg, then averaged over the occurrences (Kawamoto & Sankai 2005 §4.2 averages 10 steps).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct ActivationEntry {
     /// `left` / `right`.
@@ -189,11 +189,11 @@ pub struct Review {
     pub phase_transitions: Vec<PhaseTransitionEntry>,
     /// Per leg (`left`, `right`): the phase segments in order.
     pub phase_timeline: BTreeMap<String, Vec<PhaseSegment>>,
-    /// Wearer effort J_τm per joint (seed 000 eq (12)), N m; empty without truth.
+    /// Wearer effort J_τm per joint (Lee & Sankai 2005 eq (12)), N m; empty without truth.
     pub effort_nm: BTreeMap<String, f64>,
-    /// Activation level per leg and phase (seed 000 eq (1)); empty without truth or phases.
+    /// Activation level per leg and phase (Kawamoto & Sankai 2005 eq (1)); empty without truth or phases.
     pub activation_nm: Vec<ActivationEntry>,
-    /// Steady-state RMS angular velocity Ω_h per joint (seed 002 eq (23), T = 0.15 s), rad/s.
+    /// Steady-state RMS angular velocity Ω_h per joint (Aguirre-Ollinger et al. 2010 eq (23), T = 0.15 s), rad/s.
     pub rms_angular_velocity: BTreeMap<String, f64>,
     /// Ω_h mean, steady-state and maximum per joint.
     pub rms_angular_velocity_detail: BTreeMap<String, OmegaSummary>,
@@ -573,7 +573,7 @@ fn activation(log: &LogContents, series: &Series) -> Vec<ActivationEntry> {
             }
         }
         close(&mut run, &mut acc);
-        // Phases in code order: the seeds' sequence order.
+        // Phases in code order: the papers' sequence order.
         for (code, (occ, samples, sums)) in acc {
             out.push(ActivationEntry {
                 leg: leg.name().to_string(),
