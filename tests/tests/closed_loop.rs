@@ -73,7 +73,9 @@ fn walk_phases_alternate_on_the_other_foots_frf() {
             ),
             // The wearer stopped: the phase timed out.
             (Phase::P1 | Phase::P2, Phase::Idle) => {}
-            _ => panic!("{leg:?}: transition {from:?} -> {to:?} is not in Kawamoto & Sankai 2005's walking"),
+            _ => panic!(
+                "{leg:?}: transition {from:?} -> {to:?} is not in Kawamoto & Sankai 2005's walking"
+            ),
         }
         if *to == Phase::P2 {
             *per_leg.entry(*leg).or_default() += 1;
@@ -267,7 +269,8 @@ fn sit_to_stand_goes_through_phases_1_to_4_and_assist_lowers_each_assisted_muscl
 // issue 10's climb at a normative cadence: docs/simulator.md, "Known limits".
 #[test]
 #[ignore = "after main's stairs lift windows the right leg's phase-3 extensors rise; issue 10"]
-fn stairs_phase_sequence_follows_kawamoto_sankai_2005_and_assist_lowers_each_assisted_muscle_group() {
+fn stairs_phase_sequence_follows_kawamoto_sankai_2005_and_assist_lowers_each_assisted_muscle_group()
+{
     let c = Config::default();
     let on = run(CONTROLLER, "stairs-on", "stairs", true, 10.0, 3);
     let off = run(CONTROLLER, "stairs-off", "stairs", false, 10.0, 3);
@@ -295,7 +298,9 @@ fn stairs_phase_sequence_follows_kawamoto_sankai_2005_and_assist_lowers_each_ass
                 assert!(s.frf_toe[own] >= c.stairs.own_front_threshold - tol)
             }
             (_, Phase::Idle) => {}
-            _ => panic!("{leg:?}: {from:?} -> {to:?} is not in Kawamoto & Sankai 2005's stair sequence"),
+            _ => panic!(
+                "{leg:?}: {from:?} -> {to:?} is not in Kawamoto & Sankai 2005's stair sequence"
+            ),
         }
     }
     // Kawamoto & Sankai 2005 §4.2.3 / Fig. 9c: the hip flexor in phase 1, the hip and the knee

@@ -19,7 +19,7 @@ use exo_design::stability::simplified::{
     admittance_gain_db, numeric_ic_lower_bound, numeric_min_virtual_inertia,
 };
 use exo_design::stability::{
-    DetailedModel, StabilityParameters, SensorPort, SimplifiedModel, alpha_threshold,
+    DetailedModel, SensorPort, SimplifiedModel, StabilityParameters, alpha_threshold,
     controller_bound,
 };
 use serde_json::json;
@@ -307,7 +307,10 @@ fn identify(
             "rate_hz": x.rate_hz,
         }));
     }
-    outln!("identification of Lee & Sankai 2005 eq (1) from {}", path.display());
+    outln!(
+        "identification of Lee & Sankai 2005 eq (1) from {}",
+        path.display()
+    );
     outln!("  {} samples used at {:.1} Hz", x.samples, x.rate_hz);
     outln!("  {:<28} {:>12}", "parameter", "value");
     outln!("  {:<28} {:>12.5} kg m²", "inertia I", x.inertia);

@@ -88,8 +88,9 @@ pub struct Args {
     /// it; 0.2 lets a push the wrong way show as a fall or a stumble).
     #[arg(long, default_value_t = 1.0)]
     pub stabiliser: f32,
-    /// A silent controller is declared hung after this long, ms (at least 1).
-    #[arg(long, default_value_t = 250, value_parser = clap::value_parser!(u64).range(1..))]
+    /// A silent controller is declared hung after this long, ms (at least 1; default 250, or
+    /// `EXO_PEER_TIMEOUT_MS` for machines so loaded that a healthy process can stall longer).
+    #[arg(long, default_value_t = default_peer_timeout_ms(), value_parser = clap::value_parser!(u64).range(1..))]
     pub peer_timeout_ms: u64,
     /// The controller: the host process, or the firmware image under QEMU
     /// (processor-in-the-loop; the profile is uploaded to the image over the link).
@@ -280,6 +281,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .into())
         }
     }
+}
+
+/// `--peer-timeout-ms` unless given: `EXO_PEER_TIMEOUT_MS` if it holds a positive integer,
+/// else 250 ms.
+fn default_peer_timeout_ms() -> u64 {
+    std::env::var("EXO_PEER_TIMEOUT_MS")
+        .ok()
+        .and_then(|v| v.trim().parse::<u64>().ok())
+        .filter(|ms| *ms >= 1)
+        .unwrap_or(250)
 }
 
 /// A duration must hold at least one 1 ms tick and at most an hour.

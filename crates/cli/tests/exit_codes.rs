@@ -21,8 +21,16 @@ fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
 
+/// `exo`, patient with a controller process that the loaded test machine stalls (the default
+/// 250 ms hang detection is for a user's machine; the hang tests set their own timeout).
+fn exo_command() -> Command {
+    let mut c = Command::new(EXO);
+    c.env("EXO_PEER_TIMEOUT_MS", "5000");
+    c
+}
+
 fn exo(args: &[&str]) -> Output {
-    Command::new(EXO).args(args).output().expect("exo runs")
+    exo_command().args(args).output().expect("exo runs")
 }
 
 fn stderr(o: &Output) -> String {
@@ -105,7 +113,7 @@ fn issue_11_every_command_ends_quietly_with_141_on_a_closed_stdout() {
         // The reader is gone before the first line (as after `| head -c1` has its byte).
         let (reader, writer) = std::io::pipe().expect("pipe");
         drop(reader);
-        let out = Command::new(EXO)
+        let out = exo_command()
             .args(&args)
             .stdout(writer)
             .output()
@@ -130,7 +138,7 @@ fn issue_11_every_command_reports_a_full_stdout_once_with_status_4() {
             .write(true)
             .open("/dev/full")
             .expect("/dev/full");
-        let out = Command::new(EXO)
+        let out = exo_command()
             .args(&args)
             .stdout(full)
             .output()
@@ -304,7 +312,7 @@ fn issue_11_a_run_failing_at_controller_start_leaves_the_old_log_and_no_scratch_
     let d = dir("fail");
     let old = d.join("old.mcap");
     std::fs::write(&old, b"an old log").expect("w");
-    let child = Command::new(EXO)
+    let child = exo_command()
         .args([
             "sim",
             "walk",
@@ -357,7 +365,7 @@ fn issue_11_two_runs_with_the_same_out_cannot_both_report_success() {
     let d = dir("race");
     let out = d.join("same.mcap");
     let start = || {
-        Command::new(EXO)
+        exo_command()
             .args(["sim", "sit-to-stand", "--duration", "0.5", "--out", s(&out)])
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
@@ -426,7 +434,7 @@ fn issue_11_sigint_and_sigterm_at_any_point_stop_the_run_finalise_the_log_and_th
     for (k, delay_ms) in [0u64, 2, 5, 10, 20, 30, 60, 150, 400].iter().enumerate() {
         for (sig, code) in [("INT", 130), ("TERM", 143)] {
             let out = d.join(format!("run-{k}-{sig}.mcap"));
-            let child = Command::new(EXO)
+            let child = exo_command()
                 .args(["sim", "walk", "--duration", "60", "--out", s(&out)])
                 .stdout(Stdio::null())
                 .stderr(Stdio::piped())

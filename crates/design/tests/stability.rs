@@ -8,7 +8,7 @@ use exo_design::stability::simplified::{
     admittance_gain_db, numeric_ic_lower_bound, numeric_min_virtual_inertia,
 };
 use exo_design::stability::{
-    DetailedModel, StabilityParameters, SensorPort, SimplifiedModel, alpha_threshold,
+    DetailedModel, SensorPort, SimplifiedModel, StabilityParameters, alpha_threshold,
 };
 
 #[test]
