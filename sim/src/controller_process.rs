@@ -110,6 +110,11 @@ fn run(args: &Args) -> Result<ExitCode> {
                         return Ok(ExitCode::SUCCESS);
                     }
                     FromSimulator::Frame(f) => Some(f),
+                    FromSimulator::Tick => {
+                        // Lockstep: the simulator says a tick passed with no frame.
+                        last_frame_at = Instant::now();
+                        None
+                    }
                     _ if last_frame_at.elapsed() >= silence => {
                         eprintln!(
                             "exo-controller: no sensor frame from the simulator for {silence:?} \
@@ -152,6 +157,8 @@ pub(crate) enum FromSimulator {
     Frame(SensorFrame),
     /// The run is over.
     Stop,
+    /// Lockstep: a tick without a frame ([`Command::Tick`]).
+    Tick,
     /// Nothing until the deadline.
     Nothing,
 }
@@ -163,8 +170,10 @@ pub(crate) fn next_from_simulator(
     deadline: Instant,
 ) -> Result<FromSimulator> {
     let got = poll_until(deadline, || {
-        if ports.try_command()? == Some(Command::Stop) {
-            return Ok(Some(FromSimulator::Stop));
+        match ports.try_command()? {
+            Some(Command::Stop) => return Ok(Some(FromSimulator::Stop)),
+            Some(Command::Tick) => return Ok(Some(FromSimulator::Tick)),
+            None => {}
         }
         Ok(ports.try_sensor()?.map(FromSimulator::Frame))
     })?;

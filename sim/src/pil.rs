@@ -298,6 +298,9 @@ fn run(args: &Args) -> Result<ExitCode> {
         let frame = match next_from_simulator(&ports, Instant::now() + silence)? {
             FromSimulator::Stop => break,
             FromSimulator::Frame(f) => f,
+            // The exo link has no stale-tick message: `exo sim` refuses sensor-stream faults
+            // with this controller.
+            FromSimulator::Tick => continue,
             FromSimulator::Nothing => {
                 eprintln!(
                     "exo-controller (qemu): no sensor frame from the simulator for {silence:?}: \

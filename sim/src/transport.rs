@@ -32,6 +32,10 @@ type Ipc = ipc::Service;
 pub enum Command {
     /// The run is over: the controller process exits with success.
     Stop = 1,
+    /// Lockstep only: a tick passed without a sensor frame (an injected drop or delay), so the
+    /// controller runs its stale tick and answers it, as its own clock would make it do on the
+    /// hardware.
+    Tick = 2,
 }
 
 /// A fresh run prefix: the process id plus a nonce from the clock, so a run never reuses the
@@ -376,6 +380,7 @@ impl ControllerPorts {
     pub fn try_command(&self) -> Result<Option<Command>> {
         match self.control.receive() {
             Ok(Some(s)) if *s == Command::Stop as u64 => Ok(Some(Command::Stop)),
+            Ok(Some(s)) if *s == Command::Tick as u64 => Ok(Some(Command::Tick)),
             Ok(_) => Ok(None),
             Err(e) => Err(anyhow!("control subscriber: {e:?}")),
         }

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 mod design;
 mod exit;
 mod export;
+mod faults;
 mod live;
 mod out;
 mod output;
@@ -29,6 +30,9 @@ struct Cli {
 enum Command {
     /// Run a simulated scenario in lockstep with the host controller process.
     Sim(sim::Args),
+    /// Fault-injection campaign: every fault kind at three levels on each scenario, each an
+    /// `exo sim --fault` process, measured from the logs (docs/reliability.md).
+    Faults(faults::Args),
     /// Record a board's telemetry (the exo link on a serial port) into an MCAP log.
     Record(record::Args),
     /// Review one MCAP log, or compare two.
@@ -68,6 +72,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Sim(args) => sim::run(args),
+        Command::Faults(args) => faults::run(args),
         Command::Record(args) => record::run(args),
         Command::Review(args) => review::run(args),
         Command::Plot(args) => plot::run(args),

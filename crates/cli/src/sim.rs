@@ -110,6 +110,12 @@ pub struct Args {
     /// address: 127.0.0.1:8765]. A slow viewer loses messages; the log keeps all of them.
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
     pub live: Option<String>,
+    /// Inject a fault, on the simulator's side of the wire (repeatable):
+    /// PART:KIND[=VALUE]@START[+DURATION], e.g. frf.left.heel:stuck@2.0+1.5,
+    /// encoder.right.knee:jump=0.3@3, frames.sensor:drop=0.05@1+2, controller:kill@2.5,
+    /// log:full@3 (docs/reliability.md lists every part and kind).
+    #[arg(long = "fault", value_name = "SPEC")]
+    pub faults: Vec<String>,
     /// Internal: act as the host controller process.
     #[arg(long, hide = true)]
     pub controller_process: bool,
@@ -196,6 +202,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     .map_err(|e| usage(format_args!("{e}")))?;
     let duration = args.duration.unwrap_or(scenario.default_duration);
     check_duration(duration)?;
+    let events = fault_events(&args.faults, args.controller)?;
     let config = match &args.profile {
         Some(p) => exo_profile::load(p)?,
         None => exo_control::Config::default(),
@@ -218,7 +225,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         controller: controller_command(args.controller, args.firmware.clone())?,
         peer_timeout: Duration::from_millis(args.peer_timeout_ms),
         noise: true,
-        events: Vec::new(),
+        events,
     };
 
     let ticks = (duration * 1000.0).round() as u64;
@@ -264,6 +271,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                         String::new()
                     }
                 );
+            } else if f.log_failed {
+                let path = out.publish()?;
+                eprintln!(
+                    "exo sim: the log {} holds what reached the disk before the failure \
+                     ({} ticks ran); `exo review {}` reads it and says what is missing",
+                    path.display(),
+                    f.summary.ticks,
+                    path.display()
+                );
             } else {
                 let path = out.publish()?;
                 eprintln!(
@@ -275,11 +291,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
             Ok(match interrupted {
                 Some(signal) => Status::Signal(signal),
+                None if f.log_failed => Status::Output,
                 None => Status::Failed,
             }
             .into())
         }
     }
+}
+
+/// The `--fault` specs as events of the run's schedule; a bad spec is a usage error naming
+/// the part that is wrong.
+fn fault_events(
+    specs: &[String],
+    controller: ControllerKind,
+) -> anyhow::Result<Vec<exo_sim::run::schedule::Timed>> {
+    use exo_sim::run::faults::{FaultKind, FaultSpec};
+    let mut out = Vec::new();
+    for text in specs {
+        let spec = FaultSpec::parse(text).map_err(|e| usage(e))?;
+        if controller == ControllerKind::Qemu && matches!(spec.kind, FaultKind::SensorFrames(_)) {
+            return Err(usage(format_args!(
+                "--fault {text}: sensor-stream faults need --controller host (the exo link has \
+                 no stale-tick message for a lockstep tick without a frame)"
+            )));
+        }
+        out.push(spec.timed());
+    }
+    Ok(out)
 }
 
 /// A duration must hold at least one 1 ms tick and at most an hour.
@@ -401,6 +439,12 @@ fn print_summary(s: &Summary, opts: &Options, log: &Path) -> anyhow::Result<()> 
         s.lockstep_misses,
         s.late_frames
     );
+    if s.drive_holds > 0 {
+        outln!(
+            "  the drives held their torque for {} ticks without a new torque frame",
+            s.drive_holds
+        );
+    }
     if let Some([p50, p99, max]) = s.jitter_us {
         outln!(
             "  realtime: tick jitter median {p50:.0} µs, p99 {p99:.0} µs, max {max:.0} µs; deadline misses {}",

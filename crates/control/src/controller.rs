@@ -2,8 +2,9 @@
 //!
 //! The tick pipeline (`docs/architecture.md`):
 //!
-//! 1. **input check** ([`crate::input`]): sequence, staleness, field validation → which
-//!    joints get the safe torque, and which faults to flag;
+//! 1. **input check** ([`crate::input`]): sequence, staleness, field validation and the
+//!    plausibility checks ([`crate::plausibility`]) → which joints get the safe torque, and
+//!    which faults to flag;
 //! 2. **compensation** ([`crate::compensation`]): velocity/acceleration estimates and the
 //!    impedance, admittance and inertia terms (`valid` = the joint's readings are valid,
 //!    `enabled` = the joint is not on the safe torque);
@@ -23,6 +24,7 @@ use crate::config::{Config, ConfigError};
 use crate::input::{InputMonitor, Verdict};
 use crate::monitor::{Monitor, MonitorInput};
 use crate::phase::SensorView;
+use crate::plausibility::Plausibility;
 use crate::ramp::Ramps;
 use crate::safety::{Envelope, extension_fade, motion_gate};
 use crate::sequence::{SequenceInput, Sequences};
@@ -52,6 +54,7 @@ pub struct Controller {
     config: Config,
     tick: u64,
     input: InputMonitor,
+    plausibility: Plausibility,
     compensation: Compensation,
     compensation_out: CompensationOutput,
     sequence: Sequences,
@@ -71,6 +74,7 @@ impl Controller {
             config: *config,
             tick: 0,
             input: InputMonitor::new(),
+            plausibility: Plausibility::new(),
             compensation: Compensation::new(&config.compensation),
             compensation_out: CompensationOutput::default(),
             sequence: Sequences::enter(Task::Standby, config, &SequenceInput::default()),
@@ -117,8 +121,14 @@ impl Controller {
     /// One 1 ms tick with a new sensor frame: returns the torque frame to command.
     pub fn step(&mut self, sensors: &SensorFrame) -> TorqueFrame {
         self.tick = self.tick.wrapping_add(1);
-        let verdict = self.input.on_frame(sensors, &self.config);
+        let implausible = self.plausibility.check(sensors, &self.config.plausibility);
+        let verdict = self
+            .input
+            .on_frame_judged(sensors, &self.config, implausible);
         let mut faults = verdict.faults;
+        if !implausible.is_empty() {
+            faults.set(Fault::Implausible);
+        }
         let mut d = DiagnosticsFrame {
             seq: sensors.seq,
             tick: self.tick,

@@ -159,6 +159,17 @@ impl InputMonitor {
 
     /// A new frame.
     pub fn on_frame(&mut self, frame: &SensorFrame, config: &Config) -> Verdict {
+        self.on_frame_judged(frame, config, InvalidFields::default())
+    }
+
+    /// A new frame, with the fields the plausibility checks ([`crate::plausibility`]) judged
+    /// implausible: they are treated as invalid.
+    pub fn on_frame_judged(
+        &mut self,
+        frame: &SensorFrame,
+        config: &Config,
+        implausible: InvalidFields,
+    ) -> Verdict {
         self.stale_ticks = 0;
         let mut v = Verdict::default();
         let mut in_order = true;
@@ -192,7 +203,7 @@ impl InputMonitor {
         let invalid = if repeat {
             InvalidFields::default()
         } else {
-            validate(frame, &config.sensors)
+            InvalidFields(validate(frame, &config.sensors).0 | implausible.0)
         };
         v.invalid = invalid;
         v.task_ok = !invalid.contains(FieldId::Task);

@@ -18,6 +18,7 @@ pub mod gait;
 pub mod input;
 pub mod monitor;
 pub mod phase;
+pub mod plausibility;
 pub mod ramp;
 pub mod safety;
 pub mod sequence;

@@ -152,11 +152,14 @@ pub enum Fault {
     /// The independent safety monitor saw an invariant broken and latched the task's safe
     /// state (which invariant: `DiagnosticsFrame::monitor`, a [`MonitorCode`]).
     MonitorViolation = 12,
+    /// A reading valid on its own was judged implausible (a stuck load cell, a frozen encoder
+    /// or stream): it is treated as invalid (which: `DiagnosticsFrame::invalid_fields`).
+    Implausible = 13,
 }
 
 impl Fault {
     /// Every fault, in bit order.
-    pub const ALL: [Fault; 13] = [
+    pub const ALL: [Fault; 14] = [
         Fault::InvalidInput,
         Fault::StaleInput,
         Fault::SeqGap,
@@ -170,6 +173,7 @@ impl Fault {
         Fault::OverrunSafe,
         Fault::LockstepMiss,
         Fault::MonitorViolation,
+        Fault::Implausible,
     ];
 
     /// The bit of this fault in [`FaultFlags`].
@@ -193,6 +197,7 @@ impl Fault {
             Fault::OverrunSafe => "overrun_safe",
             Fault::LockstepMiss => "lockstep_miss",
             Fault::MonitorViolation => "monitor_violation",
+            Fault::Implausible => "implausible_input",
         }
     }
 
@@ -208,6 +213,7 @@ impl Fault {
                 | Fault::OverrunSafe
                 | Fault::LockstepMiss
                 | Fault::MonitorViolation
+                | Fault::Implausible
         )
     }
 }

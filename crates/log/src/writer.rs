@@ -23,7 +23,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{self, Receiver, SyncSender, TryRecvError, TrySendError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -105,6 +105,8 @@ enum Item {
     Event(Event),
     Transforms(u64, Vec<FrameTransform>),
     RobotDescription(u64, Arc<str>),
+    /// Failure injection: the disk is full from here on.
+    DiskFull,
 }
 
 /// A tap on the logger thread: every message it writes, already encoded, is offered here too
@@ -178,8 +180,13 @@ impl LogWriter {
             path: path.to_path_buf(),
             source,
         })?;
+        let full = Arc::new(AtomicBool::new(false));
+        let disk = Disk {
+            file,
+            full: full.clone(),
+        };
         let mut sink =
-            Sink::new(BufWriter::new(file), profile, options.tap).map_err(with_path(path))?;
+            Sink::new(BufWriter::new(disk), profile, options.tap, full).map_err(with_path(path))?;
         sink.writer
             .write_metadata(&mcap::records::Metadata {
                 name: METADATA_NAME.into(),
@@ -288,6 +295,14 @@ impl LogWriter {
         &self.path
     }
 
+    /// Failure injection (`exo sim --fault log:full@T`): every write to the file after the
+    /// messages queued so far fails as on a full disk (`ENOSPC`). What reached the file
+    /// before stays readable; [`LogWriter::finish`] reports the failure and counts the
+    /// messages not written.
+    pub fn inject_disk_full(&self) {
+        self.send(Item::DiskFull);
+    }
+
     /// Waits for the logger to write everything queued, writes the summary and footer and
     /// closes the file.
     pub fn finish(mut self) -> Result<LogStats, LogError> {
@@ -361,9 +376,47 @@ fn with_path(path: &Path) -> impl Fn(LogError) -> LogError {
     }
 }
 
+/// The log's file, which can be made to fail as a full disk does (failure injection).
+#[derive(Debug)]
+struct Disk {
+    file: File,
+    full: Arc<AtomicBool>,
+}
+
+impl Disk {
+    fn check(&self) -> std::io::Result<()> {
+        if self.full.load(Ordering::Relaxed) {
+            Err(std::io::Error::new(
+                std::io::ErrorKind::StorageFull,
+                "No space left on device (injected fault)",
+            ))
+        } else {
+            Ok(())
+        }
+    }
+}
+
+impl std::io::Write for Disk {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.check()?;
+        self.file.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.check()?;
+        self.file.flush()
+    }
+}
+
+impl std::io::Seek for Disk {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.file.seek(pos)
+    }
+}
+
 /// The logger thread's side: the MCAP writer and the channel ids.
 struct Sink {
-    writer: mcap::Writer<BufWriter<File>>,
+    writer: mcap::Writer<BufWriter<Disk>>,
+    disk_full: Arc<AtomicBool>,
     channels: [u16; CHANNELS],
     sequence: [u32; CHANNELS],
     counts: ChannelCounts,
@@ -406,9 +459,10 @@ pub(crate) fn channel_table() -> [(&'static str, &'static str, Arc<[u8]>); CHANN
 
 impl Sink {
     fn new(
-        out: BufWriter<File>,
+        out: BufWriter<Disk>,
         profile: LogProfile,
         mut tap: Option<Box<dyn MessageTap>>,
+        disk_full: Arc<AtomicBool>,
     ) -> Result<Sink, LogError> {
         let mut writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
@@ -438,6 +492,7 @@ impl Sink {
         }
         Ok(Sink {
             writer,
+            disk_full,
             channels,
             sequence: [0; CHANNELS],
             counts: ChannelCounts::default(),
@@ -447,6 +502,10 @@ impl Sink {
     }
 
     fn write(&mut self, item: &Item) -> Result<(), LogError> {
+        if let Item::DiskFull = item {
+            self.disk_full.store(true, Ordering::Relaxed);
+            return Ok(());
+        }
         if let Item::Event(e) = item {
             // Every event is also a Foxglove log line.
             self.buf.clear();
@@ -491,6 +550,7 @@ impl Sink {
                 self.counts.robot_description += 1;
                 (ROBOT_DESCRIPTION, *tick)
             }
+            Item::DiskFull => return Ok(()),
         };
         self.emit(slot, tick)
     }

@@ -39,10 +39,24 @@ pub trait ControllerLink {
     fn connect(&mut self) -> Result<()>;
     /// Sends one sensor frame.
     fn send(&mut self, frame: &SensorFrame) -> Result<()>;
-    /// Waits until `deadline` for the answer to sensor frame `seq`. `Ok` with no torque is a
-    /// lockstep miss the run may survive (realtime); an error ends the run (the controller
-    /// died or is hung).
-    fn receive(&mut self, seq: u64, deadline: Instant) -> Result<Answer>;
+    /// A tick in which no sensor frame is sent (an injected drop or delay): in lockstep the
+    /// controller is told that a tick passed, so it runs its stale tick and answers; in
+    /// realtime its own clock does that.
+    fn send_none(&mut self) -> Result<()>;
+    /// Waits until `deadline` for the answer of tick `tick`: the torque frame with sequence
+    /// number `seq` (the last frame sent; with none sent, the last frame before). Answers to
+    /// the `earlier` frames sent the same tick (a duplicate, a reordered frame) are taken and
+    /// passed over. `Ok` with no torque is a lockstep miss the run may survive (realtime); an
+    /// error ends the run (the controller died or is hung).
+    fn receive(
+        &mut self,
+        tick: u64,
+        seq: u64,
+        earlier: &[u64],
+        deadline: Instant,
+    ) -> Result<Answer>;
+    /// Does an injected fault to the controller process (hang: SIGSTOP; kill: SIGKILL).
+    fn inject(&mut self, fault: super::schedule::ControllerFault) -> Result<()>;
     /// Whether the user asked the run to stop (Ctrl-C).
     fn interrupted(&self) -> bool;
     /// Stops the controller, whatever happened.
@@ -57,6 +71,7 @@ pub struct ProcessLink {
     profile: crate::scratch::ScratchFile,
     peer_timeout: Duration,
     last_answer: Instant,
+    realtime: bool,
 }
 
 impl std::fmt::Debug for ProcessLink {
@@ -91,6 +106,7 @@ impl ProcessLink {
             profile,
             peer_timeout,
             last_answer: Instant::now(),
+            realtime,
         })
     }
 
@@ -158,8 +174,33 @@ impl ControllerLink for ProcessLink {
         self.ports.send_sensor(frame)
     }
 
-    fn receive(&mut self, k: u64, deadline: Instant) -> Result<Answer> {
+    fn send_none(&mut self) -> Result<()> {
+        if self.realtime {
+            return Ok(());
+        }
+        self.ports.send_command(Command::Tick)
+    }
+
+    fn inject(&mut self, fault: super::schedule::ControllerFault) -> Result<()> {
+        let signal = match fault {
+            super::schedule::ControllerFault::Hang => libc::SIGSTOP,
+            super::schedule::ControllerFault::Kill => libc::SIGKILL,
+        };
+        let pid = libc::pid_t::try_from(self.child.id()).context("the controller's pid")?;
+        // SAFETY: kill(2) on our own child's pid (not yet reaped, so not reused); no memory
+        // is shared.
+        if unsafe { libc::kill(pid, signal) } != 0 {
+            bail!(
+                "cannot signal the controller process: {}",
+                std::io::Error::last_os_error()
+            );
+        }
+        Ok(())
+    }
+
+    fn receive(&mut self, tick: u64, k: u64, earlier: &[u64], deadline: Instant) -> Result<Answer> {
         let mut answer = Answer::default();
+        let mut earlier: Vec<u64> = earlier.to_vec();
         let mut last_check = Instant::now();
         let mut dead: Option<String> = None;
         let ports = &self.ports;
@@ -167,6 +208,10 @@ impl ControllerLink for ProcessLink {
         let seq = &mut self.seq;
         let got = poll_until(deadline, || {
             while let Some(f) = ports.try_torque()? {
+                if let Some(i) = earlier.iter().position(|s| *s == f.seq) {
+                    earlier.swap_remove(i);
+                    continue;
+                }
                 match f.seq.cmp(&k) {
                     std::cmp::Ordering::Equal => {
                         let _ = seq.check(f.seq);
@@ -176,7 +221,7 @@ impl ControllerLink for ProcessLink {
                     std::cmp::Ordering::Greater => {
                         answer.late += 1;
                         answer.events.push(Event::LockstepMiss {
-                            tick: k,
+                            tick,
                             expected_seq: k,
                             got_seq: Some(f.seq),
                             reason: "torque frame from the future (out of order)".into(),
@@ -195,13 +240,13 @@ impl ControllerLink for ProcessLink {
         })?;
         if let Some(why) = dead {
             answer.events.push(Event::LockstepMiss {
-                tick: k,
+                tick,
                 expected_seq: k,
                 got_seq: None,
                 reason: why.clone(),
             });
             return Err(LinkFailed {
-                message: format!("{why} at tick {k}"),
+                message: format!("{why} at tick {tick}"),
                 events: answer.events,
             }
             .into());
@@ -211,14 +256,15 @@ impl ControllerLink for ProcessLink {
             self.last_answer = Instant::now();
         } else if self.last_answer.elapsed() >= self.peer_timeout {
             answer.events.push(Event::LockstepMiss {
-                tick: k,
+                tick,
                 expected_seq: k,
                 got_seq: None,
                 reason: "no torque frame within the peer timeout".into(),
             });
             return Err(LinkFailed {
                 message: format!(
-                    "the controller process is hung: no torque frame for seq {k} within {:?}",
+                    "the controller process is hung: no torque frame for seq {k} within {:?} \
+                     (tick {tick})",
                     self.peer_timeout
                 ),
                 events: answer.events,

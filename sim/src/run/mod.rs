@@ -18,6 +18,7 @@
 //! detected within the peer timeout (a dead one at once, from its exit status), the log is
 //! finalised, and the run ends with an error.
 
+pub mod faults;
 pub mod link;
 pub mod schedule;
 pub mod sensor;
@@ -88,6 +89,9 @@ pub struct Summary {
     pub jitter_us: Option<[f64; 3]>,
     /// The log.
     pub log: Option<LogStats>,
+    /// Torque frames the drive did not get in time (or got older than the one it applied):
+    /// it held its last torque, then ramped to zero at the rate limit.
+    pub drive_holds: u64,
 }
 
 /// A run that failed after the log was opened: the log has been finalised.
@@ -100,6 +104,9 @@ pub struct RunFailed {
     pub log: PathBuf,
     /// What had been done until then.
     pub summary: Box<Summary>,
+    /// The log itself could not be written to the end (a full disk): what was written before
+    /// stays readable.
+    pub log_failed: bool,
 }
 
 /// The configuration in force for a scenario: its experimental condition applied to `base`.
@@ -350,7 +357,15 @@ pub fn run_link(
         for s in sinks.iter_mut() {
             all.push(&mut **s);
         }
-        let r = lockstep(opts, &mut world, link, &mut all, &mut summary, &mut on_tick);
+        let r = lockstep(
+            opts,
+            config,
+            &mut world,
+            link,
+            &mut all,
+            &mut summary,
+            &mut on_tick,
+        );
         if let Err(e) = &r {
             if let Some(f) = e.downcast_ref::<LinkFailed>() {
                 for ev in &f.events {
@@ -363,14 +378,30 @@ pub fn run_link(
         }
         r
     };
-    let stats = log.finish().context("finalising the log")?;
-    summary.log = Some(stats);
-    match result {
-        Ok(()) => Ok(summary),
-        Err(e) => Err(RunFailed {
-            message: format!("{e:#}"),
+    let stats = log.finish();
+    match (result, stats) {
+        (Ok(()), Ok(stats)) => {
+            summary.log = Some(stats);
+            Ok(summary)
+        }
+        (Err(e), Ok(stats)) => {
+            summary.log = Some(stats);
+            Err(RunFailed {
+                message: format!("{e:#}"),
+                log: opts.out.clone(),
+                summary: Box::new(summary),
+                log_failed: false,
+            }
+            .into())
+        }
+        (result, Err(e)) => Err(RunFailed {
+            message: match result {
+                Ok(()) => format!("the log could not be written to the end: {e}"),
+                Err(run) => format!("{run:#}; and the log could not be written to the end: {e}"),
+            },
             log: opts.out.clone(),
             summary: Box::new(summary),
+            log_failed: true,
         }
         .into()),
     }
@@ -438,6 +469,7 @@ impl Pacer {
 
 fn lockstep(
     opts: &Options,
+    config: &Config,
     w: &mut World,
     link: &mut dyn ControllerLink,
     sinks: &mut [&mut dyn TickSink],
@@ -457,6 +489,10 @@ fn lockstep(
     // Reused every tick: the loop allocates only when an event or a transport effect adds.
     let mut events: Vec<Event> = Vec::new();
     let mut outgoing: Vec<exo_frames::SensorFrame> = Vec::with_capacity(4);
+    let mut earlier: Vec<u64> = Vec::with_capacity(4);
+    let mut last_sent = 0u64;
+    let mut drive = Drive::default();
+    let mut disk_full = false;
     for k in 0..ticks {
         let t = k as f32 * DT;
         let tick_start = pacer.wait(k, summary);
@@ -484,19 +520,29 @@ fn lockstep(
         // 2. Sensor model.
         let mut sensor = w.sensors.read(k, &st, &last_actuator);
         w.schedule.sensor(&now, &mut sensor);
-        // 3. Transport.
+        // 3. Transport (and what is done to the controller itself).
+        if let Some(fault) = w.schedule.controller(&now) {
+            link.inject(fault)?;
+        }
+        let fill_disk = !disk_full && w.schedule.log(&now);
         outgoing.clear();
         outgoing.push(sensor);
         w.schedule.outgoing(&now, &mut outgoing);
+        earlier.clear();
         for f in &outgoing {
             link.send(f)?;
+            earlier.push(f.seq);
+        }
+        match earlier.pop() {
+            Some(seq) => last_sent = seq,
+            None => link.send_none()?,
         }
         let deadline = if opts.realtime {
             tick_start + Duration::from_micros(900)
         } else {
             Instant::now() + opts.peer_timeout
         };
-        let mut answer = link.receive(k, deadline)?;
+        let mut answer = link.receive(k, last_sent, &earlier, deadline)?;
         w.schedule.incoming(&now, &mut answer.torque);
         summary.late_frames += answer.late;
         events.append(&mut answer.events);
@@ -509,14 +555,21 @@ fn lockstep(
                 reason: "no torque frame by the tick's deadline".into(),
             });
         }
-        // 4.–7. Actuator, wearer, stabiliser, physics.
-        let controller = match (applies, &answer.torque) {
-            (true, Some(f)) => f.torque,
-            _ => [0.0; JOINTS],
+        // 4.–7. Actuator (the drive), wearer, stabiliser, physics.
+        let controller = if applies {
+            drive.command(answer.torque.as_ref(), &config.safety, summary)
+        } else {
+            [0.0; JOINTS]
         };
         let truth = w.physics_tick(k, t, &st, controller);
         last_actuator = truth.applied_torque;
         // 8. Log.
+        if fill_disk {
+            disk_full = true;
+            for s in sinks.iter_mut() {
+                s.disk_full();
+            }
+        }
         let record = TickRecord {
             tick: k,
             sensor: &sensor,
@@ -546,6 +599,46 @@ fn lockstep(
         summary.jitter_us = Some([pick(0.5), pick(0.99), pick(1.0)]);
     }
     Ok(())
+}
+
+/// The exoskeleton's drives: each applies the newest torque frame it has got (by the
+/// controller's tick counter, so a duplicated or reordered older frame is ignored). Without a
+/// new frame a drive holds its torque for `safety.stale_ticks` ticks, then ramps it to zero at
+/// `safety.rate_limit`, as a drive's command watchdog does: a lost frame never steps the
+/// actuator.
+#[derive(Clone, Copy, Debug, Default)]
+struct Drive {
+    last_tick: Option<u64>,
+    torque: [f32; JOINTS],
+    missing: u32,
+}
+
+impl Drive {
+    fn command(
+        &mut self,
+        frame: Option<&exo_frames::TorqueFrame>,
+        safety: &exo_control::config::SafetyConfig,
+        summary: &mut Summary,
+    ) -> [f32; JOINTS] {
+        match frame {
+            Some(f) if self.last_tick.is_none_or(|t| f.tick > t) => {
+                self.last_tick = Some(f.tick);
+                self.torque = f.torque;
+                self.missing = 0;
+            }
+            _ => {
+                summary.drive_holds += 1;
+                self.missing = self.missing.saturating_add(1);
+                if self.missing > safety.stale_ticks {
+                    for j in 0..JOINTS {
+                        let step = safety.rate_limit[j] * DT;
+                        self.torque[j] -= self.torque[j].clamp(-step, step);
+                    }
+                }
+            }
+        }
+        self.torque
+    }
 }
 
 /// What really happened in tick `k`.

@@ -65,6 +65,21 @@ pub trait Effect: std::fmt::Debug + Send {
     fn stabiliser(&mut self, _now: &Now<'_>, _stabiliser: &mut Stabiliser) {}
     /// Wearer stage: the wearer's strength per joint (fatigue, a weak leg).
     fn strength(&mut self, _now: &Now<'_>, _strength: &mut [f32; WJ]) {}
+    /// Controller stage, before the transport: something done to the controller process
+    /// itself (hung, killed), at most one action a tick.
+    fn controller(&mut self, _now: &Now<'_>, _action: &mut Option<ControllerFault>) {}
+    /// Log stage: set `disk_full` to make every write to the log's file fail from this tick
+    /// on, as on a full disk.
+    fn log(&mut self, _now: &Now<'_>, _disk_full: &mut bool) {}
+}
+
+/// A fault injected into the controller process.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ControllerFault {
+    /// Stopped (SIGSTOP): alive but silent, as a hung process.
+    Hang,
+    /// Killed (SIGKILL).
+    Kill,
 }
 
 /// An effect active over `[start, end)`.
@@ -205,6 +220,20 @@ impl Schedule {
     /// Wearer stage.
     pub fn strength(&mut self, k: &Tick<'_>, s: &mut [f32; WJ]) {
         self.each(k, |e, n| e.strength(n, s));
+    }
+
+    /// Controller stage.
+    pub fn controller(&mut self, k: &Tick<'_>) -> Option<ControllerFault> {
+        let mut action = None;
+        self.each(k, |e, n| e.controller(n, &mut action));
+        action
+    }
+
+    /// Log stage: true if the log's disk is full from this tick on.
+    pub fn log(&mut self, k: &Tick<'_>) -> bool {
+        let mut full = false;
+        self.each(k, |e, n| e.log(n, &mut full));
+        full
     }
 }
 

@@ -47,6 +47,11 @@ impl Noise {
         z ^ (z >> 31)
     }
 
+    /// A sample of U[0, 1) (whether or not the noise is on: for injected faults' rates).
+    pub fn uniform(&mut self) -> f32 {
+        ((self.next_u64() >> 40) as f32) / (1u64 << 24) as f32
+    }
+
     /// A sample of N(0, σ²).
     pub fn gauss(&mut self, sigma: f32) -> f32 {
         if !self.on {

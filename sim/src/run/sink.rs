@@ -30,6 +30,8 @@ pub trait TickSink {
     fn tick(&mut self, record: &TickRecord<'_>);
     /// A message outside any tick (the run failed), at `tick`.
     fn message(&mut self, _tick: u64, _text: &str) {}
+    /// Injected fault: the log's disk is full from now on.
+    fn disk_full(&mut self) {}
 }
 
 /// The MCAP log: every frame, the events, and the phase transitions and fault onsets derived
@@ -74,5 +76,9 @@ impl TickSink for McapSink<'_> {
             tick,
             text: text.to_owned(),
         });
+    }
+
+    fn disk_full(&mut self) {
+        self.log.inject_disk_full();
     }
 }

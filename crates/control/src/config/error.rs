@@ -100,6 +100,8 @@ pub enum ConfigErrorKind {
     LimitNotPositive = 42,
     /// `I_c` is positive or beyond the stability bound for the torque-sensor location.
     InertiaGainOutOfRange = 43,
+    /// A plausibility check's threshold is out of its range.
+    PlausibilityOutOfRange = 44,
 }
 
 impl ConfigErrorKind {
@@ -181,6 +183,10 @@ impl ConfigErrorKind {
                 "the Kalman gain must give stable estimation error (regenerate with exo design kalman)"
             }
             K::LimitNotPositive => "an admittance limit must be positive",
+            K::PlausibilityOutOfRange => {
+                "a plausibility check must judge within a few tens of ms, above the sensors' \
+                 noise, and cannot be switched off"
+            }
             K::InertiaGainOutOfRange => {
                 "I_c must be ≤ 0 and inside the stability bound for the torque-sensor location, \
                  with margin (Aguirre-Ollinger et al. 2010, eq (13))"

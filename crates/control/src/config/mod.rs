@@ -13,13 +13,14 @@ mod validate;
 
 pub use error::{Allowed, Bound, ConfigError, ConfigErrorKind, Field};
 pub(crate) use error::{check_condition, check_finite, check_finite_each, check_range};
-pub use safety::{MonitorConfig, SafetyConfig};
+pub use safety::{MonitorConfig, PlausibilityConfig, SafetyConfig};
 pub use sequences::{
     DEFAULT_PD_STIFFNESS, DESIGN_DAMPING_RATIO, EXO_SEGMENT_INERTIA, MIN_DAMPING_RATIO, PdGains,
     REFERENCE_LIMB_INERTIA, StairsConfig, StandUpConfig, WalkConfig, WalkSupportConfig,
 };
 pub use validate::{
-    MAX_ASSIST_TICKS, MAX_BODY_MASS, MAX_STALE_TICKS, MIN_BODY_MASS, RATE_CEILING, TORQUE_CEILING,
+    MAX_ASSIST_TICKS, MAX_BODY_MASS, MAX_PLAUSIBILITY_FRAMES, MAX_STALE_TICKS, MIN_BODY_MASS,
+    RATE_CEILING, TORQUE_CEILING,
 };
 
 use crate::compensation::CompensationConfig;
@@ -57,6 +58,8 @@ pub struct Config {
     pub safety: SafetyConfig,
     /// The independent safety monitor run after the envelope.
     pub monitor: MonitorConfig,
+    /// Plausibility checks of readings that are valid one by one (stuck, frozen).
+    pub plausibility: PlausibilityConfig,
 }
 
 /// Where the joint torque sensor sits, which decides the stability bound of emulated inertia

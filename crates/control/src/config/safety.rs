@@ -120,3 +120,35 @@ impl Default for MonitorConfig {
         }
     }
 }
+
+/// The plausibility checks (see [`crate::plausibility`], docs/safety/hazards.md H-SENSOR-2,
+/// H-SENSOR-3, H-STREAM-2). Each count is of frames in which the reading's limb moves; none can
+/// be switched off.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct PlausibilityConfig {
+    /// A joint whose tachometer reads faster than this is moving, rad/s (well above the
+    /// tachometer's noise, well below a step's joint speeds of 1–5 rad/s).
+    pub moving_velocity: f32,
+    /// A non-zero FRF reading bit-identical over this many frames while its leg moves is
+    /// stuck, frames (50 ms).
+    pub frf_stuck_frames: u32,
+    /// An angle bit-identical over this many frames while its joint moves is frozen, frames
+    /// (20 ms: at 0.2 rad/s a 14-bit encoder counts every 2 ms).
+    pub encoder_frozen_frames: u32,
+    /// Every reading bit-identical over this many frames while a joint moves is a frozen
+    /// stream, frames (10 ms).
+    pub stream_frozen_frames: u32,
+}
+
+impl Default for PlausibilityConfig {
+    fn default() -> Self {
+        Self {
+            moving_velocity: 0.2,
+            frf_stuck_frames: 50,
+            encoder_frozen_frames: 20,
+            stream_frozen_frames: 10,
+        }
+    }
+}

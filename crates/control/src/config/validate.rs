@@ -22,6 +22,8 @@ pub const RATE_CEILING: f32 = 10_000.0;
 pub const MAX_ASSIST_TICKS: u32 = 10_000;
 /// The longest a stream may be silent before it is declared stale, ticks (50 ms).
 pub const MAX_STALE_TICKS: u32 = 50;
+/// The longest a plausibility check may take to judge a reading, frames (200 ms).
+pub const MAX_PLAUSIBILITY_FRAMES: u32 = 200;
 /// Body-mass range over which the FRF thresholds are scaled, kg.
 pub const MIN_BODY_MASS: f32 = 30.0;
 /// See [`MIN_BODY_MASS`].
@@ -97,7 +99,37 @@ impl Config {
         self.validate_stairs()?;
         self.validate_walk_support()?;
         self.validate_gait()?;
-        self.validate_monitor()
+        self.validate_monitor()?;
+        self.validate_plausibility()
+    }
+
+    fn validate_plausibility(&self) -> Result<(), ConfigError> {
+        let p = &self.plausibility;
+        check_range(
+            K::PlausibilityOutOfRange,
+            Field::scalar("plausibility.moving_velocity"),
+            p.moving_velocity,
+            In(0.05),
+            In(5.0),
+            "rad/s",
+        )?;
+        for (path, value) in [
+            ("plausibility.frf_stuck_frames", p.frf_stuck_frames),
+            (
+                "plausibility.encoder_frozen_frames",
+                p.encoder_frozen_frames,
+            ),
+            ("plausibility.stream_frozen_frames", p.stream_frozen_frames),
+        ] {
+            ticks(
+                K::PlausibilityOutOfRange,
+                path,
+                value,
+                2,
+                MAX_PLAUSIBILITY_FRAMES,
+            )?;
+        }
+        Ok(())
     }
 
     fn validate_monitor(&self) -> Result<(), ConfigError> {
@@ -252,7 +284,7 @@ impl Config {
         let p = &self.walk_support;
         let y = &self.safety;
         let m = &self.monitor;
-        let scalars: [(&'static str, f32); 42] = [
+        let scalars: [(&'static str, f32); 43] = [
             ("wearer.body_mass", self.wearer.body_mass),
             ("sensors.velocity_max", s.velocity_max),
             ("sensors.interaction_torque_max", s.interaction_torque_max),
@@ -298,6 +330,10 @@ impl Config {
             ("monitor.opposing_velocity", m.opposing_velocity),
             ("monitor.opposing_torque", m.opposing_torque),
             ("monitor.safe_hold_limit", m.safe_hold_limit),
+            (
+                "plausibility.moving_velocity",
+                self.plausibility.moving_velocity,
+            ),
         ];
         for (path, v) in scalars {
             check_finite(path, v)?;

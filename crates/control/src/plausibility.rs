@@ -1,0 +1,147 @@
+//! Plausibility checks: readings that pass validation one by one (finite, in range) but that
+//! no working sensor could give together (docs/safety/hazards.md H-SENSOR-2, H-SENSOR-3,
+//! H-STREAM-2).
+//!
+//! A real sensor's reading changes while the limb it measures moves: an encoder counts, a load
+//! cell's noise moves its last bits. So, on every new frame (a repeated `seq` is not judged):
+//!
+//! - **frozen encoder**: a joint's angle bit-identical over `encoder_frozen_frames` frames in
+//!   which its tachometer reads more than `moving_velocity`;
+//! - **stuck FRF**: a load cell's non-zero reading bit-identical over `frf_stuck_frames` frames
+//!   in which a joint of its leg moves that fast (an unloaded cell legitimately reads exactly 0,
+//!   clipped, so 0 is never judged stuck: a stuck-at-zero or pulled cell looks like a foot in
+//!   the air, whose effect the timeouts and the monitor bound);
+//! - **frozen stream**: every reading of the frame (angles, velocities, torques, FRFs)
+//!   bit-identical over `stream_frozen_frames` frames in which some joint reads as moving
+//!   (new sequence numbers carrying old data, a sender whose buffer stopped refreshing).
+//!
+//! Frames without movement neither count nor clear: a count clears only when the reading
+//! changes. So a sensor found stuck stays implausible, even while the wearer pauses, until its
+//! reading changes; then the usual `recovery_frames` apply. Without a tachometer
+//! (`velocity_measured`) a joint never reads as moving and nothing is judged.
+//!
+//! A judged reading is handed to the input checks as an invalid field, so it takes the path
+//! every invalid reading takes: its joint (angle) or leg (FRF) gets the safe torque through the
+//! rate limit and the sequences their safe phase, the same tick, flagged
+//! [`exo_frames::Fault::Implausible`]. The cost is a few comparisons of bit patterns per reading
+//! and tick: no arithmetic beyond an absolute value.
+
+use crate::config::PlausibilityConfig;
+use exo_frames::{FieldId, InvalidFields, JOINTS, Joint, LEGS, Leg, SensorFrame};
+
+/// Readings compared for the frozen-stream check: 4 angles, 4 velocities, 4 torques, 4 FRFs.
+const READINGS: usize = 4 * JOINTS;
+
+/// The checks' memory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Plausibility {
+    last_seq: Option<u64>,
+    previous: [u32; READINGS],
+    angle_same: [u16; JOINTS],
+    /// Heel then toe, per leg.
+    frf_same: [[u16; 2]; LEGS],
+    stream_same: u16,
+}
+
+impl Default for Plausibility {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Counts one more frame, saturating.
+fn bump(n: &mut u16) {
+    *n = n.saturating_add(1);
+}
+
+impl Plausibility {
+    /// Nothing seen yet.
+    pub const fn new() -> Self {
+        Self {
+            last_seq: None,
+            previous: [0; READINGS],
+            angle_same: [0; JOINTS],
+            frf_same: [[0; 2]; LEGS],
+            stream_same: 0,
+        }
+    }
+
+    /// Judges a new frame: the readings found implausible, as invalid fields.
+    pub fn check(&mut self, f: &SensorFrame, c: &PlausibilityConfig) -> InvalidFields {
+        let first = self.last_seq.is_none();
+        if self.last_seq == Some(f.seq) {
+            return self.verdict(c);
+        }
+        self.last_seq = Some(f.seq);
+        let mut now = [0u32; READINGS];
+        for j in 0..JOINTS {
+            now[j] = f.angle[j].to_bits();
+            now[JOINTS + j] = f.velocity[j].to_bits();
+            now[2 * JOINTS + j] = f.interaction_torque[j].to_bits();
+        }
+        for l in 0..LEGS {
+            now[3 * JOINTS + 2 * l] = f.frf_heel[l].to_bits();
+            now[3 * JOINTS + 2 * l + 1] = f.frf_toe[l].to_bits();
+        }
+        if first {
+            self.previous = now;
+            return InvalidFields::default();
+        }
+        let moving: [bool; JOINTS] = core::array::from_fn(|j| {
+            f.velocity_is_measured(j) && f.velocity[j].abs() > c.moving_velocity
+        });
+        for j in 0..JOINTS {
+            if now[j] != self.previous[j] {
+                self.angle_same[j] = 0;
+            } else if moving[j] {
+                bump(&mut self.angle_same[j]);
+            }
+        }
+        for leg in Leg::ALL {
+            let l = leg as usize;
+            let leg_moving = moving[leg.hip() as usize] || moving[leg.knee() as usize];
+            for s in 0..2 {
+                let i = 3 * JOINTS + 2 * l + s;
+                if now[i] != self.previous[i] || now[i] == 0 {
+                    self.frf_same[l][s] = 0;
+                } else if leg_moving {
+                    bump(&mut self.frf_same[l][s]);
+                }
+            }
+        }
+        if now != self.previous {
+            self.stream_same = 0;
+        } else if moving.iter().any(|m| *m) {
+            bump(&mut self.stream_same);
+        }
+        self.previous = now;
+        self.verdict(c)
+    }
+
+    fn verdict(&self, c: &PlausibilityConfig) -> InvalidFields {
+        let mut bad = 0u32;
+        if u32::from(self.stream_same) >= c.stream_frozen_frames {
+            for j in Joint::ALL {
+                bad |= FieldId::Angle(j).bit();
+            }
+            for l in Leg::ALL {
+                bad |= FieldId::FrfHeel(l).bit() | FieldId::FrfToe(l).bit();
+            }
+        }
+        for j in Joint::ALL {
+            if u32::from(self.angle_same[j as usize]) >= c.encoder_frozen_frames {
+                bad |= FieldId::Angle(j).bit();
+            }
+        }
+        for l in Leg::ALL {
+            let same = self.frf_same[l as usize];
+            if u32::from(same[0]) >= c.frf_stuck_frames {
+                bad |= FieldId::FrfHeel(l).bit();
+            }
+            if u32::from(same[1]) >= c.frf_stuck_frames {
+                bad |= FieldId::FrfToe(l).bit();
+            }
+        }
+        InvalidFields(bad)
+    }
+}
