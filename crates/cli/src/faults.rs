@@ -52,6 +52,10 @@ pub struct Args {
     /// Keep the runs' logs here (default: a scratch directory, removed afterwards).
     #[arg(long)]
     pub keep: Option<PathBuf>,
+    /// A silent controller is declared hung after this long, ms (the `controller:hang` runs
+    /// wait this long; shorter makes a loaded machine's slow tick look like a hang).
+    #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub peer_timeout_ms: u64,
     /// Print one JSON object per run instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -319,6 +323,8 @@ pub struct Outcome {
     pub exit: i32,
     /// The exit status the exit-code table gives this fault.
     pub expected_exit: i32,
+    /// `exo sim`'s message on stderr, if it failed.
+    pub message: String,
     /// Simulated ticks run (from `exo sim`'s report).
     pub ticks_run: u64,
     /// `/sensor` records read back.
@@ -441,18 +447,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut outcomes = Vec::new();
     let config = exo_control::Config::default();
     let mut baselines = std::collections::BTreeMap::new();
-    for (p, (exit, ticks)) in plan.iter().zip(&exits) {
+    for (p, (exit, ticks, why)) in plan.iter().zip(&exits) {
         let log = exo_log::read(&p.log).ok();
         if p.kind.is_none()
             && let Some(l) = &log
         {
             baselines.insert(p.scenario.clone(), l.clone());
         }
-        outcomes.push((p, *exit, *ticks, log));
+        outcomes.push((p, *exit, *ticks, why.clone(), log));
     }
     let mut results = Vec::new();
-    for (p, exit, ticks, log) in &outcomes {
-        let o = measure(
+    for (p, exit, ticks, why, log) in &outcomes {
+        let mut o = measure(
             p,
             *exit,
             *ticks,
@@ -460,6 +466,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             baselines.get(&p.scenario),
             &scenario_config(&p.scenario, &config),
         );
+        o.message = why.clone();
         results.push(o);
     }
     if args.json {
@@ -489,10 +496,14 @@ fn scenario_config(name: &str, base: &exo_control::Config) -> exo_control::Confi
 
 /// Runs every planned run, `--jobs` at a time, with a progress bar; returns each run's exit
 /// status and the ticks it ran.
-fn run_all(plan: &[Planned], args: &Args, duration: f32) -> anyhow::Result<Vec<(i32, u64)>> {
+fn run_all(
+    plan: &[Planned],
+    args: &Args,
+    duration: f32,
+) -> anyhow::Result<Vec<(i32, u64, String)>> {
     let me = std::env::current_exe().context("locating the exo executable")?;
     let bar = progress(plan.len() as u64);
-    let mut results = vec![(0, 0); plan.len()];
+    let mut results = vec![(0, 0, String::new()); plan.len()];
     let mut running: Vec<(usize, Child)> = Vec::new();
     let mut next = 0;
     while next < plan.len() || !running.is_empty() {
@@ -510,7 +521,7 @@ fn run_all(plan: &[Planned], args: &Args, duration: f32) -> anyhow::Result<Vec<(
                 .arg(&p.log)
                 .arg("--force")
                 .arg("--peer-timeout-ms")
-                .arg("250")
+                .arg(args.peer_timeout_ms.to_string())
                 .stdin(Stdio::null())
                 .stdout(Stdio::piped())
                 .stderr(Stdio::piped());
@@ -531,7 +542,12 @@ fn run_all(plan: &[Planned], args: &Args, duration: f32) -> anyhow::Result<Vec<(
                     String::from_utf8_lossy(&out.stdout),
                     String::from_utf8_lossy(&out.stderr)
                 );
-                results[idx] = (status.code().unwrap_or(-1), ticks_in(&text));
+                let why = String::from_utf8_lossy(&out.stderr)
+                    .lines()
+                    .find(|l| l.starts_with("exo sim: ") || l.starts_with("exo: error"))
+                    .unwrap_or("")
+                    .to_string();
+                results[idx] = (status.code().unwrap_or(-1), ticks_in(&text), why);
                 if let Some(b) = &bar {
                     b.inc(1);
                 }
@@ -681,12 +697,34 @@ fn measure(
                 .map(|j| (before[*j].abs() / (y.rate_limit[*j] * exo_control::DT)).ceil() as u64)
                 .max()
                 .unwrap_or(0);
-            o.zero_bound = Some(bound);
             o.to_zero = torques
                 .iter()
                 .find(|f| f.tick >= s.tick && safe_joints.iter().all(|j| f.torque[*j] == 0.0))
                 .map(|f| f.tick - s.tick);
+            // A tick without a new frame holds the command (H-STREAM-1): the ramp waits.
+            let end = o.to_zero.map_or(u64::MAX, |z| s.tick + z);
+            let mut holds = 0;
+            let mut last_seq = None;
+            for f in torques.iter().filter(|f| f.tick > s.tick && f.tick <= end) {
+                if last_seq == Some(f.seq) {
+                    holds += 1;
+                }
+                last_seq = Some(f.seq);
+            }
+            o.zero_bound = Some(bound + holds);
         }
+    }
+    if let Some(FaultKind::Controller(_)) = parsed.as_ref().map(|s| s.kind) {
+        // The simulator's own detection: the lockstep miss it logs when the controller died
+        // or stayed silent beyond the peer timeout, on the simulator's clock.
+        o.to_detection = log.events.iter().find_map(|e| match e {
+            exo_log::Event::LockstepMiss {
+                tick,
+                got_seq: None,
+                ..
+            } if *tick >= onset => Some(tick - onset),
+            _ => None,
+        });
     }
     let mut latched = false;
     for f in torques {

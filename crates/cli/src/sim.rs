@@ -450,6 +450,9 @@ fn print_summary(s: &Summary, opts: &Options, log: &Path) -> anyhow::Result<()> 
             "  realtime: tick jitter median {p50:.0} µs, p99 {p99:.0} µs, max {max:.0} µs; deadline misses {}",
             s.deadline_misses
         );
+        if !s.pacing.is_empty() {
+            outln!("  pacing: {}", s.pacing.join(", "));
+        }
     }
     if let Some(l) = &s.log {
         outln!(

@@ -63,7 +63,7 @@ fn a_small_campaign_meets_its_targets_and_the_logs_agree() {
                 );
             }
         }
-        let onset = 1500;
+        let onset = 1500u64;
         if name.contains("log_full") {
             // Earlier records readable, the rest lost: the log says it is incomplete.
             assert!(log.truncated.is_some(), "{name}");
@@ -78,7 +78,7 @@ fn a_small_campaign_meets_its_targets_and_the_logs_agree() {
         assert_eq!(log.sensors.len(), log.truths.len(), "{name}: a record lost");
         if name.contains("controller_kill") {
             assert!(
-                log.truths.len() < 3300 && log.truths.len() >= onset,
+                log.truths.len() < 3300 && log.truths.len() as u64 >= onset,
                 "{name}"
             );
             continue;

@@ -5,9 +5,9 @@
 mod common;
 
 use common::Rig;
-use exo_control::frames::{Fault, FaultFlags, JointMode, SensorFrame, Task};
 use exo_control::Config;
 use exo_control::config::ConfigErrorKind;
+use exo_control::frames::{Fault, FaultFlags, JointMode, SensorFrame, Task};
 
 /// A seated knee swing (standby: the compensation acts) with every tachometer on: knees ±0.5
 /// rad at 1 Hz, hips ±0.2 rad at 1 Hz, feet loaded (heel 300 N, toe 200 N) with ±2 N of noise,

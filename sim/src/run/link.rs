@@ -57,6 +57,10 @@ pub trait ControllerLink {
     ) -> Result<Answer>;
     /// Does an injected fault to the controller process (hang: SIGSTOP; kill: SIGKILL).
     fn inject(&mut self, fault: super::schedule::ControllerFault) -> Result<()>;
+    /// The controller's process id, if it is a local process (for pinning it to a CPU).
+    fn pid(&self) -> Option<u32> {
+        None
+    }
     /// Whether the user asked the run to stop (Ctrl-C).
     fn interrupted(&self) -> bool;
     /// Stops the controller, whatever happened.
@@ -172,6 +176,10 @@ impl ControllerLink for ProcessLink {
 
     fn send(&mut self, frame: &SensorFrame) -> Result<()> {
         self.ports.send_sensor(frame)
+    }
+
+    fn pid(&self) -> Option<u32> {
+        Some(self.child.id())
     }
 
     fn send_none(&mut self) -> Result<()> {

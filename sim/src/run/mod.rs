@@ -20,6 +20,7 @@
 
 pub mod faults;
 pub mod link;
+pub mod pacing;
 pub mod schedule;
 pub mod sensor;
 pub mod sink;
@@ -29,7 +30,7 @@ use crate::body::kinematics::Kinematics;
 use crate::body::urdf::Robot;
 use crate::body::{ANKLE, Body, BodyState, DT, ExoMount, G, Loads, URDF, WJ};
 use crate::scenario::{MotorKind, Scenario};
-use crate::transport::{new_run_id, poll_until};
+use crate::transport::new_run_id;
 use crate::wearer::{MotorContext, Race, RaceSwinger, Tracking, Wearer, WearerOutput};
 use anyhow::{Context, Result, anyhow, bail};
 use exo_control::Config;
@@ -87,6 +88,8 @@ pub struct Summary {
     pub deadline_misses: u64,
     /// Realtime: tick start jitter, µs (median, 99th percentile, max).
     pub jitter_us: Option<[f64; 3]>,
+    /// Realtime: how the pacing was set up (timer slack, pinning, scheduler), and fallbacks.
+    pub pacing: Vec<String>,
     /// The log.
     pub log: Option<LogStats>,
     /// Torque frames the drive did not get in time (or got older than the one it applied):
@@ -454,9 +457,7 @@ impl Pacer {
     fn wait(&mut self, k: u64, summary: &mut Summary) -> Instant {
         let deadline = self.start + Duration::from_micros(1000 * k);
         if self.realtime {
-            if Instant::now() < deadline {
-                let _ = poll_until(deadline, || Ok(None::<()>));
-            }
+            pacing::wait_until(deadline);
             let late = Instant::now().saturating_duration_since(deadline);
             self.jitter.push(late.as_secs_f64() * 1e6);
             if late > Duration::from_micros(1000) {
@@ -480,6 +481,13 @@ fn lockstep(
     let ticks = (opts.duration.max(0.0) / DT).round() as u64;
     let applies = scenario.condition.applies_torque(opts.assist);
     link.connect()?;
+    if opts.realtime {
+        let setup = pacing::prepare();
+        summary.pacing = setup.notes;
+        if let (Some(cpu), Some(pid)) = (setup.controller_cpu, link.pid()) {
+            summary.pacing.push(pacing::pin_process(pid, cpu));
+        }
+    }
     let mut pacer = Pacer {
         start: Instant::now(),
         realtime: opts.realtime,
@@ -601,14 +609,16 @@ fn lockstep(
     Ok(())
 }
 
-/// The exoskeleton's drives: each applies the newest torque frame it has got (by the
-/// controller's tick counter, so a duplicated or reordered older frame is ignored). Without a
-/// new frame a drive holds its torque for `safety.stale_ticks` ticks, then ramps it to zero at
-/// `safety.rate_limit`, as a drive's command watchdog does: a lost frame never steps the
-/// actuator.
+/// The exoskeleton's drives: each follows the newest torque frame it has got (by the
+/// controller's tick counter, so a duplicated or reordered older frame is ignored), slewing
+/// at most `safety.rate_limit` per tick (a drive's own slew limit: after a lost frame the
+/// controller's command may be two of its rate-limited steps away). Without a new frame a
+/// drive holds its torque for `safety.stale_ticks` ticks, then ramps it to zero at the same
+/// rate, as a drive's command watchdog does: a lost frame never steps the actuator.
 #[derive(Clone, Copy, Debug, Default)]
 struct Drive {
     last_tick: Option<u64>,
+    target: [f32; JOINTS],
     torque: [f32; JOINTS],
     missing: u32,
 }
@@ -623,19 +633,20 @@ impl Drive {
         match frame {
             Some(f) if self.last_tick.is_none_or(|t| f.tick > t) => {
                 self.last_tick = Some(f.tick);
-                self.torque = f.torque;
+                self.target = f.torque;
                 self.missing = 0;
             }
             _ => {
                 summary.drive_holds += 1;
                 self.missing = self.missing.saturating_add(1);
                 if self.missing > safety.stale_ticks {
-                    for j in 0..JOINTS {
-                        let step = safety.rate_limit[j] * DT;
-                        self.torque[j] -= self.torque[j].clamp(-step, step);
-                    }
+                    self.target = [0.0; JOINTS];
                 }
             }
+        }
+        for j in 0..JOINTS {
+            let step = safety.rate_limit[j] * DT;
+            self.torque[j] += (self.target[j] - self.torque[j]).clamp(-step, step);
         }
         self.torque
     }
