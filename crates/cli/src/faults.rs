@@ -772,9 +772,9 @@ fn transitions(log: &exo_log::LogContents, from: u64) -> Vec<(u64, u8, u8)> {
         if let Some(p) = prev
             && f.seq >= from
         {
-            for leg in 0..2 {
-                if f.phase[leg] != p[leg] {
-                    out.push((f.seq, leg as u8, f.phase[leg]));
+            for (leg, (now, before)) in f.phase.iter().zip(p).enumerate() {
+                if *now != before {
+                    out.push((f.seq, leg as u8, *now));
                 }
             }
         }

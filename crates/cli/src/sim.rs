@@ -308,7 +308,7 @@ fn fault_events(
     use exo_sim::run::faults::{FaultKind, FaultSpec};
     let mut out = Vec::new();
     for text in specs {
-        let spec = FaultSpec::parse(text).map_err(|e| usage(e))?;
+        let spec = FaultSpec::parse(text).map_err(usage)?;
         if controller == ControllerKind::Qemu && matches!(spec.kind, FaultKind::SensorFrames(_)) {
             return Err(usage(format_args!(
                 "--fault {text}: sensor-stream faults need --controller host (the exo link has \
