@@ -341,6 +341,8 @@ pub struct Outcome {
     pub to_safe: Option<u64>,
     /// Controller ticks from the safe target until the safe joints' torque is zero.
     pub to_zero: Option<u64>,
+    /// The input recovered (the joints left the safe torque) before the torque reached zero.
+    pub recovered_first: bool,
     /// The ticks the rate limit needs to bring the torque at the safe target to zero.
     pub zero_bound: Option<u64>,
     /// Largest |applied torque| while faulted, N m.
@@ -697,10 +699,23 @@ fn measure(
                 .map(|j| (before[*j].abs() / (y.rate_limit[*j] * exo_control::DT)).ceil() as u64)
                 .max()
                 .unwrap_or(0);
-            o.to_zero = torques
-                .iter()
-                .find(|f| f.tick >= s.tick && safe_joints.iter().all(|j| f.torque[*j] == 0.0))
-                .map(|f| f.tick - s.tick);
+            // Until the safe joints' torque is zero, unless they left the safe torque first
+            // (the input recovered: `recovery_frames` good frames) — then there is no ramp to
+            // judge.
+            o.to_zero = None;
+            for f in torques.iter().filter(|f| f.tick >= s.tick) {
+                if safe_joints.iter().all(|j| f.torque[*j] == 0.0) {
+                    o.to_zero = Some(f.tick - s.tick);
+                    break;
+                }
+                if safe_joints
+                    .iter()
+                    .any(|j| f.mode[*j] != JointMode::Safe.code())
+                {
+                    o.recovered_first = true;
+                    break;
+                }
+            }
             // A tick without a new frame holds the command (H-STREAM-1): the ramp waits.
             let end = o.to_zero.map_or(u64::MAX, |z| s.tick + z);
             let mut holds = 0;
