@@ -3,8 +3,9 @@
 //!
 //! The profile goes through `exo_profile::from_toml_str`, the one reader every host tool uses,
 //! so a profile that the host rejects fails this build with the same message. It is embedded as
-//! postcard bytes and deserialised once at boot; postcard stores each `f32` as its IEEE bits,
-//! so the firmware's `Config` is bit-identical to the host's (the QEMU proof checks this too).
+//! a Rust constant (`exo_profile::rust_literal`: every `f32` by its IEEE bits), so nothing is
+//! decoded at boot and the firmware's `Config` is bit-identical to the host's (the QEMU proof
+//! compares the image's re-encoded copy with the host's postcard bytes).
 
 use std::path::{Path, PathBuf};
 use std::{env, fs, process};
@@ -50,7 +51,9 @@ fn main() {
     }
 }
 
-/// Reads `EXO_PROFILE` (default `profiles/default.toml`), validates it, writes `config.postcard`.
+/// Reads `EXO_PROFILE` (default `profiles/default.toml`), validates it, writes `config.postcard`
+/// (the bytes the QEMU board reports back for the proof) and `config.rs` (the same value as a
+/// Rust constant expression, which the image embeds).
 fn embed_profile(manifest: &Path, out: &Path) {
     println!("cargo:rerun-if-env-changed=EXO_PROFILE");
     let path = match env::var_os("EXO_PROFILE") {
@@ -79,6 +82,12 @@ fn embed_profile(manifest: &Path, out: &Path) {
         fail("profile does not round-trip through postcard bit for bit");
     }
     write(&out.join("config.postcard"), &bytes);
+    // The image holds the profile as a constant (no decoding at boot); written from the same
+    // value, each f32 by its bits.
+    let literal =
+        exo_profile::rust_literal::to_rust(&config, exo_profile::rust_literal::CONFIG_SKIPPED)
+            .unwrap_or_else(|e| fail(&format!("cannot write the profile as a constant: {e}")));
+    write(&out.join("config.rs"), literal.as_bytes());
 }
 
 /// QEMU board: embeds `EXO_REPLAY` (raw `SensorFrame` bytes) and `EXO_INJECTIONS` (optional:

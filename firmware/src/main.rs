@@ -54,21 +54,24 @@ fn main() -> ! {
 fn boot(syst: &mut cortex_m::peripheral::SYST) {
     let mut board = board::Active::init();
     let config = load_config(&mut board);
-    board.boot_report(&config, syst);
-    start_controller(board, &config);
+    board.boot_report(config, syst);
+    start_controller(board, config);
 }
 
-/// The profile: uploaded over the link (processor-in-the-loop) or the one compiled in. Either
-/// is checked again by `Controller::new`.
+/// The profile: the one compiled in (a constant in flash), or one uploaded over the link
+/// (processor-in-the-loop, decoded into a static). Either is checked again by
+/// `Controller::new`.
 #[inline(never)]
-fn load_config(board: &mut board::Active) -> exo_control::Config {
-    let bytes = board
-        .receive_profile()
-        .unwrap_or(embedded_config::CONFIG_BYTES);
-    match embedded_config::decode(bytes) {
-        Ok(c) => c,
-        Err(_) => board.fail(board::HaltReason::Config),
+fn load_config(board: &mut board::Active) -> &'static exo_control::Config {
+    let Some(bytes) = board.receive_profile() else {
+        return &embedded_config::CONFIG;
+    };
+    #[cfg(feature = "board-qemu")]
+    if let Some(c) = embedded_config::decode_uploaded(bytes) {
+        return c;
     }
+    let _ = bytes;
+    board.fail(board::HaltReason::Config)
 }
 
 /// Builds the controller and installs the application for the tick.

@@ -9,6 +9,8 @@
 use exo_control::{Config, ConfigError};
 use std::path::{Path, PathBuf};
 
+pub mod rust_literal;
+
 /// Why a profile could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ProfileError {

@@ -222,6 +222,27 @@ impl<K: JointKind> Default for ImpedanceConfig<K> {
 }
 
 impl<K: JointKind> ImpedanceConfig<K> {
+    /// The same values under the knee's marker, for the checks that do not depend on it.
+    fn erased(&self) -> ImpedanceConfig<Knee> {
+        ImpedanceConfig {
+            enabled: self.enabled,
+            inertia: self.inertia,
+            viscous: self.viscous,
+            gravity: self.gravity,
+            coulomb: self.coulomb,
+            virtual_inertia: self.virtual_inertia,
+            virtual_viscous: self.virtual_viscous,
+            virtual_gravity: self.virtual_gravity,
+            virtual_coulomb: self.virtual_coulomb,
+            gravity_sign: self.gravity_sign,
+            gravity_hip_coupling: self.gravity_hip_coupling,
+            gravity_offset: self.gravity_offset,
+            coulomb_smoothing: self.coulomb_smoothing,
+            source: self.source,
+            kind: PhantomData,
+        }
+    }
+
     /// The identified parameters `[I_h, D_h, M_h g l_h, C_a]`.
     pub fn identified(&self) -> [f32; 4] {
         [self.inertia, self.viscous, self.gravity, self.coulomb]
@@ -443,6 +464,29 @@ fn check_section(path: &'static str, s: &Sos) -> Result<(), ConfigError> {
 }
 
 impl<K: JointKind> JointCompensationConfig<K> {
+    /// Checks the joint's values. Generic only in its marker: the checks are one non-generic
+    /// body shared by hips and knees (one copy of it in the firmware image, not two).
+    fn validate(&self, joint: Joint, sensor: TorqueSensorLocation) -> Result<(), ConfigError> {
+        JointParts {
+            impedance: &self.impedance.erased(),
+            admittance: &self.admittance,
+            observer: &self.observer,
+            inertia: &self.inertia,
+        }
+        .validate(joint, sensor)
+    }
+}
+
+/// A joint's configuration with the impedance's joint-kind marker erased (no check depends on
+/// it).
+struct JointParts<'a> {
+    impedance: &'a ImpedanceConfig<Knee>,
+    admittance: &'a AdmittanceConfig,
+    observer: &'a ObserverConfig,
+    inertia: &'a InertiaConfig,
+}
+
+impl JointParts<'_> {
     fn validate(&self, joint: Joint, sensor: TorqueSensorLocation) -> Result<(), ConfigError> {
         self.validate_finite(joint)?;
         let c = &self.inertia;
