@@ -33,6 +33,7 @@ pub static CONFIG_BYTES: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/confi
 /// decoded copy is not on the boot stack; `Controller::new` checks it. `None` if the bytes are not
 /// a `Config`, or on a second call.
 #[cfg(feature = "board-qemu")]
+#[inline(never)] // its frames (postcard's visitors) only on the stack when a profile is uploaded
 pub fn decode_uploaded(bytes: &[u8]) -> Option<&'static exo_control::Config> {
     static UPLOADED: crate::cell::TakeOnce<Option<exo_control::Config>> =
         crate::cell::TakeOnce::new(None);

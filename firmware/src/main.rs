@@ -53,29 +53,43 @@ fn main() -> ! {
 #[inline(never)]
 fn boot(syst: &mut cortex_m::peripheral::SYST) {
     let mut board = board::Active::init();
-    let config = load_config(&mut board);
-    board.boot_report(config, syst);
-    start_controller(board, config);
+    let uploaded = load_config(&mut board);
+    board.boot_report(uploaded.unwrap_or(&embedded_config::CONFIG), syst);
+    match uploaded {
+        None => start_compiled_in(board),
+        Some(config) => start_uploaded(board, config),
+    }
 }
 
-/// The profile: the one compiled in (a constant in flash), or one uploaded over the link
-/// (processor-in-the-loop, decoded into a static). Either is checked again by
-/// `Controller::new`.
+/// A profile uploaded over the link (processor-in-the-loop, decoded into a static), or `None`:
+/// the one compiled in. Either is checked again by `Controller::new`.
 #[inline(never)]
-fn load_config(board: &mut board::Active) -> &'static exo_control::Config {
-    let Some(bytes) = board.receive_profile() else {
-        return &embedded_config::CONFIG;
-    };
+fn load_config(board: &mut board::Active) -> Option<&'static exo_control::Config> {
+    let bytes = board.receive_profile()?;
     #[cfg(feature = "board-qemu")]
     if let Some(c) = embedded_config::decode_uploaded(bytes) {
-        return c;
+        return Some(c);
     }
     let _ = bytes;
     board.fail(board::HaltReason::Config)
 }
 
-/// Builds the controller and installs the application for the tick.
+/// Builds the controller from the compiled-in profile. Reading the constant by name (not
+/// through a reference that might alias the application's static) lets the compiler copy it
+/// straight into the static: no ~1.7 KB snapshot of the `Config` on the boot stack.
 #[inline(never)]
+fn start_compiled_in(board: board::Active) {
+    start_controller(board, &embedded_config::CONFIG);
+}
+
+/// Builds the controller from an uploaded profile.
+#[inline(never)]
+fn start_uploaded(board: board::Active, config: &exo_control::Config) {
+    start_controller(board, config);
+}
+
+/// Builds the controller and installs the application for the tick.
+#[inline(always)]
 fn start_controller(mut board: board::Active, config: &exo_control::Config) {
     let controller = match exo_control::Controller::new(config) {
         Ok(c) => c,

@@ -65,6 +65,11 @@ pub struct Controller {
 impl Controller {
     /// Builds a controller from a configuration, which is validated first. The controller
     /// starts in [`Task::Standby`] at tick 0; the first frame's task request is accepted.
+    ///
+    /// Always inlined (the checks stay out of line): the caller's destination, such as the
+    /// firmware's static, is then built in place instead of through a ~3 KB temporary on the
+    /// stack.
+    #[inline(always)]
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
         config.validate()?;
         Ok(Self {

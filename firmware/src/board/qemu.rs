@@ -478,6 +478,7 @@ impl Board for QemuBoard {
         decoder.last_frame().map(|f| f.payload)
     }
 
+    #[inline(never)] // its buffers and calibration off the frame that holds the board
     fn boot_report(&mut self, config: &Config, syst: &mut SYST) {
         // Statics, not locals: the boot's stack stays small.
         static ENCODED: TakeOnce<[u8; exo_link::MAX_PAYLOAD]> =
