@@ -20,6 +20,7 @@
 mod board;
 mod cell;
 mod embedded_config;
+mod mem;
 mod runtime;
 mod stack;
 #[cfg(any(feature = "board-qemu", feature = "usb"))]
