@@ -54,25 +54,13 @@ fn main() -> ! {
 #[inline(never)]
 fn boot(syst: &mut cortex_m::peripheral::SYST) {
     let mut board = board::Active::init();
-    let uploaded = load_config(&mut board);
-    board.boot_report(uploaded.unwrap_or(&embedded_config::CONFIG), syst);
-    match uploaded {
-        None => start_compiled_in(board),
-        Some(config) => start_uploaded(board, config),
+    match board.receive_profile() {
+        None => {
+            board.boot_report(&embedded_config::CONFIG, syst);
+            start_compiled_in(board)
+        }
+        Some(bytes) => start_uploaded(board, bytes, syst),
     }
-}
-
-/// A profile uploaded over the link (processor-in-the-loop, decoded into a static), or `None`:
-/// the one compiled in. Either is checked again by `Controller::new`.
-#[inline(never)]
-fn load_config(board: &mut board::Active) -> Option<&'static exo_control::Config> {
-    let bytes = board.receive_profile()?;
-    #[cfg(feature = "board-qemu")]
-    if let Some(c) = embedded_config::decode_uploaded(bytes) {
-        return Some(c);
-    }
-    let _ = bytes;
-    board.fail(board::HaltReason::Config)
 }
 
 /// Builds the controller from the compiled-in profile. Reading the constant by name (not
@@ -83,10 +71,18 @@ fn start_compiled_in(board: board::Active) {
     start_controller(board, &embedded_config::CONFIG);
 }
 
-/// Builds the controller from an uploaded profile.
+/// Builds the controller from a profile uploaded over the link (processor-in-the-loop), decoded
+/// in this frame (a static would cost its 1.7 KB of RAM for good); `Controller::new` checks it.
 #[inline(never)]
-fn start_uploaded(board: board::Active, config: &exo_control::Config) {
-    start_controller(board, config);
+fn start_uploaded(mut board: board::Active, bytes: &[u8], syst: &mut cortex_m::peripheral::SYST) {
+    #[cfg(feature = "board-qemu")]
+    if let Ok(config) = embedded_config::decode(bytes) {
+        board.boot_report(&config, syst);
+        start_controller(board, &config);
+        return;
+    }
+    let _ = (bytes, syst);
+    board.fail(board::HaltReason::Config)
 }
 
 /// Builds the controller and installs the application for the tick.

@@ -10,6 +10,14 @@
 use anyhow::{Result, bail};
 use exo_frames::{Task, TorqueFrame};
 
+/// Budget of the controller call's median over every tick of the proof, instructions. Issue 12's
+/// target is 3,000; this is what the image achieves today (4,880 before this budget existed),
+/// kept as a ratchet so no change makes it worse unnoticed.
+pub const MEDIAN_BUDGET: u64 = 4_300;
+/// Budget of the most expensive controller call of the proof, instructions (issue 12's target:
+/// 3,500; 6,320 before this budget existed).
+pub const MAX_BUDGET: u64 = 5_800;
+
 /// Instructions in the longer calibration loop minus the shorter one.
 const CALIBRATION_INSTRUCTIONS: u32 = 20_000;
 
@@ -69,6 +77,19 @@ pub fn per_task(counts: &[u32], torques: &[TorqueFrame], per_count: u32) -> Vec<
     }
     out.extend(stats("all", counts.iter().map(|c| insns(*c)).collect()));
     out
+}
+
+/// An error naming the figure if the whole proof's median or maximum is over its budget.
+pub fn check_budget(all: &Stats) -> Result<()> {
+    if all.median > MEDIAN_BUDGET || all.max > MAX_BUDGET {
+        bail!(
+            "step cost over budget: median {} (budget {MEDIAN_BUDGET}), max {} (budget \
+             {MAX_BUDGET}) instructions",
+            all.median,
+            all.max
+        );
+    }
+    Ok(())
 }
 
 /// The cost table as text (also written to `cost.txt`).

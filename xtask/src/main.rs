@@ -19,6 +19,7 @@
 //! `firmware/profiles/qemu-proof.toml` for the QEMU image, `firmware/profiles/default.toml`
 //! for the STM32 image).
 
+mod breakdown;
 mod compare;
 mod cost;
 mod firmware;
@@ -40,6 +41,7 @@ const USAGE: &str = "usage:
   cargo xtask fw build [--board qemu|stm32|stm32-usb|all] [--profile PATH]
   cargo xtask fw size [--profile PATH]
   cargo xtask fw clippy
+  cargo xtask fw breakdown [--profile PATH]
   cargo xtask qemu [--profile PATH]
   cargo xtask fuzz [--for DURATION] [--target NAME|all] [--engine auto|libfuzzer|mutator]
   cargo xtask pil [SCENARIO] [--duration S] [--seed N]
@@ -98,6 +100,10 @@ fn run() -> Result<()> {
                 firmware::clippy(board)?;
             }
             Ok(())
+        }
+        ["fw", "breakdown", rest @ ..] => {
+            let o = parse_options(&to_owned(rest))?;
+            breakdown::run(o.profile.as_deref())
         }
         ["fw", "size", rest @ ..] => {
             let o = parse_options(&to_owned(rest))?;

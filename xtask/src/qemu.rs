@@ -9,8 +9,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// Wall-clock limit of one QEMU run (the script takes a few seconds).
-const TIMEOUT: Duration = Duration::from_secs(300);
+/// Wall-clock limit of one QEMU run: only a guard against a QEMU that never exits (a stuck
+/// image is stopped by its own watchdog in virtual time). The full script takes about a minute
+/// on an idle machine, but 300 s were exceeded on a machine shared by five builds; the results
+/// do not depend on the wall clock (`-icount`).
+const TIMEOUT: Duration = Duration::from_secs(1200);
 
 /// What one QEMU run reported and wrote.
 #[derive(Debug)]
@@ -249,7 +252,8 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
         .chunks_exact(size_of::<TorqueFrame>())
         .filter_map(|c| TorqueFrame::read_from_bytes(c).ok())
         .collect();
-    let mut table = cost::table(&cost::per_task(&counts, &torques, per_count), per_count);
+    let stats = cost::per_task(&counts, &torques, per_count);
+    let mut table = cost::table(&stats, per_count);
     let latency: Vec<u32> = read(&run.dir, "latency.bin")?
         .chunks_exact(4)
         .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
@@ -268,6 +272,16 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
     table.push_str(&cost::jitter_line(&on_time, per_count));
     print!("{table}");
     std::fs::write(out.join("cost.txt"), &table)?;
+    if let Some(all) = stats.last() {
+        cost::check_budget(all)?;
+        println!(
+            "step cost within budget: median {} <= {}, max {} <= {} instructions",
+            all.median,
+            cost::MEDIAN_BUDGET,
+            all.max,
+            cost::MAX_BUDGET
+        );
+    }
 
     // The same image, made to hang (the watchdog must stop it), to fault (the HardFault
     // handler must) and to panic (the panic handler must): each commands zero torque first.

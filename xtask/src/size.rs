@@ -5,12 +5,18 @@ use crate::{image, paths, proof_script, qemu};
 use anyhow::{Result, bail};
 use std::path::Path;
 
-/// Flash budget of the image, bytes.
+/// Flash budget of the STM32 image without USB (issue 12: ≤ 64 KiB), bytes.
+pub const STM32_FLASH_BUDGET: u64 = 64 * 1024;
+/// Flash budget of the images with a link stack (STM32 with USB CDC; QEMU without its replay),
+/// bytes.
 pub const FLASH_BUDGET: u64 = 128 * 1024;
-/// Static RAM budget (`.data` + `.bss` + `.uninit`), bytes.
-pub const STATIC_RAM_BUDGET: u64 = 16 * 1024;
-/// Stack budget (deepest use measured by stack painting under QEMU), bytes.
+/// Static RAM budget (`.data` + `.bss` + `.uninit`): strictly below 16 KiB, so this is the
+/// largest allowed figure, bytes.
+pub const STATIC_RAM_BUDGET: u64 = 16 * 1024 - 1;
+/// Stack budget of the running image (deepest use measured by stack painting under QEMU), bytes.
 pub const STACK_BUDGET: u64 = 16 * 1024;
+/// Stack budget of the boot (issue 12: ≤ 4 KiB; the profile is a constant, not decoded), bytes.
+pub const BOOT_STACK_BUDGET: u64 = 4 * 1024;
 
 /// Builds both images, measures, prints the report; an error if a budget is exceeded.
 pub fn run(profile: Option<&Path>) -> Result<()> {
@@ -46,7 +52,7 @@ pub fn run(profile: Option<&Path>) -> Result<()> {
     };
     println!("firmware size report");
     println!("stm32 (STM32F407, profile {}):", stm32.profile.display());
-    check("flash".into(), stm32_sizes.flash, FLASH_BUDGET);
+    check("flash".into(), stm32_sizes.flash, STM32_FLASH_BUDGET);
     check(
         "static RAM (.data+.bss+.uninit)".into(),
         stm32_sizes.static_ram,
@@ -90,7 +96,7 @@ pub fn run(profile: Option<&Path>) -> Result<()> {
     check(
         "max stack at boot (painted, QEMU run)".into(),
         boot_stack,
-        STACK_BUDGET,
+        BOOT_STACK_BUDGET,
     );
     if !over.is_empty() {
         bail!("over budget: {}", over.join(", "));
