@@ -597,13 +597,13 @@ impl JointParts<'_> {
             "the zero-order hold of the admittance model at 1 kHz (exo design lq)",
         )?;
         check_condition(
-            tracker_stable(&self.observer, &a.lq_gain),
+            tracker_stable(self.observer, &a.lq_gain),
             Kind::TrackerUnstable,
             Field::scalar(joint_path!(joint, "admittance.lq_gain")),
             "a gain whose closed loop on the observer's plant is stable (exo design lq)",
         )?;
         check_condition(
-            observer_stable(&self.observer),
+            observer_stable(self.observer),
             Kind::ObserverUnstable,
             Field::scalar(joint_path!(joint, "observer.gain_angle")),
             "gains whose estimation error decays (exo design kalman)",
