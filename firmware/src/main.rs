@@ -20,6 +20,7 @@
 mod board;
 mod cell;
 mod embedded_config;
+mod mem;
 mod runtime;
 mod stack;
 #[cfg(any(feature = "board-qemu", feature = "usb"))]
@@ -53,26 +54,39 @@ fn main() -> ! {
 #[inline(never)]
 fn boot(syst: &mut cortex_m::peripheral::SYST) {
     let mut board = board::Active::init();
-    let config = load_config(&mut board);
-    board.boot_report(&config, syst);
-    start_controller(board, &config);
-}
-
-/// The profile: uploaded over the link (processor-in-the-loop) or the one compiled in. Either
-/// is checked again by `Controller::new`.
-#[inline(never)]
-fn load_config(board: &mut board::Active) -> exo_control::Config {
-    let bytes = board
-        .receive_profile()
-        .unwrap_or(embedded_config::CONFIG_BYTES);
-    match embedded_config::decode(bytes) {
-        Ok(c) => c,
-        Err(_) => board.fail(board::HaltReason::Config),
+    match board.receive_profile() {
+        None => {
+            board.boot_report(&embedded_config::CONFIG, syst);
+            start_compiled_in(board)
+        }
+        Some(bytes) => start_uploaded(board, bytes, syst),
     }
 }
 
-/// Builds the controller and installs the application for the tick.
+/// Builds the controller from the compiled-in profile. Reading the constant by name (not
+/// through a reference that might alias the application's static) lets the compiler copy it
+/// straight into the static: no ~1.7 KB snapshot of the `Config` on the boot stack.
 #[inline(never)]
+fn start_compiled_in(board: board::Active) {
+    start_controller(board, &embedded_config::CONFIG);
+}
+
+/// Builds the controller from a profile uploaded over the link (processor-in-the-loop), decoded
+/// in this frame (a static would cost its 1.7 KB of RAM for good); `Controller::new` checks it.
+#[inline(never)]
+fn start_uploaded(mut board: board::Active, bytes: &[u8], syst: &mut cortex_m::peripheral::SYST) {
+    #[cfg(feature = "board-qemu")]
+    if let Ok(config) = embedded_config::decode(bytes) {
+        board.boot_report(&config, syst);
+        start_controller(board, &config);
+        return;
+    }
+    let _ = (bytes, syst);
+    board.fail(board::HaltReason::Config)
+}
+
+/// Builds the controller and installs the application for the tick.
+#[inline(always)]
 fn start_controller(mut board: board::Active, config: &exo_control::Config) {
     let controller = match exo_control::Controller::new(config) {
         Ok(c) => c,
