@@ -10,6 +10,7 @@ mod design;
 mod exit;
 mod export;
 mod live;
+mod normative;
 mod out;
 mod output;
 mod plot;

@@ -26,6 +26,12 @@ pub struct Args {
     /// Exit with status 5 if a log is truncated or damaged (the review is printed anyway).
     #[arg(long)]
     pub strict: bool,
+    /// Print the run's figures beside normative human data instead (docs/validation.md).
+    #[arg(long)]
+    pub normative: bool,
+    /// With --normative: start of the steady-state window, s (default 5 s or a quarter of the run).
+    #[arg(long, requires = "normative", value_name = "S")]
+    pub from: Option<f64>,
 }
 
 fn load(path: &std::path::Path) -> anyhow::Result<Review> {
@@ -57,6 +63,9 @@ fn load(path: &std::path::Path) -> anyhow::Result<Review> {
 
 /// Runs `exo review`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if args.normative {
+        return crate::normative::run(&args.files, args.from, args.json);
+    }
     let reviews = args
         .files
         .iter()

@@ -88,6 +88,9 @@ pub struct Args {
     /// it; 0.2 lets a push the wrong way show as a fall or a stumble).
     #[arg(long, default_value_t = 1.0)]
     pub stabiliser: f32,
+    /// Walking speed of `walk`, m/s (0.8–1.4; cadence and step length follow it).
+    #[arg(long, default_value_t = exo_sim::scenario::DEFAULT_WALK_SPEED)]
+    pub speed: f32,
     /// A silent controller is declared hung after this long, ms (at least 1).
     #[arg(long, default_value_t = 250, value_parser = clap::value_parser!(u64).range(1..))]
     pub peer_timeout_ms: u64,
@@ -185,12 +188,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.stabiliser
         )));
     }
+    if !(args.speed.is_finite() && exo_sim::scenario::WALK_SPEEDS.contains(&args.speed)) {
+        return Err(usage(format_args!(
+            "--speed {} m/s is outside 0.8–1.4 m/s",
+            args.speed
+        )));
+    }
     let scenario = Scenario::named(
         &name,
         &ScenarioOptions {
             race,
             stairs,
             stabiliser: args.stabiliser,
+            speed: args.speed,
         },
     )
     .map_err(|e| usage(format_args!("{e}")))?;

@@ -20,6 +20,7 @@ mod event;
 pub mod foxglove;
 pub mod live;
 mod meta;
+pub mod normative;
 pub mod profile;
 mod proto;
 mod reader;

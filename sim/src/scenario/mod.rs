@@ -137,7 +137,15 @@ pub struct ScenarioOptions {
     /// Scale of the stabiliser's gains (1 = as declared; lower lets a wrong push show as a
     /// fall or a stumble).
     pub stabiliser: f32,
+    /// Walking speed of the `walk` scenario, m/s
+    /// ([`WALK_SPEEDS`]; cadence and step length follow it, [`Walk::at_speed`]).
+    pub speed: f32,
 }
+
+/// The walking speeds the wearer is built for, m/s: slow to fast adult walking.
+pub const WALK_SPEEDS: std::ops::RangeInclusive<f32> = 0.8..=1.4;
+/// The default walking speed, m/s: an adult's comfortable speed (Perry & Burnfield 2010).
+pub const DEFAULT_WALK_SPEED: f32 = 1.2;
 
 impl Default for ScenarioOptions {
     fn default() -> Self {
@@ -145,6 +153,7 @@ impl Default for ScenarioOptions {
             race: RaceMode::Assist,
             stairs: StairSpec::default(),
             stabiliser: 1.0,
+            speed: DEFAULT_WALK_SPEED,
         }
     }
 }
@@ -339,8 +348,14 @@ fn knee_swing_race(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
     s
 }
 
-fn walk(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
-    base("walk", Task::Walk, k, Motion::Walk(Walk::normal(k)), 20.0)
+fn walk(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
+    base(
+        "walk",
+        Task::Walk,
+        k,
+        Motion::Walk(Walk::at_speed(k, o.speed)),
+        20.0,
+    )
 }
 
 fn chair(k: &Kinematics) -> (f32, Block) {

@@ -89,6 +89,25 @@ impl Walk {
         }
     }
 
+    /// A walk at `speed` m/s (clamped to 0.8–1.4), with cadence and step length from the walk
+    /// ratio: adults keep step length / cadence nearly constant from slow to fast walking, at
+    /// ≈ 0.0063 m per step/min for a 1.75 m adult (Sekiya et al. 1997; Perry & Burnfield 2010
+    /// give 1.37 m/s at 113 steps/min, a ratio of 0.0064). So `cadence = √(60 v / ratio)`:
+    /// 0.8 m/s at 87 steps/min (0.55 m steps), 1.2 at 107 (0.67 m), 1.4 at 115 (0.73 m). The
+    /// heel lands 40 % of a step ahead of the pelvis, as in the 0.9 m/s walk.
+    pub fn at_speed(k: &Kinematics, speed: f32) -> Self {
+        const WALK_RATIO: f32 = 0.0063;
+        let speed = speed.clamp(0.8, 1.4);
+        let cadence = (60.0 * speed / WALK_RATIO).sqrt();
+        let step = WALK_RATIO * cadence;
+        Self {
+            period: 120.0 / cadence,
+            speed,
+            heel_ahead: 0.4 * step,
+            ..Self::normal(k)
+        }
+    }
+
     fn pelvis_x(&self, t: f32) -> f32 {
         self.speed * (t - self.start)
     }
