@@ -14,17 +14,29 @@ import exo_log
 
 CONTACT_N = 20.0
 MIN_STANCE = 100  # ticks
+MIN_SWING = 50  # ticks
 G = 9.81
 
 
 def runs(loaded):
-    """(start, end) of each loaded run that starts and ends inside the window."""
+    """(start, end, losses) of each stance: loaded runs, those less than MIN_SWING apart merged
+    (losses counts the merges), kept if at least MIN_STANCE long and inside the window."""
     x = np.concatenate(([0], loaded.astype(int), [0]))
     d = np.diff(x)
-    starts = np.flatnonzero(d == 1)
-    ends = np.flatnonzero(d == -1)
-    keep = (starts > 0) & (ends < len(loaded)) & (ends - starts >= MIN_STANCE)
-    return list(zip(starts[keep], ends[keep]))
+    starts = list(np.flatnonzero(d == 1))
+    ends = list(np.flatnonzero(d == -1))
+    merged = []
+    for a, b in zip(starts, ends):
+        if merged and a - merged[-1][1] < MIN_SWING:
+            merged[-1][1] = b
+            merged[-1][2] += 1
+        else:
+            merged.append([a, b, 0])
+    return [
+        (a, b, k)
+        for a, b, k in merged
+        if a > 0 and b < len(loaded) and b - a >= MIN_STANCE
+    ]
 
 
 def main(path, from_s):
@@ -63,7 +75,7 @@ def main(path, from_s):
         )
     p1, p2, v = [], [], []
     for leg in legs:
-        for a, b in st[leg]:
+        for a, b, _ in st[leg]:
             s = grf[leg][a:b] / bw
             h = len(s) // 2
             i1 = int(np.argmax(s[:h]))
@@ -74,12 +86,13 @@ def main(path, from_s):
     out["grf.first_peak"] = float(np.mean(p1))
     out["grf.valley"] = float(np.mean(v))
     out["grf.second_peak"] = float(np.mean(p2))
-    ends = {(leg, a): e for leg in legs for a, e in st[leg]}
+    ends = {(leg, a): e for leg in legs for a, e, _ in st[leg]}
     out["stance"] = float(np.mean([(ends[(l, a)] - a) / (b - a) for l, a, b in strides]))
+    out["contact_losses"] = float(np.mean([k for leg in legs for _, _, k in st[leg]]))
     out["double_support"] = float(
         np.mean((grf["left"] > CONTACT_N) & (grf["right"] > CONTACT_N))
     )
-    strikes = np.sort([a for leg in legs for a, _ in st[leg]])
+    strikes = np.sort([a for leg in legs for a, _, _ in st[leg]])
     out["cadence"] = 60.0 * (len(strikes) - 1) / ((strikes[-1] - strikes[0]) * 1e-3)
     x = col("pelvis_position.forward")
     ticks = col("tick")

@@ -88,9 +88,10 @@ pub struct Args {
     /// it; 0.2 lets a push the wrong way show as a fall or a stumble).
     #[arg(long, default_value_t = 1.0)]
     pub stabiliser: f32,
-    /// Walking speed of `walk`, m/s (0.8–1.4; cadence and step length follow it).
-    #[arg(long, default_value_t = exo_sim::scenario::DEFAULT_WALK_SPEED)]
-    pub speed: f32,
+    /// Walking speed of `walk`, m/s (0.8–1.4; cadence and step length follow it). Default: the
+    /// validated 0.9 m/s walk.
+    #[arg(long)]
+    pub speed: Option<f32>,
     /// A silent controller is declared hung after this long, ms (at least 1).
     #[arg(long, default_value_t = 250, value_parser = clap::value_parser!(u64).range(1..))]
     pub peer_timeout_ms: u64,
@@ -188,10 +189,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.stabiliser
         )));
     }
-    if !(args.speed.is_finite() && exo_sim::scenario::WALK_SPEEDS.contains(&args.speed)) {
+    if let Some(v) = args.speed
+        && !(v.is_finite() && exo_sim::scenario::WALK_SPEEDS.contains(&v))
+    {
         return Err(usage(format_args!(
-            "--speed {} m/s is outside 0.8–1.4 m/s",
-            args.speed
+            "--speed {v} m/s is outside 0.8–1.4 m/s"
         )));
     }
     let scenario = Scenario::named(

@@ -26,8 +26,9 @@
 //! (metadata `total_mass_kg`), since that is what loads the feet and the joints.
 //!
 //! A foot is loaded when its vertical force exceeds [`CONTACT_N`] (the usual force-plate
-//! threshold); a heel strike is the tick it becomes loaded, and a contact shorter than
-//! [`MIN_STANCE_S`] (a bounce) is not a stance.
+//! threshold); a heel strike is the tick it becomes loaded; a loss of contact shorter than
+//! [`MIN_SWING_S`] is chatter within the stance (counted: `contact_losses`), not a swing; and
+//! a contact shorter than [`MIN_STANCE_S`] (a bounce) is not a stance.
 
 use crate::LogContents;
 use exo_frames::TruthFrame;
@@ -37,6 +38,8 @@ use std::fmt;
 pub const CONTACT_N: f64 = 20.0;
 /// A contact shorter than this is a bounce, not a stance, s.
 pub const MIN_STANCE_S: f64 = 0.1;
+/// A loss of contact shorter than this is chatter within a stance, not a swing, s.
+pub const MIN_SWING_S: f64 = 0.05;
 /// Simulated time per truth frame, s.
 const DT: f64 = 1e-3;
 /// Gravity, m/s².
@@ -164,7 +167,7 @@ fn band(key: &str, task: &str) -> Option<Band> {
         ("knee.extensor_peak", "stand_up") => b(
             0.8,
             1.3,
-            "sit-to-stand: Schenkman et al. 1990, Yoshioka et al. 2007 (magnitude)",
+            "sit-to-stand: Schenkman et al. 1990, Yoshioka et al. 2009 (magnitude)",
         ),
         ("knee.extensor_peak", "stairs") => b(
             0.8,
@@ -188,28 +191,42 @@ fn band(key: &str, task: &str) -> Option<Band> {
     }
 }
 
-/// One foot's loaded stretches: `(start, end)` indices into the window, end exclusive, each at
-/// least [`MIN_STANCE_S`] long. A stretch cut by the window's start or end is left out.
-fn stances(grf: &[f64]) -> Vec<(usize, usize)> {
-    let min = (MIN_STANCE_S / DT).round() as usize;
-    let mut out = Vec::new();
+/// One foot's stances: `(start, end, losses)`, indices into the window (end exclusive), with
+/// the number of brief losses of contact (shorter than [`MIN_SWING_S`]) merged into it. A
+/// stance shorter than [`MIN_STANCE_S`] is a bounce and left out, as is one cut by the window's
+/// start or end.
+fn stances(grf: &[f64]) -> Vec<(usize, usize, usize)> {
+    let min_stance = (MIN_STANCE_S / DT).round() as usize;
+    let min_swing = (MIN_SWING_S / DT).round() as usize;
+    // Loaded runs, then runs separated by less than a swing merged.
+    let mut runs: Vec<(usize, usize, usize)> = Vec::new();
     let mut start: Option<usize> = None;
     for (i, &g) in grf.iter().enumerate() {
-        let loaded = g > CONTACT_N;
-        match (loaded, start) {
-            (true, None) if i > 0 => start = Some(i),
-            // Loaded at the window's first tick: its strike is outside the window.
-            (true, None) => start = Some(usize::MAX),
+        match (g > CONTACT_N, start) {
+            (true, None) => start = Some(i),
             (false, Some(s)) => {
-                if s != usize::MAX && i - s >= min {
-                    out.push((s, i));
+                match runs.last_mut() {
+                    Some(last) if s - last.1 < min_swing => {
+                        last.1 = i;
+                        last.2 += 1;
+                    }
+                    _ => runs.push((s, i, 0)),
                 }
                 start = None;
             }
             _ => {}
         }
     }
-    out
+    // A run still loaded at the window's end is cut (with the run it would merge into); so is
+    // one loaded at the window's first tick.
+    if let (Some(s), Some(last)) = (start, runs.last())
+        && s - last.1 < min_swing
+    {
+        runs.pop();
+    }
+    runs.into_iter()
+        .filter(|&(s, e, _)| s > 0 && e - s >= min_stance)
+        .collect()
 }
 
 fn mean(x: &[f64]) -> Option<f64> {
@@ -355,7 +372,7 @@ pub fn figures(log: &LogContents, from_s: Option<f64>) -> Result<Normative, Norm
     // Vertical ground reaction per stance.
     let (mut p1, mut p2, mut valley) = (Vec::new(), Vec::new(), Vec::new());
     for leg in 0..2 {
-        for &(a, b) in &stance_list[leg] {
+        for &(a, b, _) in &stance_list[leg] {
             let s = &grfs[leg][a..b];
             let h = s.len() / 2;
             let argmax = |r: std::ops::Range<usize>| {
@@ -402,6 +419,13 @@ pub fn figures(log: &LogContents, from_s: Option<f64>) -> Result<Normative, Norm
         "stance (share of the stride)",
         "",
         mean(&stance_share),
+    );
+    let losses: Vec<f64> = stance_list.iter().flatten().map(|s| s.2 as f64).collect();
+    push(
+        "contact_losses",
+        "brief losses of contact per stance",
+        "count",
+        mean(&losses),
     );
     let both = (0..n)
         .filter(|&i| grfs[0][i] > CONTACT_N && grfs[1][i] > CONTACT_N)

@@ -56,7 +56,13 @@ fn frame(k: u64) -> TruthFrame {
     let hip = if s > 0.0 { HIP * s } else { 0.5 * HIP * s };
     for leg in 0..2 {
         let st = stance(k, leg);
-        let g = st.map_or(0.0, |tau| shape(tau) * bw);
+        // One 5 ms loss of contact late in the left stance of 3.0 s: chatter, not a swing.
+        let chatter = leg == 0 && (3590..3595).contains(&k);
+        let g = if chatter {
+            0.0
+        } else {
+            st.map_or(0.0, |tau| shape(tau) * bw)
+        };
         let tau = st.unwrap_or(0.0);
         x.contact_heel[leg] = (g * (1.0 - tau)) as f32;
         x.contact_toe[leg] = (g * tau) as f32;
@@ -128,11 +134,18 @@ fn figures_of_a_hand_built_gait_are_those_it_was_built_with() {
     close("valley", f.value("grf.valley"), 0.8, 1e-5);
     close("second peak", f.value("grf.second_peak"), 1.2, 1e-5);
     close("stance", f.value("stance"), 0.6, 1e-9);
-    // Both feet loaded 100 ms after each strike from 2.5 to 9.5 s: 15 × 100 of 7800 ticks.
+    // Both feet loaded 100 ms after each strike from 2.5 to 9.5 s: 15 × 100 of 7800 ticks,
+    // less the 5 ticks of chatter.
     close(
         "double support",
         f.value("double_support"),
-        1500.0 / 7800.0,
+        1495.0 / 7800.0,
+        1e-9,
+    );
+    close(
+        "contact losses",
+        f.value("contact_losses"),
+        1.0 / 14.0,
         1e-9,
     );
     // 14 strikes from 2.5 to 9.0 s: 13 steps in 6.5 s.

@@ -137,15 +137,14 @@ pub struct ScenarioOptions {
     /// Scale of the stabiliser's gains (1 = as declared; lower lets a wrong push show as a
     /// fall or a stumble).
     pub stabiliser: f32,
-    /// Walking speed of the `walk` scenario, m/s
-    /// ([`WALK_SPEEDS`]; cadence and step length follow it, [`Walk::at_speed`]).
-    pub speed: f32,
+    /// Walking speed of the `walk` scenario, m/s ([`WALK_SPEEDS`]; cadence and step length
+    /// follow it, [`Walk::at_speed`]). `None`: the validated 0.9 m/s walk, [`Walk::normal`]
+    /// (the kinematic plan does not yet reach 1.2 m/s; docs/simulator.md, "Known limits").
+    pub speed: Option<f32>,
 }
 
-/// The walking speeds the wearer is built for, m/s: slow to fast adult walking.
+/// The walking speeds `--speed` accepts, m/s: slow to fast adult walking.
 pub const WALK_SPEEDS: std::ops::RangeInclusive<f32> = 0.8..=1.4;
-/// The default walking speed, m/s: an adult's comfortable speed (Perry & Burnfield 2010).
-pub const DEFAULT_WALK_SPEED: f32 = 1.2;
 
 impl Default for ScenarioOptions {
     fn default() -> Self {
@@ -153,7 +152,7 @@ impl Default for ScenarioOptions {
             race: RaceMode::Assist,
             stairs: StairSpec::default(),
             stabiliser: 1.0,
-            speed: DEFAULT_WALK_SPEED,
+            speed: None,
         }
     }
 }
@@ -349,13 +348,10 @@ fn knee_swing_race(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
 }
 
 fn walk(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
-    base(
-        "walk",
-        Task::Walk,
-        k,
-        Motion::Walk(Walk::at_speed(k, o.speed)),
-        20.0,
-    )
+    let w = o
+        .speed
+        .map_or_else(|| Walk::normal(k), |v| Walk::at_speed(k, v));
+    base("walk", Task::Walk, k, Motion::Walk(w), 20.0)
 }
 
 fn chair(k: &Kinematics) -> (f32, Block) {

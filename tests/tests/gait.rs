@@ -1,0 +1,33 @@
+//! The unassisted walk (the default 0.9 m/s walk) against normative gait (docs/validation.md):
+//! every figure of `exo review --normative` is printed; each one that meets its band is
+//! pinned to it. The others are reported in docs/simulator.md with their causes, not pinned
+//! (issue 10: a figure outside its band is never widened to pass).
+
+use exo_tests::run;
+
+const CONTROLLER: &str = env!("CARGO_BIN_EXE_exo-tests-controller");
+
+#[test]
+fn the_unassisted_walk_against_normative_gait() {
+    let walk = run(CONTROLLER, "gait-walk", "walk", false, 20.0, 0);
+    walk.result.as_ref().expect("the walk runs");
+    let f = exo_log::normative::figures(&walk.log, Some(5.0)).expect("figures");
+    println!("{f}");
+    assert!(
+        f.strides >= 20,
+        "a 15 s window of walking: {} strides",
+        f.strides
+    );
+    // The figures inside their bands today (measured 2026-12-18: 0.80 N m/kg, 109 steps/min,
+    // 4.2 % BW).
+    for key in ["hip.flexor_peak", "cadence", "stabiliser.mean_force"] {
+        let fig = f.get(key).expect("figure");
+        assert_eq!(
+            fig.within(),
+            Some(true),
+            "{key} = {:?} left its band {:?}",
+            fig.value,
+            fig.band
+        );
+    }
+}
