@@ -176,6 +176,16 @@ fn issue_11_usage_bad_input_and_output_errors_have_their_statuses() {
             2,
             "peer-timeout",
         ),
+        (
+            vec!["sim", "walk", "--speed", "2", "--out", s(&out)],
+            2,
+            "--speed 2 m/s is outside",
+        ),
+        (
+            vec!["review", "--normative", s(&semicolons), "--from", "-1"],
+            2,
+            "--from",
+        ),
         (vec!["sim", "no-such-scenario"], 2, "unknown scenario"),
         (
             vec![
