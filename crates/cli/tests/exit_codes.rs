@@ -182,7 +182,7 @@ fn issue_11_usage_bad_input_and_output_errors_have_their_statuses() {
             "--speed 2 m/s is outside",
         ),
         (
-            vec!["review", "--normative", s(&semicolons), "--from", "-1"],
+            vec!["review", "--normative", s(&semicolons), "--from=-1"],
             2,
             "--from",
         ),
