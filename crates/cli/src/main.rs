@@ -11,6 +11,7 @@ mod exit;
 mod export;
 mod faults;
 mod live;
+mod normative;
 mod out;
 mod output;
 mod plot;

@@ -88,6 +88,10 @@ pub struct Args {
     /// it; 0.2 lets a push the wrong way show as a fall or a stumble).
     #[arg(long, default_value_t = 1.0)]
     pub stabiliser: f32,
+    /// Walking speed of `walk`, m/s (0.8–1.4; cadence and step length follow it). Default: the
+    /// validated 0.9 m/s walk.
+    #[arg(long)]
+    pub speed: Option<f32>,
     /// A silent controller is declared hung after this long, ms (at least 1; default 250, or
     /// `EXO_PEER_TIMEOUT_MS` for machines so loaded that a healthy process can stall longer).
     #[arg(long, default_value_t = default_peer_timeout_ms(), value_parser = clap::value_parser!(u64).range(1..))]
@@ -192,12 +196,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.stabiliser
         )));
     }
+    if let Some(v) = args.speed
+        && !(v.is_finite() && exo_sim::scenario::WALK_SPEEDS.contains(&v))
+    {
+        return Err(usage(format_args!(
+            "--speed {v} m/s is outside 0.8–1.4 m/s"
+        )));
+    }
     let scenario = Scenario::named(
         &name,
         &ScenarioOptions {
             race,
             stairs,
             stabiliser: args.stabiliser,
+            speed: args.speed,
         },
     )
     .map_err(|e| usage(format_args!("{e}")))?;

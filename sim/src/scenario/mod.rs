@@ -137,7 +137,14 @@ pub struct ScenarioOptions {
     /// Scale of the stabiliser's gains (1 = as declared; lower lets a wrong push show as a
     /// fall or a stumble).
     pub stabiliser: f32,
+    /// Walking speed of the `walk` scenario, m/s ([`WALK_SPEEDS`]; cadence and step length
+    /// follow it, [`Walk::at_speed`]). `None`: the validated 0.9 m/s walk, [`Walk::normal`]
+    /// (the kinematic plan does not yet reach 1.2 m/s; docs/simulator.md, "Known limits").
+    pub speed: Option<f32>,
 }
+
+/// The walking speeds `--speed` accepts, m/s: slow to fast adult walking.
+pub const WALK_SPEEDS: std::ops::RangeInclusive<f32> = 0.8..=1.4;
 
 impl Default for ScenarioOptions {
     fn default() -> Self {
@@ -145,6 +152,7 @@ impl Default for ScenarioOptions {
             race: RaceMode::Assist,
             stairs: StairSpec::default(),
             stabiliser: 1.0,
+            speed: None,
         }
     }
 }
@@ -339,8 +347,11 @@ fn knee_swing_race(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
     s
 }
 
-fn walk(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
-    base("walk", Task::Walk, k, Motion::Walk(Walk::normal(k)), 20.0)
+fn walk(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
+    let w = o
+        .speed
+        .map_or_else(|| Walk::normal(k), |v| Walk::at_speed(k, v));
+    base("walk", Task::Walk, k, Motion::Walk(w), 20.0)
 }
 
 fn chair(k: &Kinematics) -> (f32, Block) {
