@@ -28,20 +28,21 @@ pub struct Args {
     pub strict: bool,
 }
 
+/// Reviews one file, streaming it (`review::review_file`: memory flat with its length).
 fn load(path: &std::path::Path) -> anyhow::Result<Review> {
-    let log = exo_log::read(path).with_context(|| format!("cannot review {}", path.display()))?;
-    if let Some(why) = &log.truncated {
+    let mut r =
+        review::review_file(path).with_context(|| format!("cannot review {}", path.display()))?;
+    if let Some(why) = &r.truncated {
         eprintln!(
             "exo review: warning: {} is incomplete; reviewing what was readable: {why}",
             path.display()
         );
     }
-    let mut r = review::review(&log);
     if r.messages.total() == 0 {
         return Err(anyhow!(
             "{}: no readable message, nothing to review{}",
             path.display(),
-            log.truncated
+            r.truncated
                 .as_ref()
                 .map(|t| format!(" ({t})"))
                 .unwrap_or_default()

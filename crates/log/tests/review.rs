@@ -250,3 +250,29 @@ fn an_empty_log_reviews_to_zeros_without_panicking() {
     assert!(r.swing_frequency_hz.values().all(Option::is_none));
     let _ = r.to_string();
 }
+
+#[test]
+fn the_streamed_review_of_a_file_equals_the_review_of_it_in_memory() {
+    // `review_file` reads the file in passes, with truth and torque frames interleaved as
+    // written; `review` replays the channels one after another. Same numbers, to the bit,
+    // for an intact file and for one with a damaged chunk in the middle (a gap).
+    let (path, log) = synthetic_log("streamed.mcap", 12_345, true);
+    let streamed = exo_log::review::review_file(&path).unwrap();
+    assert_eq!(streamed, review(&log));
+    assert!(!streamed.activation_nm.is_empty() && !streamed.swing_detail.is_empty());
+
+    let mut bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let c = &summary.chunk_indexes[summary.chunk_indexes.len() / 2];
+    bytes[(c.chunk_start_offset + c.chunk_length / 2) as usize] ^= 0xff;
+    let damaged = tmp("streamed-damaged.mcap");
+    std::fs::write(&damaged, &bytes).unwrap();
+    let streamed = exo_log::review::review_file(&damaged).unwrap();
+    assert_eq!(streamed.gaps.len(), 1, "{:?}", streamed.gaps);
+    assert_eq!(streamed, review(&read_bytes(&bytes).unwrap()));
+
+    // Nothing readable is an error, as for `read`.
+    let junk = tmp("streamed-junk.mcap");
+    std::fs::write(&junk, b"not a log at all").unwrap();
+    assert!(exo_log::review::review_file(&junk).is_err());
+}

@@ -27,25 +27,54 @@ pub fn mean_abs(samples: &[f64]) -> Option<f64> {
 
 /// The running RMS angular velocity of seed 002 eq (23),
 /// Ω_h(t) = sqrt((1/T) ∫_{t−T}^{t} θ̇(τ)² dτ), for every sample whose window of `window`
-/// samples is complete (the first `window − 1` samples have none). The window sum slides, and
-/// is recomputed from scratch every window length so rounding cannot accumulate.
+/// samples is complete (the first `window − 1` samples have none). See [`RunningRms`].
 pub fn running_rms(velocity: &[f64], window: usize) -> Vec<f64> {
-    let window = window.max(1);
-    if velocity.len() < window {
-        return Vec::new();
-    }
-    let mut out = Vec::with_capacity(velocity.len() + 1 - window);
-    let mut sum: f64 = velocity[..window].iter().map(|v| v * v).sum();
-    out.push((sum / window as f64).max(0.0).sqrt());
-    for i in window..velocity.len() {
-        if (i - window + 1).is_multiple_of(window) {
-            sum = velocity[i + 1 - window..=i].iter().map(|v| v * v).sum();
-        } else {
-            sum += velocity[i] * velocity[i] - velocity[i - window] * velocity[i - window];
+    let mut rms = RunningRms::new(window);
+    velocity.iter().filter_map(|&v| rms.push(v)).collect()
+}
+
+/// Ω_h of eq (23) one sample at a time, holding only the last window: the window sum slides,
+/// and is recomputed from scratch every window length so rounding cannot accumulate.
+#[derive(Clone, Debug)]
+pub struct RunningRms {
+    window: Vec<f64>,
+    seen: usize,
+    sum: f64,
+}
+
+impl RunningRms {
+    /// A window of `window` samples (at least 1).
+    pub fn new(window: usize) -> Self {
+        RunningRms {
+            window: vec![0.0; window.max(1)],
+            seen: 0,
+            sum: 0.0,
         }
-        out.push((sum / window as f64).max(0.0).sqrt());
     }
-    out
+
+    /// Takes the next sample; Ω_h at it once the window is complete.
+    pub fn push(&mut self, v: f64) -> Option<f64> {
+        let w = self.window.len();
+        let i = self.seen;
+        self.seen += 1;
+        let slot = i % w;
+        let oldest = self.window[slot];
+        self.window[slot] = v;
+        if i + 1 < w {
+            self.sum += v * v;
+            return None;
+        }
+        if i + 1 == w {
+            self.sum += v * v;
+        } else if (i + 1 - w).is_multiple_of(w) {
+            // Oldest first, as the samples came.
+            let (newer, older) = self.window.split_at(slot + 1);
+            self.sum = older.iter().chain(newer).map(|v| v * v).sum();
+        } else {
+            self.sum += v * v - oldest * oldest;
+        }
+        Some((self.sum / w as f64).max(0.0).sqrt())
+    }
 }
 
 /// Summary of Ω_h over a run.
@@ -60,23 +89,76 @@ pub struct OmegaSummary {
     pub max_rad_s: f64,
 }
 
+/// Samples in the window of eq (23), T = 0.15 s.
+fn omega_window() -> usize {
+    (OMEGA_WINDOW_S * SAMPLE_RATE_HZ).round() as usize
+}
+
 /// Ω_h (eq (23), T = 0.15 s) summarised; `None` if the run is shorter than one window.
 /// `steady_from` is the first sample of the steady state.
 pub fn omega_summary(velocity: &[f64], steady_from: usize) -> Option<OmegaSummary> {
-    let window = (OMEGA_WINDOW_S * SAMPLE_RATE_HZ).round() as usize;
-    let omega = running_rms(velocity, window);
-    if omega.is_empty() {
-        return None;
+    let mut acc = OmegaAccumulator::new(velocity.len(), steady_from);
+    for &v in velocity {
+        acc.push(v);
     }
-    let mean = omega.iter().sum::<f64>() / omega.len() as f64;
-    // omega[k] belongs to sample k + window − 1.
-    let first = steady_from.saturating_sub(window - 1).min(omega.len() - 1);
-    let steady = &omega[first..];
-    Some(OmegaSummary {
-        mean_rad_s: mean,
-        steady_state_rad_s: steady.iter().sum::<f64>() / steady.len() as f64,
-        max_rad_s: omega.iter().copied().fold(0.0, f64::max),
-    })
+    acc.finish()
+}
+
+/// [`omega_summary`] one sample at a time, for a series of `len` samples known in advance.
+#[derive(Clone, Debug)]
+pub struct OmegaAccumulator {
+    rms: RunningRms,
+    first_steady: usize,
+    k: usize,
+    sum: f64,
+    steady_sum: f64,
+    steady_n: usize,
+    max: f64,
+}
+
+impl OmegaAccumulator {
+    /// For a series of `len` samples whose steady state starts at sample `steady_from`.
+    pub fn new(len: usize, steady_from: usize) -> Self {
+        let window = omega_window();
+        // Ω_h value k belongs to sample k + window − 1.
+        let values = (len + 1).saturating_sub(window);
+        OmegaAccumulator {
+            rms: RunningRms::new(window),
+            first_steady: steady_from
+                .saturating_sub(window - 1)
+                .min(values.saturating_sub(1)),
+            k: 0,
+            sum: 0.0,
+            steady_sum: 0.0,
+            steady_n: 0,
+            max: 0.0,
+        }
+    }
+
+    /// Takes the next velocity sample.
+    pub fn push(&mut self, v: f64) {
+        if let Some(omega) = self.rms.push(v) {
+            self.sum += omega;
+            if self.k >= self.first_steady {
+                self.steady_sum += omega;
+                self.steady_n += 1;
+            }
+            self.max = self.max.max(omega);
+            self.k += 1;
+        }
+    }
+
+    /// The summary; `None` if the series was shorter than one window.
+    pub fn finish(&self) -> Option<OmegaSummary> {
+        if self.k == 0 {
+            return None;
+        }
+        Some(OmegaSummary {
+            mean_rad_s: self.sum / self.k as f64,
+            steady_state_rad_s: self.steady_sum / self.steady_n.max(1) as f64,
+            max_rad_s: self.max,
+        })
+    }
 }
 
 /// A steady swing.
@@ -97,46 +179,118 @@ pub struct Swing {
 /// the angle went below −h, h = 25 % of the amplitude, so sensor noise cannot add crossings),
 /// each crossing time interpolated between samples: f = (crossings − 1) / (t_last − t_first).
 /// `None` when the swing is smaller than [`MIN_SWING_AMPLITUDE_RAD`] or shows fewer than two
-/// whole cycles.
+/// whole cycles. Two passes: [`SwingLevel`] (mean and amplitude), then [`SwingCrossings`].
 pub fn swing_frequency(time_s: &[f64], angle: &[f64]) -> Option<Swing> {
     let n = time_s.len().min(angle.len());
-    if n < 3 {
-        return None;
+    let mut level = SwingLevel::default();
+    for &x in &angle[..n] {
+        level.push(x);
     }
-    let (t, x) = (&time_s[..n], &angle[..n]);
-    let mean = x.iter().sum::<f64>() / n as f64;
-    let rms = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
-    let amplitude = std::f64::consts::SQRT_2 * rms;
-    if amplitude.is_nan() || amplitude < MIN_SWING_AMPLITUDE_RAD {
-        return None;
+    let mut crossings = level.crossings()?;
+    for (&t, &x) in time_s[..n].iter().zip(&angle[..n]) {
+        crossings.push(t, x);
     }
-    let h = SWING_HYSTERESIS * amplitude;
-    let mut armed = false;
-    let mut crossings: Vec<f64> = Vec::new();
-    for i in 0..n {
-        let xi = x[i] - mean;
-        if xi < -h {
-            armed = true;
-        } else if armed && xi >= 0.0 && i > 0 {
-            let xp = x[i - 1] - mean;
-            let frac = if xi > xp { -xp / (xi - xp) } else { 0.0 };
-            crossings.push(t[i - 1] + frac.clamp(0.0, 1.0) * (t[i] - t[i - 1]));
-            armed = false;
+    crossings.finish()
+}
+
+/// First pass of [`swing_frequency`]: the mean and the RMS about it, from sums shifted by the
+/// first sample (so an offset large against the swing costs no precision).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SwingLevel {
+    n: usize,
+    shift: f64,
+    sum: f64,
+    sum_sq: f64,
+}
+
+impl SwingLevel {
+    /// Takes the next angle sample.
+    pub fn push(&mut self, x: f64) {
+        if self.n == 0 {
+            self.shift = x;
         }
+        let d = x - self.shift;
+        self.n += 1;
+        self.sum += d;
+        self.sum_sq += d * d;
     }
-    let cycles = crossings.len().checked_sub(1)?;
-    if cycles < 2 {
-        return None;
+
+    /// The detector for the second pass; `None` with fewer than 3 samples or a swing smaller
+    /// than [`MIN_SWING_AMPLITUDE_RAD`].
+    pub fn crossings(&self) -> Option<SwingCrossings> {
+        if self.n < 3 {
+            return None;
+        }
+        let n = self.n as f64;
+        let mean_d = self.sum / n;
+        let rms = (self.sum_sq / n - mean_d * mean_d).max(0.0).sqrt();
+        let amplitude = std::f64::consts::SQRT_2 * rms;
+        if amplitude.is_nan() || amplitude < MIN_SWING_AMPLITUDE_RAD {
+            return None;
+        }
+        Some(SwingCrossings {
+            mean: self.shift + mean_d,
+            h: SWING_HYSTERESIS * amplitude,
+            amplitude,
+            armed: false,
+            prev: None,
+            first: None,
+            last: 0.0,
+            count: 0,
+        })
     }
-    let span = crossings[cycles] - crossings[0];
-    if span.is_nan() || span <= 0.0 {
-        return None;
+}
+
+/// Second pass of [`swing_frequency`]: the upward crossings, one sample at a time.
+#[derive(Clone, Copy, Debug)]
+pub struct SwingCrossings {
+    mean: f64,
+    h: f64,
+    amplitude: f64,
+    armed: bool,
+    prev: Option<(f64, f64)>,
+    first: Option<f64>,
+    last: f64,
+    count: usize,
+}
+
+impl SwingCrossings {
+    /// Takes the next sample, time `t` s and angle `x` rad.
+    pub fn push(&mut self, t: f64, x: f64) {
+        let xi = x - self.mean;
+        if xi < -self.h {
+            self.armed = true;
+        } else if self.armed
+            && xi >= 0.0
+            && let Some((tp, x_prev)) = self.prev
+        {
+            let xp = x_prev - self.mean;
+            let frac = if xi > xp { -xp / (xi - xp) } else { 0.0 };
+            let crossing = tp + frac.clamp(0.0, 1.0) * (t - tp);
+            self.first.get_or_insert(crossing);
+            self.last = crossing;
+            self.count += 1;
+            self.armed = false;
+        }
+        self.prev = Some((t, x));
     }
-    Some(Swing {
-        frequency_hz: cycles as f64 / span,
-        amplitude_rad: amplitude,
-        cycles,
-    })
+
+    /// The swing; `None` under two whole cycles.
+    pub fn finish(&self) -> Option<Swing> {
+        let cycles = self.count.checked_sub(1)?;
+        if cycles < 2 {
+            return None;
+        }
+        let span = self.last - self.first?;
+        if span.is_nan() || span <= 0.0 {
+            return None;
+        }
+        Some(Swing {
+            frequency_hz: cycles as f64 / span,
+            amplitude_rad: self.amplitude,
+            cycles,
+        })
+    }
 }
 
 #[cfg(test)]

@@ -8,17 +8,19 @@
 
 mod compare;
 pub mod metrics;
+mod passes;
 mod report;
 
 pub use compare::{ActivationDelta, Comparison, Delta, Differences, compare};
 
-use crate::derive_events;
-use crate::event::Event;
-use crate::reader::LogContents;
+use crate::error::LogError;
+use crate::reader::{LogContents, Message, StreamSummary};
 use crate::writer::ChannelCounts;
-use exo_frames::{JOINTS, Joint, LEGS, Leg, Phase, TorqueFrame};
+use exo_frames::{Joint, Phase};
 use metrics::{OmegaSummary, Swing};
-use std::collections::{BTreeMap, HashMap};
+use passes::{Census, Passes, SeriesPass};
+use std::collections::BTreeMap;
+use std::path::Path;
 
 /// Lockstep misses listed one by one (all are counted).
 pub const MAX_LISTED_MISSES: usize = 20;
@@ -101,25 +103,6 @@ impl std::fmt::Display for Gap {
             self.seconds_lost
         )
     }
-}
-
-/// The gaps of a sorted tick series.
-fn gaps_of(ticks: &[u64]) -> Vec<Gap> {
-    ticks
-        .windows(2)
-        .filter(|w| w[1] > w[0] + 1)
-        .map(|w| Gap {
-            after_tick: w[0],
-            next_tick: w[1],
-            ticks_lost: w[1] - w[0] - 1,
-            seconds_lost: (w[1] - w[0] - 1) as f64 / metrics::SAMPLE_RATE_HZ,
-        })
-        .collect()
-}
-
-/// True if some gap lies between ticks `a` and `b` (`a` < `b`).
-fn across_gap(gaps: &[Gap], a: u64, b: u64) -> bool {
-    gaps.iter().any(|g| g.after_tick >= a && g.next_tick <= b)
 }
 
 /// Activation level of seed 000 eq (1), A = (1/T_p) ∫_{t_s}^{t_s+T_p} E(t) dt, with the muscle
@@ -209,67 +192,89 @@ pub struct Review {
     pub notes: Vec<String>,
 }
 
-/// Reviews one log.
+/// Reviews one log held in memory. For a file, [`review_file`] streams it instead.
 pub fn review(log: &LogContents) -> Review {
+    review_passes(&mut InMemory(log)).unwrap_or_else(|e| match e {})
+}
+
+/// Reviews a log file in three passes over it ([`passes`]), so memory stays flat with its
+/// length. A file with nothing readable is an error, as for [`crate::read`]; a truncated or
+/// damaged one is reviewed as far as it reads, with [`Review::truncated`] saying what was not.
+pub fn review_file(path: &Path) -> Result<Review, LogError> {
+    review_passes(&mut OnDisk(path))
+}
+
+struct InMemory<'a>(&'a LogContents);
+
+impl Passes for InMemory<'_> {
+    type Error = std::convert::Infallible;
+
+    fn pass(&mut self, sink: &mut dyn FnMut(&Message)) -> Result<StreamSummary, Self::Error> {
+        let log = self.0;
+        // Channel by channel: every pass is indifferent to how channels interleave.
+        log.sensors.iter().for_each(|f| sink(&Message::Sensor(*f)));
+        log.torques.iter().for_each(|f| sink(&Message::Torque(*f)));
+        log.diagnostics
+            .iter()
+            .for_each(|f| sink(&Message::Diagnostics(*f)));
+        log.truths.iter().for_each(|f| sink(&Message::Truth(*f)));
+        log.events
+            .iter()
+            .for_each(|e| sink(&Message::Event(e.clone())));
+        if let Some(u) = &log.robot_description {
+            sink(&Message::RobotDescription(u.clone()));
+        }
+        Ok(StreamSummary {
+            metadata: log.metadata.clone(),
+            start_unix_ns: log.start_unix_ns,
+            profile: log.profile.clone(),
+            viewer_messages: log.viewer_messages,
+            other_messages: log.other_messages,
+            truncated: log.truncated.clone(),
+        })
+    }
+}
+
+struct OnDisk<'a>(&'a Path);
+
+impl Passes for OnDisk<'_> {
+    type Error = LogError;
+
+    fn pass(&mut self, sink: &mut dyn FnMut(&Message)) -> Result<StreamSummary, LogError> {
+        crate::stream(self.0, &mut |m| sink(&m))
+    }
+}
+
+fn review_passes<P: Passes>(log: &mut P) -> Result<Review, P::Error> {
     let mut notes = Vec::new();
-    let messages = ChannelCounts {
-        sensor: log.sensors.len() as u64,
-        torque: log.torques.len() as u64,
-        diagnostics: log.diagnostics.len() as u64,
-        truth: log.truths.len() as u64,
-        events: log.events.len() as u64,
-        robot_description: u64::from(log.robot_description.is_some()),
-        ..ChannelCounts::default()
-    };
-    // The run's length is that of its primary channel: the sensor frames (one per tick of the
-    // loop), else truth, torque, diagnostics. Channels can be offset by a tick (a controller
-    // that stamps its own tick), which must not lengthen the run.
-    let primary: Vec<u64> = if !log.sensors.is_empty() {
-        log.sensors.iter().map(|f| f.tick).collect()
-    } else if !log.truths.is_empty() {
-        log.truths.iter().map(|f| f.tick).collect()
-    } else if !log.torques.is_empty() {
-        log.torques.iter().map(|f| f.tick).collect()
-    } else {
-        log.diagnostics.iter().map(|f| f.tick).collect()
-    };
-    let first_tick = primary.iter().copied().min();
-    let last_tick = primary.iter().copied().max();
+    let mut census = Census::default();
+    let summary = log.pass(&mut |m| census.take(m))?;
+    let first_tick = census.first_tick();
+    let last_tick = census.last_tick();
     let ticks = match (first_tick, last_tick) {
         (Some(a), Some(b)) => b - a + 1,
         _ => 0,
     };
-
-    let mut sorted = primary.clone();
-    sorted.sort_unstable();
-    sorted.dedup();
-    let gaps = gaps_of(&sorted);
+    let gaps = census.gaps();
     let lost_s = gaps.iter().map(|g| g.seconds_lost).sum();
-    let (faults, phase_transitions) = faults_and_transitions(&log.torques, &gaps);
-    let misses: Vec<LockstepMissEntry> = log
-        .events
-        .iter()
-        .filter_map(|e| match e {
-            Event::LockstepMiss {
-                tick,
-                expected_seq,
-                got_seq,
-                reason,
-            } => Some(LockstepMissEntry {
-                tick: *tick,
-                expected_seq: *expected_seq,
-                got_seq: *got_seq,
-                reason: reason.clone(),
-            }),
-            _ => None,
-        })
-        .collect();
+    let phase_transitions = census.phase_transitions(&gaps);
+    let phase_timeline = census.phase_timeline(&gaps);
 
-    // Sample series.
-    let series = Series::from_log(log, &mut notes);
-    let steady_from = series.len / 2;
-    let steady_state_from_tick = series.ticks.get(steady_from).copied();
+    let plan = census.plan();
+    if !plan.has_angle() {
+        notes.push("no truth or sensor frames: no joint metrics".into());
+    }
+    let mut series = SeriesPass::new(plan);
+    if plan.len > 0 {
+        log.pass(&mut |m| series.take(m))?;
+    }
+    series.notes(&mut notes);
+    let mut swing = series.swing_pass();
+    if swing.needed() {
+        log.pass(&mut |m| swing.take(m))?;
+    }
 
+    let effort = series.effort();
     let mut effort_nm = BTreeMap::new();
     let mut omega = BTreeMap::new();
     let mut omega_detail = BTreeMap::new();
@@ -277,35 +282,26 @@ pub fn review(log: &LogContents) -> Review {
     let mut swing_detail = BTreeMap::new();
     for j in Joint::ALL {
         let name = j.name().to_string();
-        if let Some(tm) = &series.muscle
-            && let Some(e) = metrics::mean_abs(&tm[j as usize])
-        {
-            effort_nm.insert(name.clone(), e);
+        if let Some(e) = effort {
+            effort_nm.insert(name.clone(), e[j as usize]);
         }
-        if let Some(v) = &series.velocity
-            && let Some(s) = metrics::omega_summary(&v[j as usize], steady_from)
-        {
+        if let Some(s) = series.omega(j as usize) {
             omega.insert(name.clone(), s.steady_state_rad_s);
             omega_detail.insert(name.clone(), s);
         }
-        let swing = series.angle.as_ref().and_then(|a| {
-            let from = steady_from.min(series.time_s.len());
-            metrics::swing_frequency(&series.time_s[from..], &a[j as usize][from..])
-        });
-        swing_hz.insert(name.clone(), swing.map(|s| s.frequency_hz));
-        if let Some(s) = swing {
+        let s = swing.crossings[j as usize].and_then(|c| c.finish());
+        swing_hz.insert(name.clone(), s.map(|s| s.frequency_hz));
+        if let Some(s) = s {
             swing_detail.insert(name, s);
         }
     }
-    if series.muscle.is_none() {
+    if !plan.has_muscle() {
         notes.push(
             "no simulator truth: wearer effort and activation levels are not available".into(),
         );
     }
-
-    let activation_nm = activation(log, &series);
-    let meta = log.metadata.as_ref();
-    Review {
+    let meta = summary.metadata.as_ref();
+    Ok(Review {
         file: None,
         scenario: meta.map(|m| m.scenario.clone()),
         assist: meta.map(|m| m.assist),
@@ -314,279 +310,27 @@ pub fn review(log: &LogContents) -> Review {
         first_tick,
         last_tick,
         duration_s: ticks as f64 / metrics::SAMPLE_RATE_HZ,
-        messages,
-        truncated: log.truncated.clone(),
-        phase_timeline: phase_timeline(&log.torques, &gaps),
+        messages: census.counts,
+        truncated: summary.truncated.clone(),
+        phase_timeline,
         gaps,
         lost_s,
-        faults,
-        lockstep_misses: misses.len() as u64,
-        lockstep_miss_list: misses.into_iter().take(MAX_LISTED_MISSES).collect(),
+        faults: std::mem::take(&mut census.faults),
+        lockstep_misses: census.lockstep_misses,
+        lockstep_miss_list: std::mem::take(&mut census.miss_list),
         phase_transitions,
         effort_nm,
-        activation_nm,
+        activation_nm: series.activation(),
         rms_angular_velocity: omega,
         rms_angular_velocity_detail: omega_detail,
         swing_frequency_hz: swing_hz,
         swing_detail,
-        steady_state_from_tick,
-        sources: series.sources.clone(),
+        steady_state_from_tick: series.steady_state_from_tick,
+        sources: plan.sources(),
         notes,
-    }
+    })
 }
 
-fn phase_name(code: u8) -> String {
+pub(crate) fn phase_name(code: u8) -> String {
     Phase::from_code(code).map_or_else(|| format!("unknown_{code}"), |p| p.name().to_string())
-}
-
-fn faults_and_transitions(
-    torques: &[TorqueFrame],
-    gaps: &[Gap],
-) -> (BTreeMap<String, FaultSummary>, Vec<PhaseTransitionEntry>) {
-    let mut faults: BTreeMap<String, FaultSummary> = BTreeMap::new();
-    let mut transitions = Vec::new();
-    let mut prev: Option<&TorqueFrame> = None;
-    for f in torques {
-        for fault in f.fault_flags().iter() {
-            let e = faults
-                .entry(fault.name().to_string())
-                .or_insert(FaultSummary {
-                    ticks: 0,
-                    onsets: 0,
-                    first_tick: f.tick,
-                });
-            e.ticks += 1;
-        }
-        let gap = prev.is_some_and(|p| p.tick < f.tick && across_gap(gaps, p.tick, f.tick));
-        for ev in derive_events(prev, f) {
-            match ev {
-                // Its tick is unknown: somewhere in the gap.
-                Event::PhaseTransition { .. } if gap => {}
-                Event::PhaseTransition {
-                    tick,
-                    leg,
-                    from,
-                    to,
-                } => transitions.push(PhaseTransitionEntry {
-                    tick,
-                    leg: leg.name().to_string(),
-                    from: from.name().to_string(),
-                    to: to.name().to_string(),
-                }),
-                Event::Fault { faults: new, .. } => {
-                    for fault in new.iter() {
-                        if let Some(e) = faults.get_mut(fault.name()) {
-                            e.onsets += 1;
-                        }
-                    }
-                }
-                _ => {}
-            }
-        }
-        prev = Some(f);
-    }
-    (faults, transitions)
-}
-
-fn phase_timeline(torques: &[TorqueFrame], gaps: &[Gap]) -> BTreeMap<String, Vec<PhaseSegment>> {
-    let mut out = BTreeMap::new();
-    for leg in Leg::ALL {
-        let mut segs: Vec<PhaseSegment> = Vec::new();
-        let mut cur: Option<(u8, u64, u64)> = None;
-        for f in torques {
-            let code = f.phase[leg as usize];
-            match cur {
-                Some((c, start, end))
-                    if c == code && !(end < f.tick && across_gap(gaps, end, f.tick)) =>
-                {
-                    cur = Some((c, start, f.tick))
-                }
-                _ => {
-                    if let Some((c, s, e)) = cur {
-                        segs.push(segment(c, s, e));
-                    }
-                    cur = Some((code, f.tick, f.tick));
-                }
-            }
-        }
-        if let Some((c, s, e)) = cur {
-            segs.push(segment(c, s, e));
-        }
-        out.insert(leg.name().to_string(), segs);
-    }
-    out
-}
-
-fn segment(code: u8, start: u64, end: u64) -> PhaseSegment {
-    PhaseSegment {
-        phase: phase_name(code),
-        start_tick: start,
-        end_tick: end,
-        duration_s: (end.saturating_sub(start) + 1) as f64 / metrics::SAMPLE_RATE_HZ,
-    }
-}
-
-/// The per-joint sample series the metrics use, one sample per tick of the chosen channel.
-#[derive(Debug, Default)]
-struct Series {
-    len: usize,
-    ticks: Vec<u64>,
-    seqs: Vec<u64>,
-    time_s: Vec<f64>,
-    angle: Option<[Vec<f64>; JOINTS]>,
-    velocity: Option<[Vec<f64>; JOINTS]>,
-    muscle: Option<[Vec<f64>; JOINTS]>,
-    sources: Sources,
-}
-
-fn columns<T>(frames: &[T], get: impl Fn(&T) -> [f32; JOINTS]) -> [Vec<f64>; JOINTS] {
-    let mut cols: [Vec<f64>; JOINTS] = Default::default();
-    for f in frames {
-        for (c, v) in cols.iter_mut().zip(get(f)) {
-            c.push(f64::from(v));
-        }
-    }
-    cols
-}
-
-/// Replaces non-finite samples by the previous finite one (0 before any), counting them, so
-/// one bad sample cannot turn a whole metric into NaN.
-fn patch_non_finite(cols: &mut [Vec<f64>; JOINTS], what: &str, notes: &mut Vec<String>) {
-    let mut bad = 0usize;
-    for c in cols.iter_mut() {
-        let mut last = 0.0;
-        for v in c.iter_mut() {
-            if v.is_finite() {
-                last = *v;
-            } else {
-                *v = last;
-                bad += 1;
-            }
-        }
-    }
-    if bad > 0 {
-        notes.push(format!(
-            "{bad} non-finite {what} samples were replaced by the previous value"
-        ));
-    }
-}
-
-impl Series {
-    fn from_log(log: &LogContents, notes: &mut Vec<String>) -> Series {
-        let mut s = Series::default();
-        if !log.truths.is_empty() {
-            let t = &log.truths;
-            s.len = t.len();
-            s.ticks = t.iter().map(|f| f.tick).collect();
-            s.seqs = t.iter().map(|f| f.seq).collect();
-            s.angle = Some(columns(t, |f| f.angle));
-            s.velocity = Some(columns(t, |f| f.velocity));
-            s.muscle = Some(columns(t, |f| f.muscle_torque));
-            s.sources = Sources {
-                angle: Some("truth".into()),
-                velocity: Some("truth".into()),
-                muscle_torque: Some("truth".into()),
-            };
-        } else if !log.sensors.is_empty() {
-            let t = &log.sensors;
-            s.len = t.len();
-            s.ticks = t.iter().map(|f| f.tick).collect();
-            s.seqs = t.iter().map(|f| f.seq).collect();
-            s.angle = Some(columns(t, |f| f.angle));
-            s.sources.angle = Some("sensor".into());
-            // The controller's velocity (measured or estimated) is the better one when logged
-            // for the same ticks.
-            if log.diagnostics.len() == t.len() {
-                s.velocity = Some(columns(&log.diagnostics, |f| f.velocity));
-                s.sources.velocity = Some("diagnostics".into());
-            } else {
-                s.velocity = Some(columns(t, |f| f.velocity));
-                s.sources.velocity = Some("sensor".into());
-            }
-        } else {
-            notes.push("no truth or sensor frames: no joint metrics".into());
-        }
-        s.time_s = s
-            .ticks
-            .iter()
-            .map(|&k| k as f64 / metrics::SAMPLE_RATE_HZ)
-            .collect();
-        for (cols, what) in [
-            (&mut s.angle, "angle"),
-            (&mut s.velocity, "velocity"),
-            (&mut s.muscle, "muscle torque"),
-        ] {
-            if let Some(c) = cols {
-                patch_non_finite(c, what, notes);
-            }
-        }
-        s
-    }
-}
-
-/// Activation levels per leg and phase (see [`ActivationEntry`]). Truth samples are matched to
-/// the phase of the torque frame answering the same sensor `seq`.
-fn activation(log: &LogContents, series: &Series) -> Vec<ActivationEntry> {
-    let Some(muscle) = &series.muscle else {
-        return Vec::new();
-    };
-    let phase_of: HashMap<u64, [u8; LEGS]> = log.torques.iter().map(|f| (f.seq, f.phase)).collect();
-    if phase_of.is_empty() {
-        return Vec::new();
-    }
-    let mut out = Vec::new();
-    for leg in Leg::ALL {
-        let joints = [leg.hip(), leg.knee()];
-        // (phase code) -> (occurrences, total duration samples, per-joint sum of occurrence means)
-        let mut acc: BTreeMap<u8, (u64, u64, [f64; 2])> = BTreeMap::new();
-        let mut run: Option<(u8, u64, [f64; 2])> = None;
-        let close = |run: &mut Option<(u8, u64, [f64; 2])>,
-                     acc: &mut BTreeMap<u8, (u64, u64, [f64; 2])>| {
-            if let Some((code, n, sums)) = run.take()
-                && n > 0
-            {
-                let e = acc.entry(code).or_insert((0, 0, [0.0; 2]));
-                e.0 += 1;
-                e.1 += n;
-                for (total, sum) in e.2.iter_mut().zip(sums) {
-                    *total += sum / n as f64;
-                }
-            }
-        };
-        for (i, seq) in series.seqs.iter().enumerate() {
-            let Some(phases) = phase_of.get(seq) else {
-                close(&mut run, &mut acc);
-                continue;
-            };
-            // An occurrence does not go on across missing ticks.
-            if i > 0 && series.ticks[i] > series.ticks[i - 1] + 1 {
-                close(&mut run, &mut acc);
-            }
-            let code = phases[leg as usize];
-            if run.as_ref().is_some_and(|r| r.0 != code) {
-                close(&mut run, &mut acc);
-            }
-            let r = run.get_or_insert((code, 0, [0.0; 2]));
-            r.1 += 1;
-            for (k, j) in joints.iter().enumerate() {
-                r.2[k] += muscle[*j as usize][i].abs();
-            }
-        }
-        close(&mut run, &mut acc);
-        // Phases in code order: the seeds' sequence order.
-        for (code, (occ, samples, sums)) in acc {
-            out.push(ActivationEntry {
-                leg: leg.name().to_string(),
-                phase: phase_name(code),
-                occurrences: occ,
-                mean_duration_s: samples as f64 / occ as f64 / metrics::SAMPLE_RATE_HZ,
-                joints: joints
-                    .iter()
-                    .zip(sums)
-                    .map(|(j, s)| (j.name().to_string(), s / occ as f64))
-                    .collect(),
-            });
-        }
-    }
-    out
 }
