@@ -36,7 +36,9 @@ pub use meta::{LOG_FORMAT_VERSION, RunMetadata};
 pub use profile::LogProfile;
 pub use proto::{Cell, DecodeError, ToCells};
 pub use reader::{LogContents, Message, StreamSummary, read, read_bytes, stream, stream_from};
-pub use writer::{ChannelCounts, LogOptions, LogStats, LogWriter, MessageTap, QUEUE_CAPACITY};
+pub use writer::{
+    CHUNK_SIZE, ChannelCounts, LogOptions, LogStats, LogWriter, MessageTap, QUEUE_CAPACITY,
+};
 
 /// Duration of one controller tick in nanoseconds: the log time of a message is `tick × TICK_NS`
 /// (simulated time, so two runs of the same scenario give the same file).

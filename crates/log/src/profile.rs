@@ -61,36 +61,17 @@ impl LogProfile {
         }
     }
 
-    /// zstd level of the chunks: the most compression the logger thread affords while sharing
-    /// the two cores with the simulator and the controller at up to 20× real time
-    /// (docs/log-format.md "Profiles and size" has the measurements).
+    /// zstd level of the chunks. Full: 1, measured here 25 % less logger CPU than level 3 for
+    /// a 7 % larger file, because the logger shares two cores with the simulator and the
+    /// controller at up to 20× real time. Compact: 9, whose cost (a few MB/s of input) is far
+    /// above the ≈ 0.2 MB/s the compact channels produce.
     pub fn zstd_level(self) -> u32 {
         match self {
-            LogProfile::Full => FULL_ZSTD_LEVEL,
-            LogProfile::Compact => COMPACT_ZSTD_LEVEL,
-        }
-    }
-
-    /// Uncompressed bytes per MCAP chunk. Larger chunks compress better (zstd finds more of
-    /// the previous ticks); the cost is what a process killed without warning loses of a fast
-    /// run (a real-time run loses at most one second: the logger closes a chunk every second)
-    /// and the reader's memory, one chunk at a time.
-    pub fn chunk_bytes(self) -> u64 {
-        match self {
-            LogProfile::Full => FULL_CHUNK_BYTES,
-            LogProfile::Compact => COMPACT_CHUNK_BYTES,
+            LogProfile::Full => 1,
+            LogProfile::Compact => 9,
         }
     }
 }
-
-/// Full profile: zstd level.
-const FULL_ZSTD_LEVEL: u32 = 3;
-/// Full profile: chunk size (about 5 s of simulated time at ≈ 800 B a tick).
-const FULL_CHUNK_BYTES: u64 = 4 << 20;
-/// Compact profile: zstd level (its input is a few hundred kB a second).
-const COMPACT_ZSTD_LEVEL: u32 = 9;
-/// Compact profile: chunk size.
-const COMPACT_CHUNK_BYTES: u64 = 4 << 20;
 
 impl std::fmt::Display for LogProfile {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

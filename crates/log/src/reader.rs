@@ -164,7 +164,7 @@ fn with_summary(mut out: LogContents, s: StreamSummary) -> LogContents {
 
 /// Reads a log file record by record, handing each decoded message to `sink` in file order,
 /// and returns the metadata and what could not be read. Memory stays flat with the file's
-/// length: one chunk (at most 4 MiB as exo writes them) is held at a time. The magic is checked before anything else,
+/// length: one chunk (≈ 1 MiB) is held at a time. The magic is checked before anything else,
 /// so a file that is not MCAP (`/dev/zero`, a text file) is refused after 8 bytes.
 pub fn stream(path: &Path, sink: &mut dyn FnMut(Message)) -> Result<StreamSummary, LogError> {
     let file = std::fs::File::open(path).map_err(|source| LogError::Io {
@@ -356,7 +356,7 @@ fn panicked(messages: u64) -> String {
     )
 }
 
-/// Largest uncompressed chunk accepted (exo writes 4 MiB chunks; other writers use a few MiB).
+/// Largest uncompressed chunk accepted (exo writes 1 MiB chunks; other writers use a few MiB).
 /// A damaged header claiming more is not believed, so it cannot trigger a huge allocation.
 const MAX_CHUNK_BYTES: u64 = 256 << 20;
 
