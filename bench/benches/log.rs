@@ -4,7 +4,9 @@
 //! The frames are generated before timing, so the numbers are the logger's: enqueue, protobuf
 //! encoding, zstd chunking and file writes (write), or file read, decompression and decoding
 //! (read); and the control loop's own cost per tick, queuing four frames
-//! (enqueue_one_tick). Run: `cargo bench -p exo-bench --bench log`.
+//! (enqueue_one_tick). Run: `cargo bench -p exo-bench --bench log`; with
+//! `EXO_BENCH_LOG=walk.mcap` the frames of a recorded run are also written in each profile and
+//! their size printed.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame, TruthFrame};
@@ -42,6 +44,33 @@ fn write_with(path: &Path, frames: &[Tick], profile: exo_log::LogProfile) -> exo
     w.finish().unwrap()
 }
 
+/// The frames of a recorded log (`EXO_BENCH_LOG=walk.mcap`, e.g. from `exo sim walk --duration
+/// 60`) written again in each profile: MB per simulated minute of its frame channels, events and
+/// `/log` (`/tf` and `/robot_description` need the simulator and are left out; `exo sim` adds
+/// them).
+fn relog(recorded: &Path, tmp: &Path) {
+    let log = exo_log::read(recorded).unwrap();
+    let minutes = log.sensors.len() as f64 / 60_000.0;
+    let frames: Vec<Tick> = log
+        .sensors
+        .iter()
+        .zip(&log.torques)
+        .zip(&log.diagnostics)
+        .zip(&log.truths)
+        .map(|(((s, t), d), x)| (*s, *t, *d, *x))
+        .collect();
+    for profile in exo_log::LogProfile::ALL {
+        let p = tmp.with_extension(format!("relog.{profile}.mcap"));
+        let s = write_with(&p, &frames, profile);
+        eprintln!(
+            "{}: profile {profile}: {:.2} MB per simulated minute (frame channels, events, /log)",
+            recorded.display(),
+            s.bytes as f64 / 1e6 / minutes
+        );
+        let _ = std::fs::remove_file(&p);
+    }
+}
+
 fn bench_log(c: &mut Criterion) {
     let frames = minute();
     let path = std::env::temp_dir().join(format!("exo-bench-log-{}.mcap", std::process::id()));
@@ -64,6 +93,10 @@ fn bench_log(c: &mut Criterion) {
             s.bytes as f64 / 1e6
         );
         let _ = std::fs::remove_file(&p);
+    }
+
+    if let Ok(recorded) = std::env::var("EXO_BENCH_LOG") {
+        relog(Path::new(&recorded), &path);
     }
 
     let mut g = c.benchmark_group("log");
