@@ -19,8 +19,10 @@ use exo_link::message::{EventCode, EventRecord, ParamsAck, TelemetryRate, params
 use exo_link::{Decoder, Message};
 use heapless::spsc::{Consumer, Producer, Queue};
 
-/// Records the transmit queue holds (one less than this).
-pub const TX_DEPTH: usize = 8;
+/// Records the transmit queue holds (one less than this): two ticks of full telemetry (sensor,
+/// torque, diagnostics). Not a power of two: the slot it saves (a record is about 300 B) keeps
+/// the QEMU image's static RAM under 16 KiB, for one division per queue operation.
+pub const TX_DEPTH: usize = 7;
 /// Sensor frames the receive queue holds (one less than this).
 pub const RX_DEPTH: usize = 4;
 /// Receive buffer: the largest message received while running (a parameter set).
