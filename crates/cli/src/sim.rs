@@ -489,8 +489,9 @@ fn print_summary(s: &Summary, opts: &Options, log: &Path) -> anyhow::Result<()> 
 }
 
 fn print_review(path: &Path, json: bool) -> anyhow::Result<()> {
-    let contents = exo_log::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let review = exo_log::review::review(&contents);
+    // Streamed, like `exo review`: memory stays flat however long the run was.
+    let review = exo_log::review::review_file(path)
+        .with_context(|| format!("reading {}", path.display()))?;
     if json {
         outln!("{}", serde_json::to_string_pretty(&review)?);
     } else {

@@ -665,7 +665,7 @@ impl Activation {
             let acc = &mut self.legs[leg as usize];
             acc.close();
             let joints = [leg.hip(), leg.knee()];
-            // Phases in code order: the seeds' sequence order.
+            // Phases in code order: the papers' sequence order.
             for (&code, &(occ, samples, sums)) in &acc.done {
                 out.push(ActivationEntry {
                     leg: leg.name().to_string(),
