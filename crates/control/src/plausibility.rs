@@ -67,54 +67,61 @@ impl Plausibility {
     }
 
     /// Judges a new frame: the readings found implausible, as invalid fields.
+    ///
+    /// One pass over the readings, comparing each with its last value and storing it in place
+    /// (it runs every tick on the M4F: no frame-sized temporaries).
     pub fn check(&mut self, f: &SensorFrame, c: &PlausibilityConfig) -> InvalidFields {
-        let first = self.last_seq.is_none();
         if self.last_seq == Some(f.seq) {
             return self.verdict(c);
         }
+        let first = self.last_seq.is_none();
         self.last_seq = Some(f.seq);
-        let mut now = [0u32; READINGS];
+        let mut changed = false;
+        let mut moving = [false; JOINTS];
         for j in 0..JOINTS {
-            now[j] = f.angle[j].to_bits();
-            now[JOINTS + j] = f.velocity[j].to_bits();
-            now[2 * JOINTS + j] = f.interaction_torque[j].to_bits();
-        }
-        for l in 0..LEGS {
-            now[3 * JOINTS + 2 * l] = f.frf_heel[l].to_bits();
-            now[3 * JOINTS + 2 * l + 1] = f.frf_toe[l].to_bits();
-        }
-        if first {
-            self.previous = now;
-            return InvalidFields::default();
-        }
-        let moving: [bool; JOINTS] = core::array::from_fn(|j| {
-            f.velocity_is_measured(j) && f.velocity[j].abs() > c.moving_velocity
-        });
-        for j in 0..JOINTS {
-            if now[j] != self.previous[j] {
+            moving[j] = f.velocity_is_measured(j) && f.velocity[j].abs() > c.moving_velocity;
+            let angle = f.angle[j].to_bits();
+            let angle_changed = angle != self.previous[j];
+            changed |= angle_changed;
+            if angle_changed {
                 self.angle_same[j] = 0;
-            } else if moving[j] {
+            } else if moving[j] && !first {
                 bump(&mut self.angle_same[j]);
+            }
+            self.previous[j] = angle;
+            for (k, reading) in [
+                (JOINTS + j, f.velocity[j]),
+                (2 * JOINTS + j, f.interaction_torque[j]),
+            ] {
+                let bits = reading.to_bits();
+                changed |= bits != self.previous[k];
+                self.previous[k] = bits;
             }
         }
         for leg in Leg::ALL {
             let l = leg as usize;
             let leg_moving = moving[leg.hip() as usize] || moving[leg.knee() as usize];
-            for s in 0..2 {
+            for (s, reading) in [f.frf_heel[l], f.frf_toe[l]].into_iter().enumerate() {
                 let i = 3 * JOINTS + 2 * l + s;
-                if now[i] != self.previous[i] || now[i] == 0 {
+                let bits = reading.to_bits();
+                let same = bits == self.previous[i];
+                changed |= !same;
+                if !same || bits == 0 {
                     self.frf_same[l][s] = 0;
-                } else if leg_moving {
+                } else if leg_moving && !first {
                     bump(&mut self.frf_same[l][s]);
                 }
+                self.previous[i] = bits;
             }
         }
-        if now != self.previous {
+        if first {
+            return InvalidFields::default();
+        }
+        if changed {
             self.stream_same = 0;
         } else if moving.iter().any(|m| *m) {
             bump(&mut self.stream_same);
         }
-        self.previous = now;
         self.verdict(c)
     }
 
