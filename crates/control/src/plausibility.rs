@@ -78,14 +78,14 @@ impl Plausibility {
         self.last_seq = Some(f.seq);
         let mut changed = false;
         let mut moving = [false; JOINTS];
-        for j in 0..JOINTS {
-            moving[j] = f.velocity_is_measured(j) && f.velocity[j].abs() > c.moving_velocity;
+        for (j, moving_j) in moving.iter_mut().enumerate() {
+            *moving_j = f.velocity_is_measured(j) && f.velocity[j].abs() > c.moving_velocity;
             let angle = f.angle[j].to_bits();
             let angle_changed = angle != self.previous[j];
             changed |= angle_changed;
             if angle_changed {
                 self.angle_same[j] = 0;
-            } else if moving[j] && !first {
+            } else if *moving_j && !first {
                 bump(&mut self.angle_same[j]);
             }
             self.previous[j] = angle;
