@@ -34,6 +34,9 @@ fn sim(exo: &Path, args: &[&str], out: &Path) -> Result<f64> {
         .args(args)
         .arg("--out")
         .arg(out)
+        // The two logs are this command's own output under target/, rewritten on every run
+        // (`exo sim` refuses to replace a file without it).
+        .arg("--force")
         .output()
         .with_context(|| format!("running {}", exo.display()))?;
     let wall = started.elapsed().as_secs_f64();
