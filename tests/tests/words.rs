@@ -1,6 +1,8 @@
 //! Words for users (issue 13): papers are cited by author and year, never by an internal file
-//! number ("seed 000" means nothing to a reader), and no file points to a file outside the
-//! repository (a design note that users do not have). Checked over every tracked text file.
+//! number (the word "seed" and a three-digit number mean nothing to a reader), and no file
+//! points to a file outside the repository (a design note that users do not have). Checked over
+//! every tracked text file; the needles are assembled from pieces so that this file does not
+//! match itself.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -37,12 +39,8 @@ fn hits(needles: &[&str]) -> Vec<String> {
         eprintln!("not a git checkout: the word check has no file list and is skipped");
         return Vec::new();
     };
-    let this = Path::new(file!()).file_name().expect("a file name");
     let mut found = Vec::new();
     for f in files {
-        if f.file_name() == Some(this) {
-            continue; // this file names what it looks for
-        }
         let Ok(text) = std::fs::read_to_string(&f) else {
             continue; // binary (images, logs)
         };
@@ -75,7 +73,13 @@ fn papers_are_cited_by_author_and_year() {
 
 #[test]
 fn no_file_points_outside_the_repository() {
-    let found = hits(&["design.md", "../shared", "shared/seeds"]);
+    let needles = [
+        ["design", ".md"].concat(),
+        ["..", "/shared"].concat(),
+        ["shared", "/seeds"].concat(),
+    ];
+    let needles: Vec<&str> = needles.iter().map(String::as_str).collect();
+    let found = hits(&needles);
     assert!(
         found.is_empty(),
         "points outside the project:\n{}",
