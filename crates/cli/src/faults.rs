@@ -587,17 +587,10 @@ fn ticks_in(text: &str) -> u64 {
 }
 
 fn progress(n: u64) -> Option<indicatif::ProgressBar> {
-    use std::io::IsTerminal;
-    if !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let bar = indicatif::ProgressBar::new(n);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
+    crate::progress::bar(
+        n,
         "{spinner} fault campaign [{bar:40}] {pos}/{len} runs, eta {eta}",
-    ) {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    Some(bar)
+    )
 }
 
 /// Faults that put joints on the safe torque: a detection.

@@ -15,6 +15,7 @@ mod normative;
 mod out;
 mod output;
 mod plot;
+mod progress;
 mod record;
 mod review;
 mod sim;

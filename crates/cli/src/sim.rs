@@ -433,17 +433,13 @@ fn controller_command(
 
 /// A progress bar on stderr for runs longer than a few seconds, only on a terminal.
 fn progress_bar(ticks: u64) -> Option<indicatif::ProgressBar> {
-    use std::io::IsTerminal;
-    if ticks < 3000 || !std::io::stderr().is_terminal() {
+    if ticks < 3000 {
         return None;
     }
-    let bar = indicatif::ProgressBar::new(ticks);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
+    crate::progress::bar(
+        ticks,
         "{spinner} simulating [{bar:40}] {pos}/{len} ticks, {per_sec}, eta {eta}",
-    ) {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    Some(bar)
+    )
 }
 
 fn print_summary(s: &Summary, opts: &Options, log: &Path) -> anyhow::Result<()> {
