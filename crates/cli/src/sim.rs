@@ -121,6 +121,11 @@ pub struct Args {
     /// log:full@3 (docs/reliability.md lists every part and kind).
     #[arg(long = "fault", value_name = "SPEC")]
     pub faults: Vec<String>,
+    /// Change a field of the profile for this run (repeatable): PATH=VALUE, e.g.
+    /// walk.hip_assist=12 or compensation.left_knee.inertia.gain=-0.05. All of them are applied
+    /// together and the result validated as a whole; the log records the profile used.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
     /// Internal: act as the host controller process.
     #[arg(long, hide = true)]
     pub controller_process: bool,
@@ -220,6 +225,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(p) => exo_profile::load(p)?,
         None => exo_control::Config::default(),
     };
+    let config = with_set(&config, &args.set)?;
     check_ipc_directory()?;
     let out_path = args
         .out
@@ -344,6 +350,17 @@ fn fault_events(
 }
 
 /// A duration must hold at least one 1 ms tick and at most an hour.
+/// The profile with the run's `--set PATH=VALUE` overrides; a bad one is a usage error that
+/// names the field.
+fn with_set(config: &exo_control::Config, set: &[String]) -> anyhow::Result<exo_control::Config> {
+    let overrides = set
+        .iter()
+        .map(|s| exo_profile::parse_override(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| usage(format_args!("--set {e}")))?;
+    exo_profile::with_overrides(config, &overrides).map_err(|e| usage(format_args!("--set {e}")))
+}
+
 fn check_duration(duration: f32) -> anyhow::Result<()> {
     if !duration.is_finite() || !(0.001..=3600.0).contains(&duration) {
         return Err(usage(format_args!(

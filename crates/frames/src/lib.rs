@@ -17,6 +17,7 @@
 mod codes;
 mod diagnostics;
 mod joint;
+mod param;
 mod sensor;
 mod torque;
 mod truth;
@@ -25,6 +26,7 @@ mod validate;
 pub use codes::{Fault, FaultFlags, JointMode, MonitorCode, Phase, Task};
 pub use diagnostics::{DiagnosticsFrame, safety_bits};
 pub use joint::{JOINTS, Joint, LEGS, Leg};
+pub use param::ParamValue;
 pub use sensor::SensorFrame;
 pub use torque::TorqueFrame;
 pub use truth::TruthFrame;

@@ -3,11 +3,12 @@
 //!
 //! ```text
 //! count:u8, then `count` entries of
-//!   path_len:u8 (1..=MAX_PATH) | path: ASCII [a-z0-9_.] | tag:u8 | value: 4 bytes LE
+//!   path_len:u8 (1..=MAX_PATH) | path: ASCII [a-z0-9_.[]] | tag:u8 | value: 4 bytes LE
 //! tag 1 = f32 (IEEE bits), 2 = bool (0 or 1), 3 = u32
 //! ```
 //!
-//! The path is the profile's TOML path, e.g. `compensation.left_hip.impedance.virtual_inertia`.
+//! The path is the profile's TOML path, e.g. `compensation.left_hip.impedance.virtual_inertia`,
+//! with `[i]` for an element of an array (`walk_support.c[1]`).
 //! A set is checked whole before any entry is read ([`entries`]): a malformed set is rejected
 //! as a unit, never half-applied.
 
@@ -16,32 +17,23 @@ pub const MAX_PATH: usize = 96;
 /// Most entries in one set.
 pub const MAX_ENTRIES: usize = 32;
 
-/// A parameter value.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ParamValue {
-    /// A real number.
-    F32(f32),
-    /// A switch.
-    Bool(bool),
-    /// A count (ticks, frames).
-    U32(u32),
+pub use exo_frames::ParamValue;
+
+/// The tag byte of a value's type.
+const fn tag(value: ParamValue) -> u8 {
+    match value {
+        ParamValue::F32(_) => 1,
+        ParamValue::Bool(_) => 2,
+        ParamValue::U32(_) => 3,
+    }
 }
 
-impl ParamValue {
-    const fn tag(self) -> u8 {
-        match self {
-            ParamValue::F32(_) => 1,
-            ParamValue::Bool(_) => 2,
-            ParamValue::U32(_) => 3,
-        }
-    }
-
-    fn bits(self) -> u32 {
-        match self {
-            ParamValue::F32(x) => x.to_bits(),
-            ParamValue::Bool(b) => u32::from(b),
-            ParamValue::U32(n) => n,
-        }
+/// The value's four bytes, as a `u32`.
+fn bits(value: ParamValue) -> u32 {
+    match value {
+        ParamValue::F32(x) => x.to_bits(),
+        ParamValue::Bool(b) => u32::from(b),
+        ParamValue::U32(n) => n,
     }
 }
 
@@ -53,7 +45,7 @@ pub enum ParamError {
     Truncated = 1,
     /// Bytes follow the last entry.
     TrailingBytes = 2,
-    /// A path is empty, longer than [`MAX_PATH`], or has a byte outside `[a-z0-9_.]`.
+    /// A path is empty, longer than [`MAX_PATH`], or has a byte outside `[a-z0-9_.[]]`.
     BadPath = 3,
     /// A value tag names no type, or a bool is neither 0 nor 1.
     BadValue = 4,
@@ -68,7 +60,7 @@ impl core::fmt::Display for ParamError {
         f.write_str(match self {
             ParamError::Truncated => "the parameter set ends inside an entry",
             ParamError::TrailingBytes => "bytes follow the last parameter",
-            ParamError::BadPath => "a parameter path is empty, too long or not [a-z0-9_.]",
+            ParamError::BadPath => "a parameter path is empty, too long or not [a-z0-9_.[]]",
             ParamError::BadValue => "a parameter value has an unknown type or a bad bool",
             ParamError::TooMany => "more than 32 parameters in one set",
             ParamError::BufferTooSmall => "the parameter set does not fit the buffer",
@@ -80,7 +72,7 @@ fn path_ok(p: &[u8]) -> bool {
     !p.is_empty()
         && p.len() <= MAX_PATH
         && p.iter()
-            .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || *b == b'_' || *b == b'.')
+            .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b"_.[]".contains(b))
 }
 
 /// Reads one entry at the start of `b`: (path, value, bytes used).
@@ -173,8 +165,8 @@ pub fn encode(set: &[(&str, ParamValue)], out: &mut [u8]) -> Result<usize, Param
         }
         put(&[path.len() as u8])?;
         put(path.as_bytes())?;
-        put(&[value.tag()])?;
-        put(&value.bits().to_le_bytes())?;
+        put(&[tag(*value)])?;
+        put(&bits(*value).to_le_bytes())?;
     }
     Ok(n)
 }

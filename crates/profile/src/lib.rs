@@ -6,6 +6,8 @@
 //! `wearer.body_mass` starts from [`Config::for_body_mass`] (the load-level FRF thresholds
 //! scaled to that body weight), and the fields it gives explicitly override those.
 
+use exo_control::config::params::{self, PathError};
+use exo_control::frames::ParamValue;
 use exo_control::{Config, ConfigError};
 use std::path::{Path, PathBuf};
 
@@ -38,6 +40,82 @@ pub enum ProfileError {
         /// The first rule the configuration breaks.
         error: ConfigError,
     },
+}
+
+/// Why a `PATH=VALUE` override could not be applied.
+#[derive(Debug, thiserror::Error)]
+pub enum OverrideError {
+    /// Not of the form `PATH=VALUE`.
+    #[error("{text:?} is not PATH=VALUE (e.g. walk.hip_assist=12)")]
+    Syntax {
+        /// What was given.
+        text: String,
+    },
+    /// The value is neither `true`/`false` nor a number.
+    #[error("{path} = {value:?}: not a number, true or false")]
+    Value {
+        /// The field's path.
+        path: String,
+        /// The value as given.
+        value: String,
+    },
+    /// The path names no settable field, or the value does not fit it.
+    #[error("{path}: {error}")]
+    Path {
+        /// The field's path.
+        path: String,
+        /// What is wrong with it.
+        error: PathError,
+    },
+    /// The overrides apply, but the resulting configuration breaks a rule.
+    #[error("with {overrides}: {error}")]
+    Invalid {
+        /// The overrides, as given.
+        overrides: String,
+        /// The first rule the configuration breaks.
+        error: ConfigError,
+    },
+}
+
+/// Splits `PATH=VALUE` into the path and the parsed value.
+pub fn parse_override(text: &str) -> Result<(String, ParamValue), OverrideError> {
+    let (path, value) = text
+        .split_once('=')
+        .map(|(p, v)| (p.trim(), v.trim()))
+        .filter(|(p, v)| !p.is_empty() && !v.is_empty())
+        .ok_or_else(|| OverrideError::Syntax {
+            text: text.to_owned(),
+        })?;
+    let parsed = ParamValue::parse(value).ok_or_else(|| OverrideError::Value {
+        path: path.to_owned(),
+        value: value.to_owned(),
+    })?;
+    Ok((path.to_owned(), parsed))
+}
+
+/// Applies `path = value` overrides to a profile's configuration, all of them or none, and
+/// validates the result as a whole (some rules couple fields). This is how `exo sim --set` and
+/// `exo sweep --param` change a profile without editing its file.
+pub fn with_overrides(
+    config: &Config,
+    overrides: &[(String, ParamValue)],
+) -> Result<Config, OverrideError> {
+    let mut changed = *config;
+    for (path, value) in overrides {
+        params::set(&mut changed, path, *value).map_err(|error| OverrideError::Path {
+            path: path.clone(),
+            error,
+        })?;
+    }
+    changed.validate().map_err(|error| OverrideError::Invalid {
+        overrides: overrides
+            .iter()
+            .map(|(p, v)| format!("{p}={v}"))
+            .collect::<Vec<_>>()
+            .join(" "),
+        error,
+    })?;
+    Ok(changed)
 }
 
 /// Parses and validates a profile from TOML text; `origin` names it in errors.

@@ -7,6 +7,7 @@
 //! rule is a [`ConfigError`] naming the field, the value and what is allowed.
 
 mod error;
+pub mod params;
 mod safety;
 mod sequences;
 mod validate;
