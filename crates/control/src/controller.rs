@@ -23,6 +23,7 @@ use crate::compensation::{Compensation, CompensationInput, CompensationOutput};
 use crate::config::{Config, ConfigError};
 use crate::input::{InputMonitor, Verdict};
 use crate::monitor::{Monitor, MonitorInput};
+use crate::param_change::Transfer;
 use crate::phase::SensorView;
 use crate::plausibility::Plausibility;
 use crate::ramp::Ramps;
@@ -61,6 +62,7 @@ pub struct Controller {
     ramps: Ramps,
     envelope: Envelope,
     monitor: Monitor,
+    transfer: Transfer,
     last: TorqueFrame,
     diagnostics: DiagnosticsFrame,
 }
@@ -86,6 +88,7 @@ impl Controller {
             ramps: Ramps::default(),
             envelope: Envelope::default(),
             monitor: Monitor::default(),
+            transfer: Transfer::default(),
             last: TorqueFrame::default(),
             diagnostics: DiagnosticsFrame::default(),
         })
@@ -99,6 +102,25 @@ impl Controller {
     /// The running task.
     pub fn task(&self) -> Task {
         self.sequence.task()
+    }
+
+    /// True while the running sequence is in its safe phase, the phase from which a task
+    /// switch (H-SWITCH-1) and a run-time parameter change (H-PARAM-3) are accepted.
+    pub fn in_safe_phase(&self) -> bool {
+        self.sequence.is_safe()
+    }
+
+    /// Each leg's phase.
+    pub fn phases(&self) -> [Phase; LEGS] {
+        Leg::ALL.map(|leg| self.sequence.phase(leg))
+    }
+
+    /// Replaces the configuration between two ticks, keeping every state (filters, observer,
+    /// sequence, ramps, monitor), and starts the bumpless transfer of the requested torque
+    /// (H-PARAM-4). Only [`Controller::apply_change`] calls it, after its checks.
+    pub(crate) fn swap_config(&mut self, next: &Config) {
+        self.config = *next;
+        self.transfer.start(self.config.ramp.assist_ticks);
     }
 
     /// Ticks since construction (one per `step` or `stale_tick`).
@@ -287,6 +309,8 @@ impl Controller {
             d.requested[j] =
                 assist + cmd.tracking + comp.impedance[j] + comp.admittance[j] + comp.inertia[j];
         }
+        // After a run-time parameter change: from the old values' request to the new one's.
+        self.transfer.apply(&mut d.requested);
         if !verdict.stream_ok {
             // Every tick of an untrusted stream (stale, or recovering after a gap/repeat).
             faults.set(Fault::StaleInput);

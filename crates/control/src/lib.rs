@@ -17,6 +17,7 @@ pub mod debounce;
 pub mod gait;
 pub mod input;
 pub mod monitor;
+pub mod param_change;
 pub mod phase;
 pub mod plausibility;
 pub mod ramp;

@@ -1,0 +1,265 @@
+//! Run-time parameter changes: a set of `path = value` pairs, checked whole against the running
+//! controller and swapped in at a tick boundary (docs/control/parameters.md).
+//!
+//! The rules, each a row of docs/safety/hazards.md:
+//!
+//! - **Whole or nothing** (H-PARAM-1). Every entry is written into a copy of the running
+//!   configuration and the copy is validated by [`Config::validate`], the rules a profile
+//!   obeys, because some rules couple fields (an admittance model and its gains, the inertia
+//!   gain and the wearer's damping). One bad entry refuses the set; nothing is half-applied.
+//! - **The envelope and the monitor are fixed** (H-PARAM-2). `safety`, `monitor`,
+//!   `plausibility`, `sensors`, `device` and `wearer` never change at run time: they bound what
+//!   any tuning may do, so tuning may not move them. They change in a profile, before a run.
+//! - **Interlock** (H-PARAM-3). By default a change is accepted only while the running
+//!   sequence is in its safe phase (the phase from which a task switch is allowed), checked
+//!   when it is prepared and again when it is applied. [`Interlock::Any`] lifts that, for an
+//!   experimenter tuning during assistance.
+//! - **Bumpless** (H-PARAM-4). After a swap the requested torque moves from what the old
+//!   values gave to what the new ones give over `ramp.assist_ticks`, so a gain changed during
+//!   assistance (or compensation, which acts in every phase) is ramped, not stepped; the
+//!   envelope's rate limit still applies after it.
+//!
+//! Preparing ([`Controller::prepare_change`]) takes `&self` and does the validation, so it runs
+//! off the tick (the firmware's idle loop, the host process between frames); applying
+//! ([`Controller::apply_change`]) is a copy done at the start of a tick.
+
+use crate::config::params::{self, PathError};
+use crate::config::{Config, ConfigError};
+use crate::controller::Controller;
+use exo_frames::{JOINTS, ParamValue, Phase, Task};
+
+/// When a change may be applied.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Interlock {
+    /// Only while the running sequence is in its safe phase (the default, H-PARAM-3).
+    #[default]
+    SafePhase,
+    /// In any phase; the change is ramped (H-PARAM-4).
+    Any,
+}
+
+impl Interlock {
+    /// Name, as on the command line and in the log.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Interlock::SafePhase => "safe-phase",
+            Interlock::Any => "any",
+        }
+    }
+}
+
+/// Sections that never change at run time (H-PARAM-2).
+pub const FIXED_SECTIONS: [&str; 6] = [
+    "safety",
+    "monitor",
+    "plausibility",
+    "sensors",
+    "device",
+    "wearer",
+];
+
+/// True if `path` lies in one of the [`FIXED_SECTIONS`].
+pub fn is_fixed(path: &str) -> bool {
+    let section = path.split(['.', '[']).next().unwrap_or(path);
+    FIXED_SECTIONS.contains(&section)
+}
+
+/// Why a change was refused. `entry` counts from 0 in the order the set gave them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Refusal {
+    /// The set has no entry.
+    Empty,
+    /// An entry's path names no parameter, or its value does not fit.
+    Path {
+        /// Which entry.
+        entry: u8,
+        /// What is wrong.
+        error: PathError,
+    },
+    /// An entry is in a section that never changes at run time.
+    Fixed {
+        /// Which entry.
+        entry: u8,
+    },
+    /// The changed configuration breaks a rule.
+    Invalid(ConfigError),
+    /// The running sequence is not in its safe phase.
+    NotSafePhase {
+        /// The running task.
+        task: Task,
+        /// Each leg's phase.
+        phase: [Phase; 2],
+    },
+}
+
+impl Refusal {
+    /// A stable code, for the link's acknowledgement and the log.
+    pub const fn code(&self) -> u8 {
+        match self {
+            Refusal::Empty => 1,
+            Refusal::Path { .. } => 2,
+            Refusal::Fixed { .. } => 3,
+            Refusal::Invalid(_) => 4,
+            Refusal::NotSafePhase { .. } => 5,
+        }
+    }
+
+    /// The entry a refusal is about, if one.
+    pub const fn entry(&self) -> Option<u8> {
+        match self {
+            Refusal::Path { entry, .. } | Refusal::Fixed { entry } => Some(*entry),
+            _ => None,
+        }
+    }
+}
+
+impl core::fmt::Display for Refusal {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Refusal::Empty => f.write_str("the parameter set is empty"),
+            Refusal::Path { error, .. } => write!(f, "{error}"),
+            Refusal::Fixed { .. } => f.write_str(
+                "the safety envelope, monitor, plausibility, sensor, device and wearer \
+                 sections never change at run time (H-PARAM-2); change them in the profile",
+            ),
+            Refusal::Invalid(e) => write!(f, "{e}"),
+            Refusal::NotSafePhase { task, phase } => write!(
+                f,
+                "{} is not in its safe phase (left {}, right {}); changes wait for it \
+                 (H-PARAM-3)",
+                task.name(),
+                phase[0].name(),
+                phase[1].name()
+            ),
+        }
+    }
+}
+
+/// The bumpless transfer after a swap: an offset on the requested torque that decays to zero.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Transfer {
+    /// The requested torque of the last tick.
+    last: [f32; JOINTS],
+    /// Set by a swap: the next tick measures the offset.
+    capture: bool,
+    offset: [f32; JOINTS],
+    left: u16,
+    total: u16,
+}
+
+impl Transfer {
+    /// Starts a transfer over `ticks` from the next tick on.
+    pub(crate) fn start(&mut self, ticks: u16) {
+        self.capture = true;
+        self.total = ticks.max(1);
+    }
+
+    /// Adds the decaying offset to this tick's request, and remembers the request.
+    pub(crate) fn apply(&mut self, requested: &mut [f32; JOINTS]) {
+        if self.capture {
+            self.capture = false;
+            self.left = self.total;
+            for (o, (r, l)) in self.offset.iter_mut().zip(requested.iter().zip(&self.last)) {
+                // A non-finite request is the envelope's to refuse; it carries no offset.
+                *o = if (l - r).is_finite() { l - r } else { 0.0 };
+            }
+        }
+        if self.left > 0 {
+            let k = f32::from(self.left) / f32::from(self.total);
+            for (r, o) in requested.iter_mut().zip(&self.offset) {
+                *r += o * k;
+            }
+            self.left -= 1;
+        }
+        self.last = *requested;
+    }
+}
+
+impl Controller {
+    /// Checks a change against the running controller and returns the configuration to swap
+    /// in (validated), or why it is refused. Does not change the controller: call it off the
+    /// tick, then [`Controller::apply_change`] at a tick boundary.
+    pub fn prepare_change<'a>(
+        &self,
+        entries: impl IntoIterator<Item = (&'a str, ParamValue)>,
+        interlock: Interlock,
+    ) -> Result<Config, Refusal> {
+        self.interlock(interlock)?;
+        let mut next = *self.config();
+        let mut n = 0u8;
+        for (entry, (path, value)) in (0u8..).zip(entries) {
+            if is_fixed(path) {
+                return Err(Refusal::Fixed { entry });
+            }
+            params::set(&mut next, path, value).map_err(|error| Refusal::Path { entry, error })?;
+            n = entry.saturating_add(1);
+        }
+        if n == 0 {
+            return Err(Refusal::Empty);
+        }
+        next.validate().map_err(Refusal::Invalid)?;
+        Ok(next)
+    }
+
+    /// Swaps in a configuration made by [`Controller::prepare_change`], at a tick boundary.
+    /// The interlock is checked again (the phase may have changed since it was prepared);
+    /// the fixed sections are checked too, so that no caller can move the envelope or the
+    /// monitor by handing over a configuration of its own.
+    pub fn apply_change(&mut self, next: &Config, interlock: Interlock) -> Result<(), Refusal> {
+        self.interlock(interlock)?;
+        let now = self.config();
+        let fixed_same = now.safety == next.safety
+            && now.monitor == next.monitor
+            && now.plausibility == next.plausibility
+            && now.sensors == next.sensors
+            && now.device == next.device
+            && now.wearer == next.wearer;
+        if !fixed_same {
+            return Err(Refusal::Fixed { entry: 0 });
+        }
+        next.validate().map_err(Refusal::Invalid)?;
+        self.swap_config(next);
+        Ok(())
+    }
+
+    fn interlock(&self, interlock: Interlock) -> Result<(), Refusal> {
+        match interlock {
+            Interlock::Any => Ok(()),
+            Interlock::SafePhase if self.in_safe_phase() => Ok(()),
+            Interlock::SafePhase => Err(Refusal::NotSafePhase {
+                task: self.task(),
+                phase: self.phases(),
+            }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_sections_are_recognised_by_their_first_key() {
+        assert!(is_fixed("safety.torque_limit[0]"));
+        assert!(is_fixed("monitor.standing_load"));
+        assert!(is_fixed("wearer.body_mass"));
+        assert!(is_fixed("safety"));
+        assert!(!is_fixed("walk.hip_assist"));
+        assert!(!is_fixed("safety_margin"), "a prefix is not a section");
+    }
+
+    #[test]
+    fn the_transfer_starts_at_the_old_request_and_ends_at_the_new() {
+        let mut t = Transfer::default();
+        let mut r = [1.0; JOINTS];
+        t.apply(&mut r);
+        t.start(4);
+        let mut seen = [0.0f32; 6];
+        for s in &mut seen {
+            let mut r = [3.0; JOINTS];
+            t.apply(&mut r);
+            *s = r[0];
+        }
+        assert_eq!(seen, [1.0, 1.5, 2.0, 2.5, 3.0, 3.0]);
+    }
+}
