@@ -5,6 +5,57 @@ use crate::proto::DecodeError;
 use crate::schema::{EventRecord, event_kind};
 use exo_frames::{Fault, FaultFlags, Leg, Phase, TorqueFrame};
 
+/// One field of a parameter change.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChangedField {
+    /// The field's profile path (`compensation.left_knee.inertia.gain`).
+    pub path: String,
+    /// Its value before (switches 0/1; exact for every f32 and count).
+    pub old: f64,
+    /// The value asked for.
+    pub new: f64,
+}
+
+/// A run-time parameter change (docs/control/parameters.md).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParameterChange {
+    /// The tick at which it was requested.
+    pub requested_tick: u64,
+    /// The first tick computed with the new values; `None` if refused.
+    pub applied_tick: Option<u64>,
+    /// Who asked: `script` (`exo sim --set`), `link` (the serial link), `replay`.
+    pub source: String,
+    /// The interlock it was asked under: `safe-phase` or `any`.
+    pub interlock: String,
+    /// The fields, in the order asked.
+    pub fields: Vec<ChangedField>,
+    /// Why it was refused (the field named), if it was.
+    pub refused: Option<String>,
+}
+
+impl ParameterChange {
+    /// One line: `applied at tick 2001: walk.hip_assist 8 -> 12` or `refused: …`.
+    pub fn describe(&self) -> String {
+        let fields: Vec<String> = self
+            .fields
+            .iter()
+            .map(|f| format!("{} {} -> {}", f.path, f.old, f.new))
+            .collect();
+        let what = match (&self.applied_tick, &self.refused) {
+            (Some(t), _) => format!("applied at tick {t}"),
+            (None, Some(why)) => format!("refused ({why})"),
+            (None, None) => "refused".to_string(),
+        };
+        format!(
+            "parameter change from {} ({}), requested at tick {}, {what}: {}",
+            self.source,
+            self.interlock,
+            self.requested_tick,
+            fields.join(", ")
+        )
+    }
+}
+
 /// Something that happened at one tick.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Event {
@@ -37,6 +88,8 @@ pub enum Event {
         /// What happened, in words.
         reason: String,
     },
+    /// A run-time parameter change, applied or refused: the audit trail of tuning.
+    ParameterChange(ParameterChange),
     /// Free text (start, stop, a peer's message, an undecodable code).
     Message {
         /// Tick it refers to.
@@ -54,6 +107,7 @@ impl Event {
             | Event::Fault { tick, .. }
             | Event::LockstepMiss { tick, .. }
             | Event::Message { tick, .. } => *tick,
+            Event::ParameterChange(c) => c.applied_tick.unwrap_or(c.requested_tick),
         }
     }
 
@@ -75,6 +129,7 @@ impl Event {
                     format!("lockstep miss: expected seq {expected_seq}, got nothing: {reason}")
                 }
             },
+            Event::ParameterChange(c) => c.describe(),
             Event::Message { text, .. } => text.clone(),
         }
     }
@@ -109,6 +164,18 @@ impl Event {
                 r.has_got_seq = got_seq.is_some();
                 r.text = reason.clone();
             }
+            Event::ParameterChange(c) => {
+                r.kind = event_kind::PARAMETER_CHANGE;
+                r.requested_tick = c.requested_tick;
+                r.applied_tick = c.applied_tick.unwrap_or(0);
+                r.applied = c.applied_tick.is_some();
+                r.source = c.source.clone();
+                r.interlock = c.interlock.clone();
+                r.paths = c.fields.iter().map(|f| f.path.clone()).collect();
+                r.old_values = c.fields.iter().map(|f| f.old).collect();
+                r.new_values = c.fields.iter().map(|f| f.new).collect();
+                r.text = c.refused.clone().unwrap_or_default();
+            }
             Event::Message { text, .. } => {
                 r.kind = event_kind::MESSAGE;
                 r.text = text.clone();
@@ -142,6 +209,29 @@ impl Event {
                 got_seq: r.has_got_seq.then_some(r.got_seq),
                 reason: r.text,
             },
+            event_kind::PARAMETER_CHANGE => {
+                let n = r.paths.len();
+                if r.old_values.len() != n || r.new_values.len() != n {
+                    return Err(DecodeError::ArrayLength {
+                        field: "new_values",
+                        expected: n,
+                        got: r.new_values.len().min(r.old_values.len()),
+                    });
+                }
+                Event::ParameterChange(ParameterChange {
+                    requested_tick: r.requested_tick,
+                    applied_tick: r.applied.then_some(r.applied_tick),
+                    source: r.source,
+                    interlock: r.interlock,
+                    fields: r
+                        .paths
+                        .into_iter()
+                        .zip(r.old_values.iter().zip(&r.new_values))
+                        .map(|(path, (&old, &new))| ChangedField { path, old, new })
+                        .collect(),
+                    refused: (!r.applied).then_some(r.text),
+                })
+            }
             event_kind::MESSAGE => Event::Message { tick, text: r.text },
             v => return Err(out_of_range("kind", v)),
         })
@@ -292,6 +382,37 @@ mod tests {
                 tick: 9,
                 text: "hello ✓".into(),
             },
+            Event::ParameterChange(ParameterChange {
+                requested_tick: 10,
+                applied_tick: Some(11),
+                source: "script".into(),
+                interlock: "safe-phase".into(),
+                fields: vec![
+                    ChangedField {
+                        path: "walk.hip_assist".into(),
+                        old: 8.0,
+                        new: 12.5,
+                    },
+                    ChangedField {
+                        path: "debounce.ticks".into(),
+                        old: 5.0,
+                        new: 7.0,
+                    },
+                ],
+                refused: None,
+            }),
+            Event::ParameterChange(ParameterChange {
+                requested_tick: 12,
+                applied_tick: None,
+                source: "link".into(),
+                interlock: "any".into(),
+                fields: vec![ChangedField {
+                    path: "safety.torque_limit[0]".into(),
+                    old: 40.0,
+                    new: 60.0,
+                }],
+                refused: Some("fixed at run time".into()),
+            }),
         ] {
             assert_eq!(Event::from_record(e.to_record()), Ok(e.clone()));
         }

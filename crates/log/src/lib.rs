@@ -32,7 +32,7 @@ mod writer;
 
 pub use determinism::{WALL_CLOCK_KEYS, same_run};
 pub use error::LogError;
-pub use event::{Event, derive_events};
+pub use event::{ChangedField, Event, ParameterChange, derive_events};
 pub use meta::{LOG_FORMAT_VERSION, RunMetadata};
 pub use profile::LogProfile;
 pub use proto::{Cell, DecodeError, ToCells};

@@ -9,8 +9,9 @@ pub const METADATA_NAME: &str = "exo.run";
 /// Every version this reader knows is readable: fields and channels are only ever added (new
 /// field numbers, new topics), so a version marks what a file may contain, never a break.
 /// Version 3: the simulated wearer's ankles, muscle activations and passive torques in
-/// `exo.TruthFrame` (fields 14–22).
-pub const LOG_FORMAT_VERSION: u32 = 3;
+/// `exo.TruthFrame` (fields 14–22). Version 4: run-time parameter changes, applied or
+/// refused, as `exo.Event` kind `PARAMETER_CHANGE` (fields 12–19).
+pub const LOG_FORMAT_VERSION: u32 = 4;
 
 /// Metadata key: wall-clock time the log was created, ns since the Unix epoch. The one
 /// wall-clock value in a log; it is kept out of [`RunMetadata`], so two runs of the same

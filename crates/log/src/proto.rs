@@ -139,6 +139,13 @@ impl<'a> Reader<'a> {
         Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     }
 
+    pub(crate) fn fixed64(&mut self) -> Result<u64, DecodeError> {
+        let b = self.take(8)?;
+        let mut w = [0u8; 8];
+        w.copy_from_slice(b);
+        Ok(u64::from_le_bytes(w))
+    }
+
     /// Skips a field this schema version does not know (forward compatibility).
     pub(crate) fn skip(&mut self, wire_type: u8) -> Result<(), DecodeError> {
         match wire_type {
@@ -153,6 +160,7 @@ impl<'a> Reader<'a> {
 
 /// `FieldDescriptorProto.Type` values (google/protobuf/descriptor.proto).
 pub(crate) mod ty {
+    pub(crate) const DOUBLE: i32 = 1;
     pub(crate) const FLOAT: i32 = 2;
     pub(crate) const UINT64: i32 = 4;
     pub(crate) const BOOL: i32 = 8;
@@ -444,6 +452,83 @@ pub(crate) mod codec {
         }
     }
 
+    /// `repeated string` for a `Vec<String>` (any length).
+    pub(crate) mod strings {
+        use super::*;
+        pub(crate) const TYPE: i32 = ty::STRING;
+        pub(crate) const REPEATED: bool = true;
+        pub(crate) fn len(_: &[String]) -> usize {
+            0
+        }
+        pub(crate) fn encode(v: &[String], field: u32, out: &mut Vec<u8>) {
+            for x in v {
+                string::encode(x, field, out);
+            }
+        }
+        pub(crate) fn merge(
+            v: &mut Vec<String>,
+            count: &mut usize,
+            wt: u8,
+            r: &mut Reader<'_>,
+            name: &'static str,
+        ) -> Result<(), DecodeError> {
+            let mut x = String::new();
+            string::merge(&mut x, count, wt, r, name)?;
+            v.push(x);
+            Ok(())
+        }
+        pub(crate) fn check(_: &[String], _: usize, _: &'static str) -> Result<(), DecodeError> {
+            Ok(())
+        }
+    }
+
+    /// `repeated double` (packed) for a `Vec<f64>` (any length).
+    pub(crate) mod doubles {
+        use super::*;
+        pub(crate) const TYPE: i32 = ty::DOUBLE;
+        pub(crate) const REPEATED: bool = true;
+        pub(crate) fn len(_: &[f64]) -> usize {
+            0
+        }
+        pub(crate) fn encode(v: &[f64], field: u32, out: &mut Vec<u8>) {
+            if v.is_empty() {
+                return;
+            }
+            put_tag(out, field, WT_LEN);
+            put_varint(out, 8 * v.len() as u64);
+            for x in v {
+                out.extend_from_slice(&x.to_bits().to_le_bytes());
+            }
+        }
+        pub(crate) fn merge(
+            v: &mut Vec<f64>,
+            _count: &mut usize,
+            wt: u8,
+            r: &mut Reader<'_>,
+            name: &'static str,
+        ) -> Result<(), DecodeError> {
+            match wt {
+                WT_LEN => {
+                    let b = r.len_delimited()?;
+                    if b.len() % 8 != 0 {
+                        return Err(DecodeError::Truncated);
+                    }
+                    for c in b.chunks_exact(8) {
+                        let mut w = [0u8; 8];
+                        w.copy_from_slice(c);
+                        v.push(f64::from_bits(u64::from_le_bytes(w)));
+                    }
+                }
+                WT_I64 => v.push(f64::from_bits(r.fixed64()?)),
+                _ => return Err(wire(name, wt, "packed double")),
+            }
+            Ok(())
+        }
+        pub(crate) fn check(_: &[f64], _: usize, _: &'static str) -> Result<(), DecodeError> {
+            Ok(())
+        }
+    }
+
     /// Shared by the packed varint arrays.
     fn merge_varints(
         count: &mut usize,
@@ -541,6 +626,7 @@ pub enum Cell<'a> {
     U64(u64),
     /// A float, with its exact bits.
     F32(f32),
+
     /// Text.
     Str(&'a str),
 }
@@ -580,6 +666,30 @@ impl ToCells for bool {
         out: &mut dyn FnMut(&'static str, Option<usize>, Cell<'_>),
     ) {
         out(name, None, Cell::U64(u64::from(*self)));
+    }
+}
+
+/// A list is one cell, its elements joined by `; `, so a table keeps one column per field
+/// whatever the list's length (a parameter change's paths and values).
+impl ToCells for Vec<String> {
+    fn to_cells(
+        &self,
+        name: &'static str,
+        out: &mut dyn FnMut(&'static str, Option<usize>, Cell<'_>),
+    ) {
+        out(name, None, Cell::Str(&self.join("; ")));
+    }
+}
+
+/// One cell, as for strings; each value printed exactly (`{:?}` round-trips an f64).
+impl ToCells for Vec<f64> {
+    fn to_cells(
+        &self,
+        name: &'static str,
+        out: &mut dyn FnMut(&'static str, Option<usize>, Cell<'_>),
+    ) {
+        let text: Vec<String> = self.iter().map(|x| format!("{x:?}")).collect();
+        out(name, None, Cell::Str(&text.join("; ")));
     }
 }
 

@@ -138,6 +138,22 @@ pub struct EventRecord {
     pub text: String,
     /// A one-line human-readable description, for Foxglove; ignored when read back.
     pub description: String,
+    /// Parameter change: the tick at which it was requested.
+    pub requested_tick: u64,
+    /// Parameter change: the first tick computed with the new values (see `applied`).
+    pub applied_tick: u64,
+    /// Parameter change: true if applied, false if refused (the reason is in `text`).
+    pub applied: bool,
+    /// Parameter change: who asked (`script` for `exo sim --set`, `link` for the serial link).
+    pub source: String,
+    /// Parameter change: the interlock it was asked under (`safe-phase` or `any`).
+    pub interlock: String,
+    /// Parameter change: the profile paths of the fields.
+    pub paths: Vec<String>,
+    /// Parameter change: each field's value before (switches 0/1, counts exact).
+    pub old_values: Vec<f64>,
+    /// Parameter change: each field's value asked for.
+    pub new_values: Vec<f64>,
 }
 
 proto_message! {
@@ -154,6 +170,14 @@ proto_message! {
         9 => has_got_seq: boolean,
         10 => text: string,
         11 => description: string,
+        12 => requested_tick: uint64,
+        13 => applied_tick: uint64,
+        14 => applied: boolean,
+        15 => source: string,
+        16 => interlock: string,
+        17 => paths: strings,
+        18 => old_values: doubles,
+        19 => new_values: doubles,
     }
 }
 
@@ -167,6 +191,8 @@ pub mod event_kind {
     pub const FAULT: u8 = 2;
     /// The lockstep transport missed a frame.
     pub const LOCKSTEP_MISS: u8 = 3;
+    /// A run-time parameter change, applied or refused (the audit trail).
+    pub const PARAMETER_CHANGE: u8 = 4;
 }
 
 /// One enum of the descriptor: name and `(value name, number)` pairs.
@@ -222,6 +248,7 @@ fn enums() -> Vec<(&'static str, Vec<(String, u8)>)> {
                     ("phase_transition", event_kind::PHASE_TRANSITION),
                     ("fault", event_kind::FAULT),
                     ("lockstep_miss", event_kind::LOCKSTEP_MISS),
+                    ("parameter_change", event_kind::PARAMETER_CHANGE),
                 ]
                 .into_iter(),
             ),
