@@ -16,7 +16,9 @@
 //! the firmware's overrun consequences. If the simulator goes quiet for longer than the peer
 //! timeout the process exits with status 2 and says so, instead of waiting forever.
 
-use crate::transport::{Command, ControllerPorts, SeqChecker, poll_until};
+use crate::transport::{
+    Control, ControllerPorts, ParamReply, ParamRequest, SeqChecker, poll_until,
+};
 use anyhow::{Context, Result};
 use clap::Parser;
 use exo_control::{Config, Controller};
@@ -110,6 +112,11 @@ fn run(args: &Args) -> Result<ExitCode> {
                         return Ok(ExitCode::SUCCESS);
                     }
                     FromSimulator::Frame(f) => Some(f),
+                    FromSimulator::Params(r) => {
+                        // Between ticks: prepared and swapped in now, before the next tick.
+                        ports.send_param_reply(&change(&mut driver, &r))?;
+                        continue;
+                    }
                     FromSimulator::Tick => {
                         // Lockstep: the simulator says a tick passed with no frame.
                         last_frame_at = Instant::now();
@@ -129,6 +136,16 @@ fn run(args: &Args) -> Result<ExitCode> {
                 }
             }
         };
+        // A parameter set published before this frame is visible now that the frame is: it
+        // applies to this tick, whichever of the two the wait happened to see first.
+        let mut stop_after = false;
+        while let Some(c) = ports.try_command()? {
+            match c {
+                Control::Params(r) => ports.send_param_reply(&change(&mut driver, &r))?,
+                Control::Stop => stop_after = true,
+                Control::Tick => {}
+            }
+        }
         match &frame {
             Some(f) => {
                 let _ = seq.check(f.seq);
@@ -143,6 +160,10 @@ fn run(args: &Args) -> Result<ExitCode> {
         // behind: in lockstep the simulator waits for this answer first).
         waiting = ports.try_sensor()?;
         driver.end_tick(tick_timeout.is_some() && waiting.is_some());
+        if stop_after {
+            report(&seq, &driver, stale);
+            return Ok(ExitCode::SUCCESS);
+        }
         next_tick_due = tick_timeout.map(|t| match (frame.is_some(), next_tick_due) {
             (false, Some(due)) => due + t,
             _ => last_frame_at + t,
@@ -150,15 +171,48 @@ fn run(args: &Args) -> Result<ExitCode> {
     }
 }
 
+/// A run-time parameter set, between two ticks: decoded, prepared against the running
+/// controller (the whole set validated, fixed sections and the interlock checked) and swapped
+/// in at once (docs/control/parameters.md). Never fails: a refusal is the answer.
+fn change(driver: &mut TickDriver, r: &ParamRequest) -> ParamReply {
+    let entries = match exo_link::params::entries(&r.set) {
+        Ok(e) => e,
+        Err(e) => return ParamReply::refused(r.request, 100 + e as u32, None, &e.to_string()),
+    };
+    let paths: Vec<&str> = entries.clone().map(|(p, _)| p).collect();
+    let refused = |refusal: exo_control::param_change::Refusal| {
+        let named = refusal
+            .entry()
+            .and_then(|i| paths.get(usize::from(i)))
+            .map_or(refusal.to_string(), |p| format!("{p}: {refusal}"));
+        ParamReply::refused(
+            r.request,
+            u32::from(refusal.code()),
+            refusal.entry(),
+            &named,
+        )
+    };
+    let next = match driver.controller().prepare_change(entries, r.interlock) {
+        Ok(next) => next,
+        Err(refusal) => return refused(refusal),
+    };
+    match driver.apply_change(&next, r.interlock) {
+        Ok(tick) => ParamReply::applied(r.request, tick),
+        Err(refusal) => refused(refusal),
+    }
+}
+
 /// What the simulator sent while a controller waited.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub(crate) enum FromSimulator {
     /// The next sensor frame.
     Frame(SensorFrame),
     /// The run is over.
     Stop,
-    /// Lockstep: a tick without a frame ([`Command::Tick`]).
+    /// Lockstep: a tick without a frame ([`crate::transport::Command::Tick`]).
     Tick,
+    /// A run-time parameter set, to apply before the next tick.
+    Params(ParamRequest),
     /// Nothing until the deadline.
     Nothing,
 }
@@ -171,8 +225,9 @@ pub(crate) fn next_from_simulator(
 ) -> Result<FromSimulator> {
     let got = poll_until(deadline, || {
         match ports.try_command()? {
-            Some(Command::Stop) => return Ok(Some(FromSimulator::Stop)),
-            Some(Command::Tick) => return Ok(Some(FromSimulator::Tick)),
+            Some(Control::Stop) => return Ok(Some(FromSimulator::Stop)),
+            Some(Control::Tick) => return Ok(Some(FromSimulator::Tick)),
+            Some(Control::Params(r)) => return Ok(Some(FromSimulator::Params(r))),
             None => {}
         }
         Ok(ports.try_sensor()?.map(FromSimulator::Frame))
@@ -194,7 +249,7 @@ fn report(seq: &SeqChecker, driver: &TickDriver, stale: u64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::transport::{SimPorts, new_run_id};
+    use crate::transport::{Command, SimPorts, new_run_id};
     use exo_frames::{Fault, FaultFlags, Task, TorqueFrame};
 
     fn frame(seq: u64) -> SensorFrame {

@@ -292,6 +292,9 @@ fn run(args: &Args) -> Result<ExitCode> {
         ControllerPorts::open(&args.run_id, startup).context("connecting to the simulator")?;
     let started = Instant::now();
     let mut ticks = 0u64;
+    // The image's configuration as changed at run time, to name the field of a refusal (the
+    // image answers with codes only).
+    let mut mirror = config;
     let mut first = true;
     loop {
         let silence = if first { startup } else { peer_timeout };
@@ -301,6 +304,11 @@ fn run(args: &Args) -> Result<ExitCode> {
             // The exo link has no stale-tick message: `exo sim` refuses sensor-stream faults
             // with this controller.
             FromSimulator::Tick => continue,
+            FromSimulator::Params(r) => {
+                let reply = forward_params(&mut image, &mut mirror, &r, ticks, peer_timeout)?;
+                ports.send_param_reply(&reply)?;
+                continue;
+            }
             FromSimulator::Nothing => {
                 eprintln!(
                     "exo-controller (qemu): no sensor frame from the simulator for {silence:?}: \
@@ -343,6 +351,62 @@ fn run(args: &Args) -> Result<ExitCode> {
         eprintln!("exo-controller (qemu): link errors from the image: {stats:?}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Relays a run-time parameter set to the image over the link and its acknowledgement back.
+/// The link carries the safe-phase interlock only (the image's default); a set asking for any
+/// phase is refused here, before it reaches the image.
+fn forward_params(
+    image: &mut Image,
+    mirror: &mut Config,
+    r: &crate::transport::ParamRequest,
+    ticks: u64,
+    timeout: Duration,
+) -> Result<crate::transport::ParamReply> {
+    use crate::transport::ParamReply;
+    use exo_link::message::params_status;
+    if r.interlock != exo_control::param_change::Interlock::SafePhase {
+        return Ok(ParamReply::refused(
+            r.request,
+            u32::from(params_status::UNSUPPORTED),
+            None,
+            "the serial link carries changes under the safe-phase interlock only",
+        ));
+    }
+    let sent = image.link_seq;
+    image.send(&Message::Params(&r.set))?;
+    let ack = image.receive(timeout, |m| match m {
+        Message::ParamsAck(a) if a.link_seq == sent => Ok(Some(a)),
+        _ => Ok(None),
+    })?;
+    let entries = exo_link::params::entries(&r.set).ok();
+    let mut changed = *mirror;
+    let mut named = None;
+    for (i, (path, value)) in entries.into_iter().flatten().enumerate() {
+        if let Err(e) = exo_control::config::params::set(&mut changed, path, value) {
+            named.get_or_insert(format!("{path}: {e}"));
+        }
+        if i + 1 == usize::from(ack.entries) && ack.status != params_status::APPLIED {
+            named.get_or_insert(path.to_string());
+        }
+    }
+    Ok(match ack.status {
+        params_status::APPLIED => {
+            *mirror = changed;
+            ParamReply::applied(r.request, ticks + 1)
+        }
+        status => {
+            let mut why = params_status::describe(status).to_string();
+            if status == params_status::REFUSED_INVALID
+                && let Err(e) = changed.validate()
+            {
+                why = e.to_string();
+            } else if let Some(n) = named {
+                why = format!("{n}: {why}");
+            }
+            ParamReply::refused(r.request, u32::from(status), None, &why)
+        }
+    })
 }
 
 /// The image's `exo-fw done` line after a stop, if it comes in time.

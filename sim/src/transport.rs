@@ -1,6 +1,6 @@
 //! The iceoryx2 lockstep transport between the simulator and the host controller process.
 //!
-//! Four publish-subscribe services per run, all under one run prefix `exo/<pid>-<nonce>/` so two
+//! Five publish-subscribe services per run, all under one run prefix `exo/<pid>-<nonce>/` so two
 //! runs at once never share a service and a crashed run's leftovers are never opened again:
 //!
 //! | service | payload | direction |
@@ -8,7 +8,8 @@
 //! | `sensor` | [`SensorFrame`] | simulator → controller |
 //! | `torque` | [`TorqueFrame`] | controller → simulator |
 //! | `diagnostics` | [`DiagnosticsFrame`] | controller → simulator (for the log) |
-//! | `control` | `u64` [`Command`] code | simulator → controller |
+//! | `control` | [`ControlMessage`]: a [`Command`], or a parameter set | simulator → controller |
+//! | `params` | [`ParamReply`]: a parameter set applied or refused | controller → simulator |
 //!
 //! Publish-subscribe has no wake-up of its own, and blocking on an iceoryx2 listener costs about
 //! 90 µs per wake-up on these machines, against about 2 µs for a polling round trip. So every
@@ -26,9 +27,9 @@ use std::time::{Duration, Instant};
 /// The iceoryx2 service flavour: inter-process, shared memory.
 type Ipc = ipc::Service;
 
-/// Commands on the `control` service.
+/// Commands on the `control` service (the `command` of a [`ControlMessage`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u64)]
+#[repr(u32)]
 pub enum Command {
     /// The run is over: the controller process exits with success.
     Stop = 1,
@@ -36,6 +37,130 @@ pub enum Command {
     /// controller runs its stale tick and answers it, as its own clock would make it do on the
     /// hardware.
     Tick = 2,
+    /// A run-time parameter set (docs/control/parameters.md): applied before the next frame's
+    /// tick, or refused; answered on the `params` service.
+    Params = 3,
+}
+
+/// Largest parameter set in the link's encoding (`exo_link::params`), bytes.
+pub const PARAM_SET_BYTES: usize =
+    1 + exo_link::params::MAX_ENTRIES * (1 + exo_link::params::MAX_PATH + 5);
+
+/// One message on the `control` service. A parameter set travels in the serial link's own
+/// encoding, so the host process and the firmware read the same bytes.
+#[derive(Clone, Copy, Debug, ZeroCopySend)]
+#[type_name("exo::ControlMessage")]
+#[repr(C)]
+pub struct ControlMessage {
+    /// A [`Command`] code.
+    pub command: u32,
+    /// Parameters: 0 = the safe-phase interlock, 1 = any phase.
+    pub interlock: u32,
+    /// Parameters: the request's id (the simulator's tick), echoed in the reply.
+    pub request: u64,
+    /// Parameters: bytes of `set` used.
+    pub len: u32,
+    /// Zero.
+    pub reserved: u32,
+    /// Parameters: the set, `exo_link::params` encoding.
+    pub set: [u8; PARAM_SET_BYTES],
+}
+
+impl ControlMessage {
+    fn command(command: Command) -> Self {
+        Self {
+            command: command as u32,
+            interlock: 0,
+            request: 0,
+            len: 0,
+            reserved: 0,
+            set: [0; PARAM_SET_BYTES],
+        }
+    }
+}
+
+/// A parameter set as the controller process receives it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamRequest {
+    /// The request's id.
+    pub request: u64,
+    /// Under which interlock.
+    pub interlock: exo_control::param_change::Interlock,
+    /// The set, `exo_link::params` encoding.
+    pub set: Vec<u8>,
+}
+
+/// What the controller process received on the `control` service.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Control {
+    /// The run is over.
+    Stop,
+    /// Lockstep: a tick without a frame.
+    Tick,
+    /// A parameter set.
+    Params(ParamRequest),
+}
+
+/// Longest refusal reason carried back, bytes (longer ones are cut at a character boundary).
+pub const REASON_BYTES: usize = 384;
+
+/// The answer to a parameter set, on the `params` service.
+#[derive(Clone, Copy, Debug, ZeroCopySend)]
+#[type_name("exo::ParamReply")]
+#[repr(C)]
+pub struct ParamReply {
+    /// The request's id.
+    pub request: u64,
+    /// Applied: the tick of the first torque frame computed with the new values.
+    pub applied_tick: u64,
+    /// 0 = applied; otherwise `Refusal::code()`, or 100 + `exo_link::params::ParamError` for a
+    /// malformed set.
+    pub status: u32,
+    /// The entry a refusal is about, plus one (0: none).
+    pub entry: u32,
+    /// Bytes of `reason` used.
+    pub reason_len: u32,
+    /// Zero.
+    pub reserved: u32,
+    /// Why it was refused, UTF-8.
+    pub reason: [u8; REASON_BYTES],
+}
+
+impl ParamReply {
+    /// An applied change.
+    pub fn applied(request: u64, applied_tick: u64) -> Self {
+        Self {
+            request,
+            applied_tick,
+            status: 0,
+            entry: 0,
+            reason_len: 0,
+            reserved: 0,
+            reason: [0; REASON_BYTES],
+        }
+    }
+
+    /// A refused change, with its reason.
+    pub fn refused(request: u64, status: u32, entry: Option<u8>, reason: &str) -> Self {
+        let mut r = Self::applied(request, 0);
+        r.status = status.max(1);
+        r.entry = entry.map_or(0, |e| u32::from(e) + 1);
+        let mut n = reason.len().min(REASON_BYTES);
+        while !reason.is_char_boundary(n) {
+            n -= 1;
+        }
+        r.reason[..n].copy_from_slice(&reason.as_bytes()[..n]);
+        r.reason_len = n as u32;
+        r
+    }
+
+    /// The reason, if refused.
+    pub fn reason(&self) -> Option<String> {
+        (self.status != 0).then(|| {
+            let n = (self.reason_len as usize).min(REASON_BYTES);
+            String::from_utf8_lossy(&self.reason[..n]).into_owned()
+        })
+    }
 }
 
 /// A fresh run prefix: the process id plus a nonce from the clock, so a run never reuses the
@@ -158,9 +283,10 @@ impl SeqChecker {
 pub struct SimPorts {
     // Field order is drop order: ports before the node that owns them.
     sensor: Publisher<Ipc, SensorFrame, ()>,
-    control: Publisher<Ipc, u64, ()>,
+    control: Publisher<Ipc, ControlMessage, ()>,
     torque: Subscriber<Ipc, TorqueFrame, ()>,
     diagnostics: Subscriber<Ipc, DiagnosticsFrame, ()>,
+    replies: Subscriber<Ipc, ParamReply, ()>,
     sensor_service:
         iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, SensorFrame, ()>,
     torque_service:
@@ -215,7 +341,13 @@ impl SimPorts {
             DiagnosticsFrame,
             create
         )?;
-        let control_service = pubsub!(node, service_name(run_id, "control")?, u64, create)?;
+        let control_service = pubsub!(
+            node,
+            service_name(run_id, "control")?,
+            ControlMessage,
+            create
+        )?;
+        let params_service = pubsub!(node, service_name(run_id, "params")?, ParamReply, create)?;
         let sensor = sensor_service
             .publisher_builder()
             .create()
@@ -232,11 +364,16 @@ impl SimPorts {
             .subscriber_builder()
             .create()
             .map_err(|e| anyhow!("diagnostics subscriber: {e:?}"))?;
+        let replies = params_service
+            .subscriber_builder()
+            .create()
+            .map_err(|e| anyhow!("params subscriber: {e:?}"))?;
         Ok(Self {
             sensor,
             control,
             torque,
             diagnostics,
+            replies,
             sensor_service,
             torque_service,
             node,
@@ -261,9 +398,41 @@ impl SimPorts {
     /// Publishes a command to the controller process.
     pub fn send_command(&self, command: Command) -> Result<()> {
         self.control
-            .send_copy(command as u64)
+            .send_copy(ControlMessage::command(command))
             .map_err(|e| anyhow!("cannot publish command {command:?}: {e:?}"))?;
         Ok(())
+    }
+
+    /// Publishes a parameter set (`exo_link::params` encoding) to the controller process. It
+    /// goes before the next sensor frame, whose tick it applies to.
+    pub fn send_params(
+        &self,
+        request: u64,
+        interlock: exo_control::param_change::Interlock,
+        set: &[u8],
+    ) -> Result<()> {
+        let mut m = ControlMessage::command(Command::Params);
+        let dst = m
+            .set
+            .get_mut(..set.len())
+            .ok_or_else(|| anyhow!("a parameter set of {} bytes is too long", set.len()))?;
+        dst.copy_from_slice(set);
+        m.len = set.len() as u32;
+        m.request = request;
+        m.interlock = u32::from(interlock == exo_control::param_change::Interlock::Any);
+        self.control
+            .send_copy(m)
+            .map_err(|e| anyhow!("cannot publish parameter set {request}: {e:?}"))?;
+        Ok(())
+    }
+
+    /// Takes the next answer to a parameter set, if one is waiting.
+    pub fn try_param_reply(&self) -> Result<Option<ParamReply>> {
+        match self.replies.receive() {
+            Ok(Some(s)) => Ok(Some(*s)),
+            Ok(None) => Ok(None),
+            Err(e) => Err(anyhow!("params subscriber: {e:?}")),
+        }
     }
 
     /// Takes the next torque frame, if one is waiting.
@@ -294,9 +463,10 @@ impl SimPorts {
 /// diagnostics.
 pub struct ControllerPorts {
     sensor: Subscriber<Ipc, SensorFrame, ()>,
-    control: Subscriber<Ipc, u64, ()>,
+    control: Subscriber<Ipc, ControlMessage, ()>,
     torque: Publisher<Ipc, TorqueFrame, ()>,
     diagnostics: Publisher<Ipc, DiagnosticsFrame, ()>,
+    replies: Publisher<Ipc, ParamReply, ()>,
     _node: Node<Ipc>,
 }
 
@@ -326,10 +496,11 @@ impl ControllerPorts {
                     DiagnosticsFrame,
                     open
                 )?,
-                pubsub!(node, service_name(run_id, "control")?, u64, open)?,
+                pubsub!(node, service_name(run_id, "control")?, ControlMessage, open)?,
+                pubsub!(node, service_name(run_id, "params")?, ParamReply, open)?,
             ))
         };
-        let (sensor_s, torque_s, diag_s, control_s) = loop {
+        let (sensor_s, torque_s, diag_s, control_s, params_s) = loop {
             match open() {
                 Ok(s) => break s,
                 Err(e) if Instant::now() >= deadline => {
@@ -348,8 +519,12 @@ impl ControllerPorts {
             .subscriber_builder()
             .create()
             .map_err(|e| anyhow!("control subscriber: {e:?}"))?;
-        // Diagnostics publisher first: the simulator waits for the torque publisher, and by
-        // then every port of ours must exist.
+        // Diagnostics and replies publishers first: the simulator waits for the torque
+        // publisher, and by then every port of ours must exist.
+        let replies = params_s
+            .publisher_builder()
+            .create()
+            .map_err(|e| anyhow!("params publisher: {e:?}"))?;
         let diagnostics = diag_s
             .publisher_builder()
             .create()
@@ -363,6 +538,7 @@ impl ControllerPorts {
             control,
             torque,
             diagnostics,
+            replies,
             _node: node,
         })
     }
@@ -377,13 +553,38 @@ impl ControllerPorts {
     }
 
     /// Takes the next command, if one is waiting (unknown codes are ignored).
-    pub fn try_command(&self) -> Result<Option<Command>> {
-        match self.control.receive() {
-            Ok(Some(s)) if *s == Command::Stop as u64 => Ok(Some(Command::Stop)),
-            Ok(Some(s)) if *s == Command::Tick as u64 => Ok(Some(Command::Tick)),
-            Ok(_) => Ok(None),
-            Err(e) => Err(anyhow!("control subscriber: {e:?}")),
+    pub fn try_command(&self) -> Result<Option<Control>> {
+        loop {
+            let m = match self.control.receive() {
+                Ok(Some(s)) => *s,
+                Ok(None) => return Ok(None),
+                Err(e) => return Err(anyhow!("control subscriber: {e:?}")),
+            };
+            return Ok(Some(match m.command {
+                c if c == Command::Stop as u32 => Control::Stop,
+                c if c == Command::Tick as u32 => Control::Tick,
+                c if c == Command::Params as u32 => Control::Params(ParamRequest {
+                    request: m.request,
+                    interlock: if m.interlock == 1 {
+                        exo_control::param_change::Interlock::Any
+                    } else {
+                        exo_control::param_change::Interlock::SafePhase
+                    },
+                    // A length beyond the buffer is cut to it; the set then fails its own
+                    // checks and is refused as malformed.
+                    set: m.set[..(m.len as usize).min(PARAM_SET_BYTES)].to_vec(),
+                }),
+                _ => continue,
+            }));
         }
+    }
+
+    /// Publishes the answer to a parameter set.
+    pub fn send_param_reply(&self, reply: &ParamReply) -> Result<()> {
+        self.replies
+            .send_copy(*reply)
+            .map_err(|e| anyhow!("cannot publish parameter reply {}: {e:?}", reply.request))?;
+        Ok(())
     }
 
     /// Publishes the answer of one tick: diagnostics first, so that when the simulator sees

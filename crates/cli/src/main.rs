@@ -14,6 +14,7 @@ mod live;
 mod normative;
 mod out;
 mod output;
+mod param_set;
 mod plot;
 mod progress;
 mod record;

@@ -121,11 +121,17 @@ pub struct Args {
     /// log:full@3 (docs/reliability.md lists every part and kind).
     #[arg(long = "fault", value_name = "SPEC")]
     pub faults: Vec<String>,
-    /// Change a field of the profile for this run (repeatable): PATH=VALUE, e.g.
-    /// walk.hip_assist=12 or compensation.left_knee.inertia.gain=-0.05. All of them are applied
-    /// together and the result validated as a whole; the log records the profile used.
-    #[arg(long = "set", value_name = "PATH=VALUE")]
+    /// Change a field of the profile (repeatable): PATH=VALUE for the whole run, e.g.
+    /// walk.hip_assist=12 (applied together, validated as a whole, recorded as the run's
+    /// profile); PATH=VALUE@SECONDS at run time, sent to the controller at that time (those
+    /// at the same time form one set, applied whole or refused; each is an audit event in the
+    /// log; docs/control/parameters.md).
+    #[arg(long = "set", value_name = "PATH=VALUE[@SECONDS]")]
     pub set: Vec<String>,
+    /// The interlock of run-time changes: safe-phase (only while the sequence is in its safe
+    /// phase) or any (any phase; the change is ramped).
+    #[arg(long, value_enum, default_value_t = crate::param_set::InterlockArg::SafePhase)]
+    pub set_interlock: crate::param_set::InterlockArg,
     /// Internal: act as the host controller process.
     #[arg(long, hide = true)]
     pub controller_process: bool,
@@ -220,12 +226,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     .map_err(|e| usage(format_args!("{e}")))?;
     let duration = args.duration.unwrap_or(scenario.default_duration);
     check_duration(duration)?;
-    let events = fault_events(&args.faults, args.controller)?;
+    let mut events = fault_events(&args.faults, args.controller)?;
     let config = match &args.profile {
         Some(p) => exo_profile::load(p)?,
         None => exo_control::Config::default(),
     };
-    let config = with_set(&config, &args.set)?;
+    let sets = crate::param_set::SetArgs::parse(&args.set, args.set_interlock, duration)?;
+    let config = sets.profile(&config)?;
+    events.extend(sets.timed());
     check_ipc_directory()?;
     let out_path = args
         .out
@@ -350,17 +358,6 @@ fn fault_events(
 }
 
 /// A duration must hold at least one 1 ms tick and at most an hour.
-/// The profile with the run's `--set PATH=VALUE` overrides; a bad one is a usage error that
-/// names the field.
-fn with_set(config: &exo_control::Config, set: &[String]) -> anyhow::Result<exo_control::Config> {
-    let overrides = set
-        .iter()
-        .map(|s| exo_profile::parse_override(s))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| usage(format_args!("--set {e}")))?;
-    exo_profile::with_overrides(config, &overrides).map_err(|e| usage(format_args!("--set {e}")))
-}
-
 fn check_duration(duration: f32) -> anyhow::Result<()> {
     if !duration.is_finite() || !(0.001..=3600.0).contains(&duration) {
         return Err(usage(format_args!(

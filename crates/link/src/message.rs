@@ -210,8 +210,43 @@ pub mod params_status {
     pub const APPLIED: u8 = 0;
     /// The set is malformed ([`crate::params::ParamError`]).
     pub const MALFORMED: u8 = 1;
-    /// The image does not apply parameters at run time (yet): nothing changed.
+    /// The image does not apply parameters at run time, or not under the interlock asked
+    /// for: nothing changed.
     pub const UNSUPPORTED: u8 = 2;
+    /// Refused: the set is empty.
+    pub const REFUSED_EMPTY: u8 = 11;
+    /// Refused: a path names no parameter or its value does not fit (`entries` = that entry
+    /// plus one).
+    pub const REFUSED_PATH: u8 = 12;
+    /// Refused: a path lies in a section fixed at run time (`entries` = that entry plus one).
+    pub const REFUSED_FIXED: u8 = 13;
+    /// Refused: the changed configuration breaks a rule of the profile's validation.
+    pub const REFUSED_INVALID: u8 = 14;
+    /// Refused: the running sequence is not in its safe phase.
+    pub const REFUSED_NOT_SAFE_PHASE: u8 = 15;
+
+    /// The status for a refusal code of the controller (`Refusal::code()`, 1–5).
+    pub const fn refused(code: u8) -> u8 {
+        10 + code
+    }
+
+    /// What a status means, in words.
+    pub const fn describe(status: u8) -> &'static str {
+        match status {
+            APPLIED => "applied",
+            MALFORMED => "the parameter set is malformed",
+            UNSUPPORTED => "the image does not apply this parameter set at run time",
+            REFUSED_EMPTY => "the parameter set is empty",
+            REFUSED_PATH => "no such parameter, or its value does not fit",
+            REFUSED_FIXED => {
+                "the safety envelope, monitor, plausibility, sensor, device and wearer sections \
+                 never change at run time"
+            }
+            REFUSED_INVALID => "the changed configuration breaks a rule of the profile",
+            REFUSED_NOT_SAFE_PHASE => "the running sequence is not in its safe phase",
+            _ => "unknown status",
+        }
+    }
 }
 
 /// The answer to a parameter set.

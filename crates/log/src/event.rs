@@ -6,7 +6,7 @@ use crate::schema::{EventRecord, event_kind};
 use exo_frames::{Fault, FaultFlags, Leg, Phase, TorqueFrame};
 
 /// One field of a parameter change.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct ChangedField {
     /// The field's profile path (`compensation.left_knee.inertia.gain`).
     pub path: String,
@@ -17,7 +17,7 @@ pub struct ChangedField {
 }
 
 /// A run-time parameter change (docs/control/parameters.md).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct ParameterChange {
     /// The tick at which it was requested.
     pub requested_tick: u64,
@@ -39,7 +39,7 @@ impl ParameterChange {
         let fields: Vec<String> = self
             .fields
             .iter()
-            .map(|f| format!("{} {} -> {}", f.path, f.old, f.new))
+            .map(|f| format!("{} {} -> {}", f.path, show(f.old), show(f.new)))
             .collect();
         let what = match (&self.applied_tick, &self.refused) {
             (Some(t), _) => format!("applied at tick {t}"),
@@ -53,6 +53,18 @@ impl ParameterChange {
             self.requested_tick,
             fields.join(", ")
         )
+    }
+}
+
+/// A parameter's value as people read it: a whole number without a fraction, an f32 as the
+/// f32 it is (`3.31`, not `3.309999942779541`; `1e30`).
+fn show(v: f64) -> String {
+    if v.fract() == 0.0 && v.abs() < 1e15 {
+        format!("{}", v as i64)
+    } else if f64::from(v as f32) == v {
+        format!("{:?}", v as f32)
+    } else {
+        format!("{v:?}")
     }
 }
 

@@ -137,6 +137,19 @@ impl TickDriver {
         TickOutcome::Ran
     }
 
+    /// Swaps in a run-time parameter change made by [`Controller::prepare_change`] (off the
+    /// tick). Call it between two ticks, after [`TickDriver::end_tick`]: that is the tick
+    /// boundary of docs/control/parameters.md. Returns the tick of the first torque frame
+    /// computed with the new values.
+    pub fn apply_change(
+        &mut self,
+        next: &exo_control::Config,
+        interlock: exo_control::param_change::Interlock,
+    ) -> Result<u64, exo_control::param_change::Refusal> {
+        self.controller.apply_change(next, interlock)?;
+        Ok(self.controller.tick().wrapping_add(1))
+    }
+
     /// Ends the tick. `overran`: the next tick was already due when this one ended (the
     /// SysTick exception pending again; under processor-in-the-loop, the next sensor frame
     /// already waiting).

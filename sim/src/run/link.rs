@@ -3,7 +3,7 @@
 //! iceoryx2; another controller (QEMU firmware, a replay) is another implementation of the same
 //! trait, chosen in [`super::Options::controller`].
 
-use crate::transport::{Command, SeqChecker, SimPorts, poll_until};
+use crate::transport::{Command, ParamReply, SeqChecker, SimPorts, poll_until};
 use anyhow::{Context, Result, bail};
 use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame};
 use exo_log::Event;
@@ -31,6 +31,8 @@ pub struct Answer {
     pub late: u64,
     /// Events to log (lockstep misses).
     pub events: Vec<Event>,
+    /// Answers to parameter sets that came with this tick's answer.
+    pub params: Vec<ParamReply>,
 }
 
 /// A controller behind the transport.
@@ -43,6 +45,14 @@ pub trait ControllerLink {
     /// controller is told that a tick passed, so it runs its stale tick and answers; in
     /// realtime its own clock does that.
     fn send_none(&mut self) -> Result<()>;
+    /// Sends a run-time parameter set (`exo_link::params` encoding) ahead of this tick's frame;
+    /// its answer comes back in an [`Answer`]'s `params`.
+    fn send_params(
+        &mut self,
+        request: u64,
+        interlock: exo_control::param_change::Interlock,
+        set: &[u8],
+    ) -> Result<()>;
     /// Waits until `deadline` for the answer of tick `tick`: the torque frame with sequence
     /// number `seq` (the last frame sent; with none sent, the last frame before). Answers to
     /// the `earlier` frames sent the same tick (a duplicate, a reordered frame) are taken and
@@ -189,6 +199,15 @@ impl ControllerLink for ProcessLink {
         self.ports.send_command(Command::Tick)
     }
 
+    fn send_params(
+        &mut self,
+        request: u64,
+        interlock: exo_control::param_change::Interlock,
+        set: &[u8],
+    ) -> Result<()> {
+        self.ports.send_params(request, interlock, set)
+    }
+
     fn inject(&mut self, fault: super::schedule::ControllerFault) -> Result<()> {
         let signal = match fault {
             super::schedule::ControllerFault::Hang => libc::SIGSTOP,
@@ -283,6 +302,10 @@ impl ControllerLink for ProcessLink {
             if d.seq == k {
                 answer.diagnostics = Some(d);
             }
+        }
+        // Sent before the torque frame of the tick they apply to, so they are here now.
+        while let Some(r) = self.ports.try_param_reply()? {
+            answer.params.push(r);
         }
         Ok(answer)
     }

@@ -21,6 +21,7 @@
 pub mod faults;
 pub mod link;
 pub mod pacing;
+pub mod params;
 pub mod schedule;
 pub mod sensor;
 pub mod sink;
@@ -95,6 +96,10 @@ pub struct Summary {
     /// Torque frames the drive did not get in time (or got older than the one it applied):
     /// it held its last torque, then ramped to zero at the rate limit.
     pub drive_holds: u64,
+    /// Run-time parameter sets applied.
+    pub params_applied: u64,
+    /// Run-time parameter sets refused (each with its reason in the log).
+    pub params_refused: u64,
 }
 
 /// A run that failed after the log was opened: the log has been finalised.
@@ -501,6 +506,7 @@ fn lockstep(
     let mut last_sent = 0u64;
     let mut drive = Drive::default();
     let mut disk_full = false;
+    let mut audit = params::ParamAudit::new(config);
     for k in 0..ticks {
         let t = k as f32 * DT;
         let tick_start = pacer.wait(k, summary);
@@ -532,6 +538,9 @@ fn lockstep(
         if let Some(fault) = w.schedule.controller(&now) {
             link.inject(fault)?;
         }
+        for set in w.schedule.params(&now) {
+            events.extend(audit.send(k, set, link)?);
+        }
         let fill_disk = !disk_full && w.schedule.log(&now);
         outgoing.clear();
         outgoing.push(sensor);
@@ -554,6 +563,13 @@ fn lockstep(
         w.schedule.incoming(&now, &mut answer.torque);
         summary.late_frames += answer.late;
         events.append(&mut answer.events);
+        for r in std::mem::take(&mut answer.params) {
+            events.push(audit.answer(&r, k));
+        }
+        if k + 1 == ticks {
+            events.extend(audit.unanswered());
+        }
+        (summary.params_applied, summary.params_refused) = (audit.applied, audit.refused);
         if answer.torque.is_none() {
             summary.lockstep_misses += 1;
             events.push(Event::LockstepMiss {

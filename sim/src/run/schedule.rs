@@ -11,7 +11,8 @@
 
 use crate::body::{Body, BodyState, Loads, PointForce, Segment, WJ};
 use crate::run::stabiliser::Stabiliser;
-use exo_frames::{JOINTS, Leg, SensorFrame, TorqueFrame};
+use exo_control::param_change::Interlock;
+use exo_frames::{JOINTS, Leg, ParamValue, SensorFrame, TorqueFrame};
 
 /// What an effect may read at any hook.
 #[derive(Clone, Copy, Debug)]
@@ -71,6 +72,61 @@ pub trait Effect: std::fmt::Debug + Send {
     /// Log stage: set `disk_full` to make every write to the log's file fail from this tick
     /// on, as on a full disk.
     fn log(&mut self, _now: &Now<'_>, _disk_full: &mut bool) {}
+    /// Control stage: run-time parameter sets to send to the controller this tick, before the
+    /// tick's sensor frame.
+    fn params(&mut self, _now: &Now<'_>, _sets: &mut Vec<ParamSet>) {}
+}
+
+/// A run-time parameter set: `path = value` pairs applied together (docs/control/parameters.md).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamSet {
+    /// The entries, in order.
+    pub entries: Vec<(String, ParamValue)>,
+    /// Under which interlock.
+    pub interlock: Interlock,
+    /// Who asks, for the audit trail (`script`: `exo sim --set PATH=VALUE@SECONDS`).
+    pub source: &'static str,
+}
+
+impl ParamSet {
+    /// `path=value, …`.
+    pub fn describe(&self) -> String {
+        let e: Vec<String> = self
+            .entries
+            .iter()
+            .map(|(p, v)| format!("{p}={v}"))
+            .collect();
+        e.join(", ")
+    }
+}
+
+/// Parameters changed at a time (`exo sim --set PATH=VALUE@SECONDS`): one set, asked once, at
+/// the event's start.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SetParams {
+    /// The set.
+    pub set: ParamSet,
+    /// Asked already.
+    pub sent: bool,
+}
+
+impl Effect for SetParams {
+    fn describe(&self) -> String {
+        format!(
+            "parameter set {} ({} interlock)",
+            self.set.describe(),
+            self.set.interlock.name()
+        )
+    }
+    fn clone_box(&self) -> Box<dyn Effect> {
+        Box::new(self.clone())
+    }
+    fn params(&mut self, _now: &Now<'_>, sets: &mut Vec<ParamSet>) {
+        if !self.sent {
+            self.sent = true;
+            sets.push(self.set.clone());
+        }
+    }
 }
 
 /// A fault injected into the controller process.
@@ -227,6 +283,13 @@ impl Schedule {
         let mut action = None;
         self.each(k, |e, n| e.controller(n, &mut action));
         action
+    }
+
+    /// Control stage: the parameter sets to send this tick.
+    pub fn params(&mut self, k: &Tick<'_>) -> Vec<ParamSet> {
+        let mut sets = Vec::new();
+        self.each(k, |e, n| e.params(n, &mut sets));
+        sets
     }
 
     /// Log stage: true if the log's disk is full from this tick on.

@@ -168,6 +168,8 @@ pub struct Review {
     pub lockstep_misses: u64,
     /// The first [`MAX_LISTED_MISSES`] of them.
     pub lockstep_miss_list: Vec<LockstepMissEntry>,
+    /// Every run-time parameter change, applied or refused, in order (the audit trail).
+    pub parameter_changes: Vec<crate::ParameterChange>,
     /// Every phase transition, in order.
     pub phase_transitions: Vec<PhaseTransitionEntry>,
     /// Per leg (`left`, `right`): the phase segments in order.
@@ -318,6 +320,7 @@ fn review_passes<P: Passes>(log: &mut P) -> Result<Review, P::Error> {
         faults: std::mem::take(&mut census.faults),
         lockstep_misses: census.lockstep_misses,
         lockstep_miss_list: std::mem::take(&mut census.miss_list),
+        parameter_changes: std::mem::take(&mut census.parameter_changes),
         phase_transitions,
         effort_nm,
         activation_nm: series.activation(),

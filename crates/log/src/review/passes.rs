@@ -114,6 +114,7 @@ pub(crate) struct Census {
     prev_torque: Option<TorqueFrame>,
     pub lockstep_misses: u64,
     pub miss_list: Vec<LockstepMissEntry>,
+    pub parameter_changes: Vec<crate::ParameterChange>,
 }
 
 impl Census {
@@ -138,6 +139,9 @@ impl Census {
             }
             Message::Event(e) => {
                 self.counts.events += 1;
+                if let Event::ParameterChange(c) = e {
+                    self.parameter_changes.push(c.clone());
+                }
                 if let Event::LockstepMiss {
                     tick,
                     expected_seq,

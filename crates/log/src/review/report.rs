@@ -75,6 +75,12 @@ impl Display for Review {
                 m.tick, m.expected_seq, m.reason
             )?;
         }
+        if !self.parameter_changes.is_empty() {
+            writeln!(f, "parameter changes: {}", self.parameter_changes.len())?;
+            for c in &self.parameter_changes {
+                writeln!(f, "  {}", c.describe())?;
+            }
+        }
         writeln!(
             f,
             "phase timeline ({} transitions):",
