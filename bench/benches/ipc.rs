@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use exo_control::frames::{DiagnosticsFrame, SensorFrame, TorqueFrame};
-use exo_sim::transport::{Command, ControllerPorts, SimPorts, new_run_id, poll_until};
+use exo_sim::transport::{Command, Control, ControllerPorts, SimPorts, new_run_id, poll_until};
 use std::time::{Duration, Instant};
 
 fn bench(c: &mut Criterion) {
@@ -15,7 +15,7 @@ fn bench(c: &mut Criterion) {
         let ports = ControllerPorts::open(&echo_run, Duration::from_secs(5)).expect("open");
         let diag = DiagnosticsFrame::default();
         loop {
-            if ports.try_command().ok().flatten() == Some(Command::Stop) {
+            if ports.try_command().ok().flatten() == Some(Control::Stop) {
                 return;
             }
             if let Ok(Some(s)) = ports.try_sensor() {
