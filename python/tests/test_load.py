@@ -35,7 +35,7 @@ def test_values_are_the_written_float32_bits(log_path, expected):
 def test_metadata_names_the_run(log_path):
     meta = exo_log.metadata(log_path)
     assert meta["scenario"] == "python-test"
-    assert meta["log_format"] == "3"
+    assert meta["log_format"] == "4"
     assert int(meta["start_unix_ns"]) > 1_600_000_000 * 10**9
 
 

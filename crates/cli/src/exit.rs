@@ -27,8 +27,12 @@ pub enum Status {
     /// 4: the output cannot be written: an existing file without `--force`, a path that would
     /// overwrite an input, a full disk, a closed or full standard output.
     Output,
-    /// 5: `exo review --strict` read an incomplete (truncated or damaged) log.
+    /// 5: an incomplete (truncated or damaged) log: `exo review --strict` read one, `exo
+    /// replay` was given one (it needs the whole run).
     Incomplete,
+    /// 6: `exo replay`: the controller with the logged profile did not reproduce a logged
+    /// torque frame bit for bit.
+    ReplayDiffers,
     /// 128 + N: stopped by signal N (SIGINT 130, SIGTERM 143); a simulated run's log is
     /// finalised first.
     Signal(i32),
@@ -46,6 +50,7 @@ impl Status {
             Status::BadInput => 3,
             Status::Output => 4,
             Status::Incomplete => 5,
+            Status::ReplayDiffers => 6,
             Status::Signal(n) => 128u8.saturating_add(n.clamp(0, 127) as u8),
             Status::BrokenPipe => 141,
         }

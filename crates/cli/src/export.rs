@@ -294,7 +294,8 @@ pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode> {
                 let r = e.to_record();
                 tables[4].push(r.tick, |o| EventCodec::cells(&r, o))
             }
-            Message::RobotDescription(_) => Ok(()),
+            // The controller's inputs are replay's (`exo replay`); the tables are the frames.
+            Message::RobotDescription(_) | Message::Input(_) => Ok(()),
         };
         if let Err(e) = r {
             failed = Some(e);

@@ -17,6 +17,7 @@ mod output;
 mod plot;
 mod progress;
 mod record;
+mod replay;
 mod review;
 mod sim;
 
@@ -37,6 +38,9 @@ enum Command {
     Faults(faults::Args),
     /// Record a board's telemetry (the exo link on a serial port) into an MCAP log.
     Record(record::Args),
+    /// Re-run the controller on a log's inputs, open-loop: bit-identical with the logged
+    /// profile, or what another profile changes (docs/replay.md).
+    Replay(replay::Args),
     /// Review one MCAP log, or compare two.
     Review(review::Args),
     /// Plot a log (or two, assisted vs unassisted) as PNG, SVG or HTML.
@@ -76,6 +80,7 @@ fn main() -> ExitCode {
         Command::Sim(args) => sim::run(args),
         Command::Faults(args) => faults::run(args),
         Command::Record(args) => record::run(args),
+        Command::Replay(args) => replay::run(args),
         Command::Review(args) => review::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Export(args) => export::run(args),

@@ -2,7 +2,8 @@
 //! survives a closed or full stdout, and never loses or overwrites data it should not.
 //!
 //! The table: 0 success, 1 run failed, 2 usage, 3 bad input, 4 output, 5 incomplete log
-//! (`review --strict`), 128 + N stopped by signal N, 141 stdout closed by its reader.
+//! (`review --strict`, `replay`), 6 a replay that does not reproduce its log (tested in
+//! replay_cli.rs), 128 + N stopped by signal N, 141 stdout closed by its reader.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -87,6 +88,7 @@ fn every_command(i: &Inputs, d: &Path) -> Vec<Vec<String>> {
         vec!["design", "identify", s(&i.csv)],
         vec!["design", "lq", s(&i.model)],
         vec!["design", "calibrate", s(&i.trial)],
+        vec!["replay", s(&i.trial)],
         vec!["--help"],
         vec!["design", "--help"],
         vec!["--version"],

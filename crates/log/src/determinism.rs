@@ -54,6 +54,21 @@ pub fn same_run(a: &LogContents, b: &LogContents, excluded: &[&str]) -> Result<(
     if let Some(i) = a.events.iter().zip(&b.events).position(|(x, y)| x != y) {
         return Err(format!("/events: message {i} differs"));
     }
+    if a.inputs.len() != b.inputs.len() {
+        return Err(format!(
+            "/input: {} messages against {}",
+            a.inputs.len(),
+            b.inputs.len()
+        ));
+    }
+    if let Some(i) = a
+        .inputs
+        .iter()
+        .zip(&b.inputs)
+        .position(|(x, y)| format!("{:?}", x.to_record()) != format!("{:?}", y.to_record()))
+    {
+        return Err(format!("/input: message {i} differs"));
+    }
     if a.other_messages != b.other_messages {
         return Err("messages on other channels differ in number".into());
     }

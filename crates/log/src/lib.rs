@@ -18,6 +18,7 @@ pub mod determinism;
 mod error;
 mod event;
 pub mod foxglove;
+pub mod input;
 pub mod live;
 mod meta;
 pub mod normative;
@@ -33,7 +34,10 @@ mod writer;
 pub use determinism::{WALL_CLOCK_KEYS, same_run};
 pub use error::LogError;
 pub use event::{Event, derive_events};
-pub use meta::{LOG_FORMAT_VERSION, RunMetadata};
+pub use input::{ControllerInput, InputGap, LoggedInput, input_sequence};
+pub use meta::{
+    CONTROLLER_INPUTS, INPUTS_REALTIME, INPUTS_RECORDED, LOG_FORMAT_VERSION, RunMetadata,
+};
 pub use profile::LogProfile;
 pub use proto::{Cell, DecodeError, ToCells};
 pub use reader::{LogContents, Message, StreamSummary, read, read_bytes, stream, stream_from};
@@ -57,6 +61,9 @@ pub mod topic {
     pub const TRUTH: &str = "/truth";
     /// [`crate::Event`]s.
     pub const EVENTS: &str = "/events";
+    /// [`crate::LoggedInput`]s: the controller's inputs where they were not the tick's
+    /// `/sensor` frame (log format 4; [`crate::input`]).
+    pub const INPUT: &str = "/input";
     /// `foxglove.FrameTransforms`: the pose of every link, for the 3D panel.
     pub const TF: &str = "/tf";
     /// `foxglove.Log`: one line per event, for the Log panel.

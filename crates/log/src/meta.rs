@@ -9,8 +9,19 @@ pub const METADATA_NAME: &str = "exo.run";
 /// Every version this reader knows is readable: fields and channels are only ever added (new
 /// field numbers, new topics), so a version marks what a file may contain, never a break.
 /// Version 3: the simulated wearer's ankles, muscle activations and passive torques in
-/// `exo.TruthFrame` (fields 14–22).
-pub const LOG_FORMAT_VERSION: u32 = 3;
+/// `exo.TruthFrame` (fields 14–22). Version 4: `/input`, the controller's inputs where they were
+/// not the tick's `/sensor` frame (`crate::input`), and the `controller_inputs` key.
+pub const LOG_FORMAT_VERSION: u32 = 4;
+
+/// Metadata key (an extra, written by the simulator from log format 4): how the controller's
+/// inputs were recorded. [`INPUTS_RECORDED`] in lockstep; in realtime the controller's own
+/// clock made its stale ticks, which the simulator does not see, so the value says that.
+pub const CONTROLLER_INPUTS: &str = "controller_inputs";
+/// [`CONTROLLER_INPUTS`]: every input the controller took is in `/sensor` and `/input`.
+pub const INPUTS_RECORDED: &str = "recorded";
+/// [`CONTROLLER_INPUTS`]: a realtime run, whose stale ticks came from the controller's clock.
+pub const INPUTS_REALTIME: &str =
+    "realtime: stale ticks on the controller's own clock, not recorded";
 
 /// Metadata key: wall-clock time the log was created, ns since the Unix epoch. The one
 /// wall-clock value in a log; it is kept out of [`RunMetadata`], so two runs of the same

@@ -13,8 +13,11 @@
 use crate::error::LogError;
 use crate::event::Event;
 use crate::foxglove;
+use crate::input::LoggedInput;
 use crate::meta::{LOG_PROFILE, METADATA_NAME, RunMetadata, START_UNIX_NS};
-use crate::schema::{DiagnosticsCodec, ENCODING, EventCodec, SensorCodec, TorqueCodec, TruthCodec};
+use crate::schema::{
+    DiagnosticsCodec, ENCODING, EventCodec, InputCodec, SensorCodec, TorqueCodec, TruthCodec,
+};
 use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame, TruthFrame};
 use mcap::records::Record;
 use std::collections::HashMap;
@@ -43,6 +46,8 @@ pub enum Message {
     Event(Event),
     /// `/robot_description`: the URDF text.
     RobotDescription(String),
+    /// `/input`.
+    Input(LoggedInput),
 }
 
 /// What [`stream`] found besides the messages it handed over.
@@ -82,6 +87,9 @@ pub struct LogContents {
     pub truths: Vec<TruthFrame>,
     /// `/events`.
     pub events: Vec<Event>,
+    /// `/input` (log format 4): the controller's inputs where they were not the tick's
+    /// `/sensor` frame; `crate::input_sequence` rebuilds the whole sequence.
+    pub inputs: Vec<LoggedInput>,
     /// `/robot_description`, the last one in the file.
     pub robot_description: Option<String>,
     /// Messages on `/tf` and `/log`, counted.
@@ -102,6 +110,7 @@ impl LogContents {
             Message::Truth(f) => self.truths.push(f),
             Message::Event(e) => self.events.push(e),
             Message::RobotDescription(u) => self.robot_description = Some(u),
+            Message::Input(i) => self.inputs.push(i),
         }
     }
 }
@@ -114,6 +123,7 @@ enum Kind {
     Truth,
     Event,
     RobotDescription,
+    Input,
     Viewer,
     Other,
 }
@@ -451,6 +461,7 @@ fn handle(st: &mut State<'_>, record: Record<'_>) {
                         DiagnosticsCodec::NAME => Kind::Diagnostics,
                         TruthCodec::NAME => Kind::Truth,
                         EventCodec::NAME => Kind::Event,
+                        InputCodec::NAME => Kind::Input,
                         foxglove::ROBOT_DESCRIPTION => Kind::RobotDescription,
                         foxglove::FRAME_TRANSFORMS | foxglove::LOG => Kind::Viewer,
                         _ => Kind::Other,
@@ -490,6 +501,9 @@ fn handle(st: &mut State<'_>, record: Record<'_>) {
                 Kind::Event => EventCodec::decode(&data)
                     .and_then(Event::from_record)
                     .map(Message::Event),
+                Kind::Input => InputCodec::decode(&data)
+                    .and_then(LoggedInput::from_record)
+                    .map(Message::Input),
                 Kind::RobotDescription => {
                     foxglove::decode_robot_description(&data).map(Message::RobotDescription)
                 }

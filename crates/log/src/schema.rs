@@ -157,6 +157,65 @@ proto_message! {
     }
 }
 
+/// The wire form of a [`crate::LoggedInput`]: one flat message, the frame's fields meaningful
+/// when `kind` is `INPUT_FRAME` (log format 4).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct InputRecord {
+    /// Tick (of the run, = log time) at which the controller took this input.
+    pub tick: u64,
+    /// An `exo.InputKind` code.
+    pub kind: u8,
+    /// Frame: its sequence number.
+    pub seq: u64,
+    /// Frame: the sender's tick it carries (`SensorFrame::tick`).
+    pub frame_tick: u64,
+    /// Frame: the joint angles.
+    pub angle: [f32; exo_frames::JOINTS],
+    /// Frame: the joint velocities.
+    pub velocity: [f32; exo_frames::JOINTS],
+    /// Frame: the interaction torques.
+    pub interaction_torque: [f32; exo_frames::JOINTS],
+    /// Frame: the heel FRFs.
+    pub frf_heel: [f32; exo_frames::LEGS],
+    /// Frame: the toe FRFs.
+    pub frf_toe: [f32; exo_frames::LEGS],
+    /// Frame: the measured-velocity bits.
+    pub velocity_measured: u8,
+    /// Frame: the task code.
+    pub task: u8,
+    /// Frame: its reserved bytes.
+    pub reserved: [u8; 6],
+}
+
+proto_message! {
+    /// `exo.ControllerInput`: an [`InputRecord`].
+    pub struct InputCodec for InputRecord = "exo.ControllerInput" {
+        1 => tick: uint64,
+        2 => kind: code enum "exo.InputKind",
+        3 => seq: uint64,
+        4 => frame_tick: uint64,
+        5 => angle: floats,
+        6 => velocity: floats,
+        7 => interaction_torque: floats,
+        8 => frf_heel: floats,
+        9 => frf_toe: floats,
+        10 => velocity_measured: code,
+        11 => task: code enum "exo.Task",
+        15 => reserved: reserved,
+    }
+}
+
+/// `exo.InputKind` codes: what the controller was given at one step. New kinds of input (a
+/// parameter change) get new codes in the same stream, so the inputs stay one ordered sequence.
+pub mod input_kind {
+    /// Not an input (proto3's zero value; never written).
+    pub const NONE: u8 = 0;
+    /// A sensor frame: `Controller::step`.
+    pub const FRAME: u8 = 1;
+    /// A tick without a frame: `Controller::stale_tick`.
+    pub const STALE_TICK: u8 = 2;
+}
+
 /// `exo.EventKind` codes.
 pub mod event_kind {
     /// A free-text message.
@@ -226,6 +285,18 @@ fn enums() -> Vec<(&'static str, Vec<(String, u8)>)> {
                 .into_iter(),
             ),
         ),
+        (
+            "InputKind",
+            values(
+                "INPUT",
+                [
+                    ("none", input_kind::NONE),
+                    ("frame", input_kind::FRAME),
+                    ("stale_tick", input_kind::STALE_TICK),
+                ]
+                .into_iter(),
+            ),
+        ),
     ]
 }
 
@@ -240,6 +311,7 @@ pub fn messages() -> Vec<(&'static str, Vec<FieldSpec>)> {
         (short(DiagnosticsCodec::NAME), DiagnosticsCodec::fields()),
         (short(TruthCodec::NAME), TruthCodec::fields()),
         (short(EventCodec::NAME), EventCodec::fields()),
+        (short(InputCodec::NAME), InputCodec::fields()),
     ]
 }
 

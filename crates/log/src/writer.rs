@@ -11,10 +11,11 @@
 use crate::error::LogError;
 use crate::event::Event;
 use crate::foxglove::{self, FrameTransform};
+use crate::input::LoggedInput;
 use crate::meta::{METADATA_NAME, RunMetadata};
 use crate::profile::LogProfile;
 use crate::schema::{
-    self, DiagnosticsCodec, ENCODING, EventCodec, SensorCodec, TorqueCodec, TruthCodec,
+    self, DiagnosticsCodec, ENCODING, EventCodec, InputCodec, SensorCodec, TorqueCodec, TruthCodec,
 };
 use crate::{TICK_NS, topic};
 use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame, TruthFrame};
@@ -64,6 +65,8 @@ pub struct ChannelCounts {
     pub log: u64,
     /// `/robot_description` (the URDF, once).
     pub robot_description: u64,
+    /// `/input` (the controller's inputs where they were not the tick's `/sensor` frame).
+    pub input: u64,
 }
 
 impl ChannelCounts {
@@ -77,6 +80,7 @@ impl ChannelCounts {
             + self.tf
             + self.log
             + self.robot_description
+            + self.input
     }
 }
 
@@ -105,6 +109,7 @@ enum Item {
     Event(Event),
     Transforms(u64, Vec<FrameTransform>),
     RobotDescription(u64, Arc<str>),
+    Input(LoggedInput),
     /// Failure injection: the disk is full from here on.
     DiskFull,
 }
@@ -266,6 +271,12 @@ impl LogWriter {
         if self.profile.keeps_truth(f.tick) {
             self.send(Item::Truth(*f));
         }
+    }
+
+    /// Logs one input the controller took at a tick where its inputs were not that tick's
+    /// `/sensor` frame, once (`crate::input`): every input of such a tick, in order.
+    pub fn input(&self, i: &LoggedInput) {
+        self.send(Item::Input(*i));
     }
 
     /// Logs an event, on `/events` and as a line on `/log`.
@@ -432,7 +443,8 @@ const EVENTS: usize = 4;
 const TF: usize = 5;
 const LOG: usize = 6;
 const ROBOT_DESCRIPTION: usize = 7;
-const CHANNELS: usize = 8;
+const INPUT: usize = 8;
+const CHANNELS: usize = 9;
 
 /// Every channel: topic, schema name and schema data, in slot order.
 pub(crate) fn channel_table() -> [(&'static str, &'static str, Arc<[u8]>); CHANNELS] {
@@ -442,7 +454,7 @@ pub(crate) fn channel_table() -> [(&'static str, &'static str, Arc<[u8]>); CHANN
         (topic::TORQUE, TorqueCodec::NAME, exo.clone()),
         (topic::DIAGNOSTICS, DiagnosticsCodec::NAME, exo.clone()),
         (topic::TRUTH, TruthCodec::NAME, exo.clone()),
-        (topic::EVENTS, EventCodec::NAME, exo),
+        (topic::EVENTS, EventCodec::NAME, exo.clone()),
         (
             topic::TF,
             foxglove::FRAME_TRANSFORMS,
@@ -454,6 +466,7 @@ pub(crate) fn channel_table() -> [(&'static str, &'static str, Arc<[u8]>); CHANN
             foxglove::ROBOT_DESCRIPTION,
             foxglove::robot_description_fds().into(),
         ),
+        (topic::INPUT, InputCodec::NAME, exo),
     ]
 }
 
@@ -549,6 +562,11 @@ impl Sink {
                 foxglove::encode_robot_description(urdf, &mut self.buf);
                 self.counts.robot_description += 1;
                 (ROBOT_DESCRIPTION, *tick)
+            }
+            Item::Input(i) => {
+                InputCodec::encode(&i.to_record(), &mut self.buf);
+                self.counts.input += 1;
+                (INPUT, i.tick)
             }
             Item::DiskFull => return Ok(()),
         };

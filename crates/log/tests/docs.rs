@@ -19,6 +19,7 @@ fn message_of_topic(topic: &str) -> Option<&'static str> {
         "/diagnostics" => "DiagnosticsFrame",
         "/truth" => "TruthFrame",
         "/events" => "Event",
+        "/input" => "ControllerInput",
         _ => return None,
     })
 }

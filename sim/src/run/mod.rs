@@ -421,6 +421,15 @@ fn metadata(opts: &Options, config: &Config, world: &World) -> RunMetadata {
             ("duration_s".into(), format!("{}", opts.duration)),
             ("realtime".into(), opts.realtime.to_string()),
             (
+                exo_log::CONTROLLER_INPUTS.into(),
+                if opts.realtime {
+                    exo_log::INPUTS_REALTIME
+                } else {
+                    exo_log::INPUTS_RECORDED
+                }
+                .into(),
+            ),
+            (
                 "controller".into(),
                 crate::pil::controller_label(&opts.controller),
             ),
@@ -581,6 +590,7 @@ fn lockstep(
         let record = TickRecord {
             tick: k,
             sensor: &sensor,
+            sent: &outgoing,
             torque: answer.torque.as_ref(),
             diagnostics: answer.diagnostics.as_ref(),
             truth: &truth,

@@ -3,15 +3,18 @@
 
 use crate::body::Body;
 use exo_frames::{DiagnosticsFrame, SensorFrame, TorqueFrame, TruthFrame};
-use exo_log::{Event, LogWriter, derive_events};
+use exo_log::{ControllerInput, Event, LogWriter, LoggedInput, derive_events};
 
 /// Everything about one tick.
 #[derive(Clone, Copy, Debug)]
 pub struct TickRecord<'a> {
     /// The tick.
     pub tick: u64,
-    /// The sensor frame sent.
+    /// The sensor frame of the tick (the sensor model's, before the transport).
     pub sensor: &'a SensorFrame,
+    /// The frames the transport delivered to the controller this tick, in order (none: the
+    /// controller ran its stale tick). Usually `[*sensor]`; the transport faults change it.
+    pub sent: &'a [SensorFrame],
     /// The torque frame received, if any.
     pub torque: Option<&'a TorqueFrame>,
     /// The diagnostics received, if any.
@@ -34,8 +37,9 @@ pub trait TickSink {
     fn disk_full(&mut self) {}
 }
 
-/// The MCAP log: every frame, the events, and the phase transitions and fault onsets derived
-/// from consecutive torque frames.
+/// The MCAP log: every frame, the events, the phase transitions and fault onsets derived from
+/// consecutive torque frames, and the controller's inputs wherever they were not the tick's
+/// sensor frame, once (`/input`, `exo_log::input`).
 #[derive(Debug)]
 pub struct McapSink<'a> {
     log: &'a LogWriter,
@@ -58,6 +62,21 @@ impl TickSink for McapSink<'_> {
             self.log.event(e);
         }
         self.log.sensor(r.sensor);
+        if exo_log::input::needs_record(r.sensor, r.sent) {
+            let tick = r.tick;
+            if r.sent.is_empty() {
+                self.log.input(&LoggedInput {
+                    tick,
+                    input: ControllerInput::StaleTick,
+                });
+            }
+            for f in r.sent {
+                self.log.input(&LoggedInput {
+                    tick,
+                    input: ControllerInput::Frame(*f),
+                });
+            }
+        }
         if let Some(f) = r.torque {
             self.log.torque(f);
             for e in derive_events(self.previous.as_ref(), f) {

@@ -221,6 +221,7 @@ impl Passes for InMemory<'_> {
         log.events
             .iter()
             .for_each(|e| sink(&Message::Event(e.clone())));
+        log.inputs.iter().for_each(|i| sink(&Message::Input(*i)));
         if let Some(u) = &log.robot_description {
             sink(&Message::RobotDescription(u.clone()));
         }

@@ -157,6 +157,7 @@ impl Census {
                 }
             }
             Message::RobotDescription(_) => self.counts.robot_description = 1,
+            Message::Input(_) => self.counts.input += 1,
         }
     }
 
