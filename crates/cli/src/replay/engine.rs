@@ -74,19 +74,39 @@ pub fn inputs(log: &LogContents) -> anyhow::Result<Inputs> {
 pub struct Replayed {
     /// The torque frame of every step (one per input).
     pub steps: Vec<TorqueFrame>,
-    /// Per tick of the run: the torque frame and diagnostics of the tick's last step (the
-    /// frame the simulator applies and logs).
-    pub ticks: Vec<(TorqueFrame, DiagnosticsFrame)>,
+    /// Per tick of the run: the torque frame of the tick's last step (the frame the simulator
+    /// applies and logs).
+    pub ticks: Vec<TorqueFrame>,
+    /// Per tick, the diagnostics of that step, if asked for (for a log; 0.4 kB a tick).
+    pub diagnostics: Vec<DiagnosticsFrame>,
+}
+
+/// Reads what a replay needs of a log, streaming: metadata, `/sensor`, `/input`, `/torque`
+/// (the other channels, most of a log's bytes, are not kept).
+pub fn read(path: &std::path::Path) -> Result<LogContents, exo_log::LogError> {
+    let mut log = LogContents::default();
+    let summary = exo_log::stream(path, &mut |m| match m {
+        exo_log::Message::Sensor(f) => log.sensors.push(f),
+        exo_log::Message::Torque(f) => log.torques.push(f),
+        exo_log::Message::Input(i) => log.inputs.push(i),
+        _ => {}
+    })?;
+    log.metadata = summary.metadata;
+    log.start_unix_ns = summary.start_unix_ns;
+    log.profile = summary.profile;
+    log.truncated = summary.truncated;
+    Ok(log)
 }
 
 /// Runs the controller with `config` on the inputs: each input one tick of the driver
 /// (`step` on a frame, `stale_tick` without one), never overrun (a lockstep run has none).
-pub fn run(config: &Config, inputs: &Inputs) -> anyhow::Result<Replayed> {
+pub fn run(config: &Config, inputs: &Inputs, keep_diagnostics: bool) -> anyhow::Result<Replayed> {
     let controller = Controller::new(config)
         .map_err(|e| anyhow!("the profile's configuration is invalid: {e}"))?;
     let mut driver = TickDriver::new(controller);
     let mut steps = Vec::with_capacity(inputs.sequence.len());
     let mut ticks = Vec::with_capacity(inputs.ticks as usize);
+    let mut diagnostics = Vec::new();
     let seq = &inputs.sequence;
     for (i, input) in seq.iter().enumerate() {
         let torque = match &input.input {
@@ -96,10 +116,17 @@ pub fn run(config: &Config, inputs: &Inputs) -> anyhow::Result<Replayed> {
         driver.end_tick(false);
         steps.push(torque);
         if seq.get(i + 1).is_none_or(|n| n.tick != input.tick) {
-            ticks.push((torque, *driver.controller().diagnostics()));
+            ticks.push(torque);
+            if keep_diagnostics {
+                diagnostics.push(*driver.controller().diagnostics());
+            }
         }
     }
-    Ok(Replayed { steps, ticks })
+    Ok(Replayed {
+        steps,
+        ticks,
+        diagnostics,
+    })
 }
 
 /// The first logged torque frame the replay does not reproduce.

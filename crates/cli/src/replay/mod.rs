@@ -59,8 +59,7 @@ struct Report<'a> {
 
 /// Runs `exo replay`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let log =
-        exo_log::read(&args.log).with_context(|| format!("reading {}", args.log.display()))?;
+    let log = engine::read(&args.log).with_context(|| format!("reading {}", args.log.display()))?;
     if let Some(why) = &log.truncated {
         return Err(anyhow!(
             "{} is incomplete ({why}); replay needs the whole run",
@@ -90,23 +89,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
 
     let started = std::time::Instant::now();
-    let baseline = engine::run(&logged, &inputs)?;
+    let write = args.out.is_some();
+    let baseline = engine::run(&logged, &inputs, write && new.is_none())?;
     let check = engine::check(&log, &inputs, &baseline);
     let replayed = match &new {
-        Some(c) => Some(engine::run(c, &inputs)?),
+        Some(c) => Some(engine::run(c, &inputs, write)?),
         None => None,
     };
     let wall = started.elapsed().as_secs_f64();
     let changes = match (&new, &replayed) {
-        (Some(c), Some(r)) => {
-            let before: Vec<_> = baseline.ticks.iter().map(|t| t.0).collect();
-            let after: Vec<_> = r.ticks.iter().map(|t| t.0).collect();
-            Some(changes::compare(
-                &before,
-                &after,
-                u64::from(c.debounce.ticks),
-            ))
-        }
+        (Some(c), Some(r)) => Some(changes::compare(
+            &baseline.ticks,
+            &r.ticks,
+            u64::from(c.debounce.ticks),
+        )),
         _ => None,
     };
     let published = match output {
@@ -310,7 +306,7 @@ fn write_log(
     });
     let mut records = log.inputs.iter().peekable();
     let mut prev = None;
-    for (k, (sensor, (torque, diagnostics))) in log.sensors.iter().zip(&run.ticks).enumerate() {
+    for (k, (sensor, torque)) in log.sensors.iter().zip(&run.ticks).enumerate() {
         let k = k as u64;
         writer.sensor(sensor);
         while let Some(r) = records.next_if(|r| r.tick == k) {
@@ -321,7 +317,9 @@ fn write_log(
             writer.event(&e);
         }
         prev = Some(*torque);
-        writer.diagnostics(diagnostics);
+        if let Some(d) = run.diagnostics.get(k as usize) {
+            writer.diagnostics(d);
+        }
     }
     debug_assert_eq!(run.ticks.len() as u64, inputs.ticks);
     writer

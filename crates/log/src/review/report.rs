@@ -43,8 +43,18 @@ impl Display for Review {
         let m = &self.messages;
         writeln!(
             f,
-            "messages: sensor {}, torque {}, diagnostics {}, truth {}, events {}",
-            m.sensor, m.torque, m.diagnostics, m.truth, m.events
+            "messages: sensor {}, torque {}, diagnostics {}, truth {}, events {}{}",
+            m.sensor,
+            m.torque,
+            m.diagnostics,
+            m.truth,
+            m.events,
+            // Only a run with transport faults has controller inputs apart from /sensor.
+            if m.input > 0 {
+                format!(", input {}", m.input)
+            } else {
+                String::new()
+            }
         )?;
         if let Some(t) = &self.truncated {
             writeln!(f, "WARNING: incomplete log: {t}")?;
