@@ -38,8 +38,9 @@ def test_checked_in_protos_match_the_embedded_descriptors(log_path):
 def test_every_exo_channel_shares_one_descriptor_set(log_path):
     schemas = _schemas(log_path)
     exo = [s for name, s in schemas.items() if name.startswith("exo.") and name != "exo.RobotDescription"]
-    assert len(exo) == 5
+    assert len(exo) == 6
     assert len({s.data for s in exo}) == 1
     fds = descriptor_pb2.FileDescriptorSet.FromString(exo[0].data)
     names = {m.name for f in fds.file for m in f.message_type}
-    assert names == {"SensorFrame", "TorqueFrame", "DiagnosticsFrame", "TruthFrame", "Event"}
+    assert names == {"SensorFrame", "TorqueFrame", "DiagnosticsFrame", "TruthFrame", "Event",
+                     "ControllerInput"}

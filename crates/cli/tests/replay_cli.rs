@@ -225,7 +225,16 @@ fn frames(ticks: impl Iterator<Item = u64>) -> Vec<exo_frames::SensorFrame> {
 
 #[test]
 fn logs_that_cannot_be_replayed_get_a_clear_error_and_their_status() {
-    let cases: [(PathBuf, i32, &str); 4] = [
+    let cases: [(PathBuf, i32, &str); 5] = [
+        (
+            synthetic(
+                "no-torque",
+                &[("controller_inputs", exo_log::INPUTS_RECORDED)],
+                &frames(0..100),
+            ),
+            3,
+            "no /torque frame",
+        ),
         (
             synthetic(
                 "decimated",
@@ -295,5 +304,9 @@ fn a_torque_frame_the_controller_did_not_make_is_found_with_its_tick() {
     let v = json(&out);
     assert_eq!(v["identical"], false);
     assert_eq!(v["logged_profile"]["compared"], 1234);
-    assert_eq!(v["logged_profile"]["first_difference"]["tick"], 1234);
+    let d = &v["logged_profile"]["first_difference"];
+    assert_eq!(d["tick"], 1234);
+    assert_eq!(d["controller_tick"], 1235);
+    let (a, b) = (&d["logged_torque"][2], &d["replayed_torque"][2]);
+    assert_ne!(a, b, "{d}");
 }

@@ -136,12 +136,14 @@ pub struct Difference {
     pub tick: u64,
     /// The controller's tick count in the frame (1 for the first step).
     pub controller_tick: u64,
-    /// The frame logged.
-    #[serde(skip)]
-    pub logged: TorqueFrame,
-    /// The frame replayed, if the replay has that step.
-    #[serde(skip)]
-    pub replayed: Option<TorqueFrame>,
+    /// The frame's sequence number (the run's tick of the sensor frame it answers).
+    pub seq: u64,
+    /// The torques logged, N m.
+    pub logged_torque: [f32; exo_frames::JOINTS],
+    /// The torques replayed, N m (`None`: the replay has no such step).
+    pub replayed_torque: Option<[f32; exo_frames::JOINTS]>,
+    /// The fault bits logged and replayed.
+    pub faults: (u32, Option<u32>),
 }
 
 /// How the replay compares with the logged torque frames.
@@ -171,8 +173,10 @@ pub fn check(log: &LogContents, inputs: &Inputs, replayed: &Replayed) -> Check {
                 first_difference: Some(Difference {
                     tick,
                     controller_tick: logged.tick,
-                    logged: *logged,
-                    replayed: replay.copied(),
+                    seq: logged.seq,
+                    logged_torque: logged.torque,
+                    replayed_torque: replay.map(|r| r.torque),
+                    faults: (logged.faults, replay.map(|r| r.faults)),
                 }),
             };
         }

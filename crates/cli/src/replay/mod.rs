@@ -87,6 +87,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(p) => Some(exo_profile::load(p)?),
         None => None,
     };
+    if log.torques.is_empty() {
+        let why = "the log has no /torque frame to compare the replay with";
+        if new.is_none() {
+            return Err(anyhow!("{}: {why}", args.log.display())).status(Status::BadInput);
+        }
+        eprintln!("exo replay: warning: {}: {why}", args.log.display());
+    }
 
     let started = std::time::Instant::now();
     let write = args.out.is_some();
@@ -157,10 +164,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                  equal frames: logged {:?}, replayed {:?}",
                 d.tick,
                 d.controller_tick,
-                d.logged.seq,
+                d.seq,
                 check.compared,
-                d.logged.torque,
-                d.replayed.map(|r| r.torque)
+                d.logged_torque,
+                d.replayed_torque
             ),
         }
         if let (Some(p), Some(c)) = (&args.profile, &changes) {
