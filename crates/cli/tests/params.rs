@@ -203,3 +203,36 @@ fn fixed_sections_and_unknown_paths_are_usage_errors_before_the_run() {
         assert!(!out.exists(), "{set}: no run, no log");
     }
 }
+
+#[test]
+fn replay_asks_the_logged_changes_again_and_reproduces_the_run() {
+    let d = dir("replay");
+    let log = d.join("run.mcap");
+    // A change that moves the torque (the first test shows it) and a refused one, with a
+    // dropped frame between them so the inputs are not one frame per tick.
+    sim(
+        &log,
+        &[
+            "knee-swing",
+            "--duration",
+            "2",
+            "--set",
+            "compensation.left_knee.impedance.virtual_gravity=0.5@1",
+            "--set",
+            "walk.hip_assist=1e30@1.5",
+            "--fault",
+            "frames.sensor:drop=1@1.2+0.01",
+        ],
+    );
+    let o = exo(&["replay", log.to_str().expect("utf-8"), "--json"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_str(&text).expect("json");
+    assert_eq!(report["identical"], true, "{text}");
+    assert_eq!(report["logged_profile"]["changes_reproduced"], 2, "{text}");
+    assert!(report["stale_ticks"].as_u64().expect("count") > 0, "{text}");
+}

@@ -3,9 +3,12 @@
 //! run), one step per input, in order.
 
 use anyhow::anyhow;
+use exo_control::config::params;
+use exo_control::param_change::Interlock;
 use exo_control::{Config, Controller};
+use exo_frames::ParamValue;
 use exo_frames::{DiagnosticsFrame, IntoBytes, TorqueFrame};
-use exo_log::{ControllerInput, LogContents, LoggedInput};
+use exo_log::{ControllerInput, Event, LogContents, LoggedInput, ParameterChange};
 use exo_runtime::TickDriver;
 
 /// A log's inputs, ready to replay.
@@ -17,6 +20,9 @@ pub struct Inputs {
     pub ticks: u64,
     /// Said on stderr before the replay (an old log that does not record the inputs).
     pub notes: Vec<String>,
+    /// The run-time parameter changes asked for during the run, in order: each is asked again
+    /// before the first input of its tick, as the simulator sent it ahead of that tick's frame.
+    pub changes: Vec<ParameterChange>,
 }
 
 /// A log that cannot be replayed is bad input (status 3).
@@ -62,10 +68,20 @@ pub fn inputs(log: &LogContents) -> anyhow::Result<Inputs> {
                 .into(),
         );
     }
+    let mut changes: Vec<ParameterChange> = log
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            Event::ParameterChange(c) => Some(c.clone()),
+            _ => None,
+        })
+        .collect();
+    changes.sort_by_key(|c| c.requested_tick);
     Ok(Inputs {
         ticks: log.sensors.len() as u64,
         sequence,
         notes,
+        changes,
     })
 }
 
@@ -79,6 +95,78 @@ pub struct Replayed {
     pub ticks: Vec<TorqueFrame>,
     /// Per tick, the diagnostics of that step, if asked for (for a log; 0.4 kB a tick).
     pub diagnostics: Vec<DiagnosticsFrame>,
+    /// What became of each parameter change of the inputs, in their order.
+    pub changes: Vec<ChangeOutcome>,
+}
+
+/// What became of one run-time parameter change in a replay.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ChangeOutcome {
+    /// The run's tick at which it was asked.
+    pub requested_tick: u64,
+    /// The paths it sets.
+    pub paths: Vec<String>,
+    /// Each field's value before it was asked, in this replay's configuration.
+    pub old: Vec<f64>,
+    /// The controller tick of the first frame with the new values; `None` if refused.
+    pub applied_tick: Option<u64>,
+    /// Why it was refused.
+    pub refused: Option<String>,
+}
+
+/// A logged change as the controller's entries: each value in its field's type (the log keeps
+/// values as doubles, exact for every f32, count and switch).
+fn entries(config: &Config, c: &ParameterChange) -> Vec<(String, ParamValue)> {
+    c.fields
+        .iter()
+        .map(|f| {
+            let v = match params::get(config, &f.path) {
+                Ok(ParamValue::U32(_)) => ParamValue::U32(f.new as u32),
+                Ok(ParamValue::Bool(_)) => ParamValue::Bool(f.new != 0.0),
+                _ => ParamValue::F32(f.new as f32),
+            };
+            (f.path.clone(), v)
+        })
+        .collect()
+}
+
+/// Asks a logged change again of the controller, between two ticks, as the controller process
+/// does (prepare, then swap).
+fn change(driver: &mut TickDriver, c: &ParameterChange) -> ChangeOutcome {
+    let interlock = if c.interlock == Interlock::Any.name() {
+        Interlock::Any
+    } else {
+        Interlock::SafePhase
+    };
+    let set = entries(driver.controller().config(), c);
+    let old = set
+        .iter()
+        .map(|(p, _)| {
+            params::get(driver.controller().config(), p).map_or(f64::NAN, |v| match v {
+                ParamValue::F32(x) => f64::from(x),
+                ParamValue::U32(n) => f64::from(n),
+                ParamValue::Bool(b) => f64::from(u8::from(b)),
+            })
+        })
+        .collect();
+    let outcome = driver
+        .controller()
+        .prepare_change(set.iter().map(|(p, v)| (p.as_str(), *v)), interlock)
+        .and_then(|next| driver.apply_change(&next, interlock));
+    let refused = outcome.err().map(|r| match r.entry() {
+        Some(i) => format!(
+            "{}: {r}",
+            set.get(usize::from(i)).map_or("?", |(p, _)| p.as_str())
+        ),
+        None => r.to_string(),
+    });
+    ChangeOutcome {
+        requested_tick: c.requested_tick,
+        paths: set.into_iter().map(|(p, _)| p).collect(),
+        old,
+        applied_tick: outcome.ok(),
+        refused,
+    }
 }
 
 /// Reads what a replay needs of a log, streaming: metadata, `/sensor`, `/input`, `/torque`
@@ -89,6 +177,7 @@ pub fn read(path: &std::path::Path) -> Result<LogContents, exo_log::LogError> {
         exo_log::Message::Sensor(f) => log.sensors.push(f),
         exo_log::Message::Torque(f) => log.torques.push(f),
         exo_log::Message::Input(i) => log.inputs.push(i),
+        exo_log::Message::Event(e @ Event::ParameterChange(_)) => log.events.push(e),
         _ => {}
     })?;
     log.metadata = summary.metadata;
@@ -107,8 +196,13 @@ pub fn run(config: &Config, inputs: &Inputs, keep_diagnostics: bool) -> anyhow::
     let mut steps = Vec::with_capacity(inputs.sequence.len());
     let mut ticks = Vec::with_capacity(inputs.ticks as usize);
     let mut diagnostics = Vec::new();
+    let mut changes = Vec::with_capacity(inputs.changes.len());
+    let mut pending = inputs.changes.iter().peekable();
     let seq = &inputs.sequence;
     for (i, input) in seq.iter().enumerate() {
+        while let Some(c) = pending.next_if(|c| c.requested_tick <= input.tick) {
+            changes.push(change(&mut driver, c));
+        }
         let torque = match &input.input {
             ControllerInput::Frame(f) => driver.compute(Some(f)),
             ControllerInput::StaleTick => driver.compute(None),
@@ -122,10 +216,19 @@ pub fn run(config: &Config, inputs: &Inputs, keep_diagnostics: bool) -> anyhow::
             }
         }
     }
+    // Asked after the last input (the run ended first): refused in the log too.
+    changes.extend(pending.map(|c| ChangeOutcome {
+        requested_tick: c.requested_tick,
+        paths: c.fields.iter().map(|f| f.path.clone()).collect(),
+        old: c.fields.iter().map(|f| f.old).collect(),
+        applied_tick: None,
+        refused: Some("no input of the controller after it was asked".into()),
+    }));
     Ok(Replayed {
         steps,
         ticks,
         diagnostics,
+        changes,
     })
 }
 
@@ -153,12 +256,37 @@ pub struct Check {
     pub compared: u64,
     /// The first that differs, if any.
     pub first_difference: Option<Difference>,
+    /// Logged parameter changes whose outcome (applied at the same tick, or refused) the
+    /// replay reproduces.
+    pub changes_reproduced: u64,
+    /// The first logged parameter change whose outcome the replay does not reproduce.
+    pub first_change_difference: Option<ChangeOutcome>,
+}
+
+impl Check {
+    /// True when every torque frame and every parameter change's outcome is reproduced.
+    pub fn identical(&self) -> bool {
+        self.first_difference.is_none() && self.first_change_difference.is_none()
+    }
+}
+
+/// The first logged change whose outcome the replay does not reproduce, and how many did.
+fn check_changes(inputs: &Inputs, replayed: &Replayed) -> (u64, Option<ChangeOutcome>) {
+    let mut same = 0;
+    for (logged, again) in inputs.changes.iter().zip(&replayed.changes) {
+        if logged.applied_tick != again.applied_tick {
+            return (same, Some(again.clone()));
+        }
+        same += 1;
+    }
+    (same, None)
 }
 
 /// Compares every logged torque frame with the replay's frame of the same step (the frame's
 /// `tick` is the controller's step count, so a frame the transport duplicated, delayed or
 /// dropped on its way back is matched with the step that made it).
 pub fn check(log: &LogContents, inputs: &Inputs, replayed: &Replayed) -> Check {
+    let (changes_reproduced, first_change_difference) = check_changes(inputs, replayed);
     let mut compared = 0;
     for logged in &log.torques {
         let step = logged.tick.checked_sub(1).map(|s| s as usize);
@@ -178,6 +306,8 @@ pub fn check(log: &LogContents, inputs: &Inputs, replayed: &Replayed) -> Check {
                     replayed_torque: replay.map(|r| r.torque),
                     faults: (logged.faults, replay.map(|r| r.faults)),
                 }),
+                changes_reproduced,
+                first_change_difference,
             };
         }
         compared += 1;
@@ -185,5 +315,7 @@ pub fn check(log: &LogContents, inputs: &Inputs, replayed: &Replayed) -> Check {
     Check {
         compared,
         first_difference: None,
+        changes_reproduced,
+        first_change_difference,
     }
 }

@@ -52,6 +52,10 @@ struct Report<'a> {
     profile: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     changes: Option<&'a changes::Changes>,
+    /// Run-time parameter changes whose outcome the new profile changes (applied at another
+    /// tick, or refused where they applied, or the reverse).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    parameter_changes: Vec<&'a engine::ChangeOutcome>,
     #[serde(skip_serializing_if = "Option::is_none")]
     out: Option<String>,
     notes: &'a [String],
@@ -123,7 +127,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         None => None,
     };
-    let identical = check.first_difference.is_none();
+    let identical = check.identical();
+    // The changes asked during the run whose outcome the new profile changes.
+    let changed_outcomes: Vec<&engine::ChangeOutcome> = match &replayed {
+        Some(r) => baseline
+            .changes
+            .iter()
+            .zip(&r.changes)
+            .filter(|(a, b)| a.applied_tick != b.applied_tick)
+            .map(|(_, b)| b)
+            .collect(),
+        None => Vec::new(),
+    };
     let stale = inputs
         .sequence
         .iter()
@@ -141,6 +156,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             identical,
             profile: args.profile.as_ref().map(|p| p.display().to_string()),
             changes: changes.as_ref(),
+            parameter_changes: changed_outcomes.clone(),
             out: published.as_ref().map(|p| p.display().to_string()),
             notes: &inputs.notes,
         };
@@ -155,9 +171,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         match &check.first_difference {
             None => outln!(
-                "logged profile: bit-identical: {} of {} logged torque frames compared, all equal",
+                "logged profile: bit-identical: {} of {} logged torque frames compared, all equal{}",
                 check.compared,
-                log.torques.len()
+                log.torques.len(),
+                if inputs.changes.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        "; {} of {} run-time parameter changes reproduced",
+                        check.changes_reproduced,
+                        inputs.changes.len()
+                    )
+                }
             ),
             Some(d) => outln!(
                 "logged profile: DIFFERENT: first at tick {} (controller tick {}, seq {}) after {} \
@@ -170,8 +195,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 d.replayed_torque
             ),
         }
+        if let Some(c) = &check.first_change_difference {
+            outln!(
+                "logged profile: DIFFERENT: the parameter change asked at tick {} ({}) is {} in \
+                 the replay, not as logged",
+                c.requested_tick,
+                c.paths.join(", "),
+                describe_outcome(c)
+            );
+        }
         if let (Some(p), Some(c)) = (&args.profile, &changes) {
             print_changes(p, c)?;
+            for c in &changed_outcomes {
+                outln!(
+                    "  parameter change asked at tick {} ({}): {}",
+                    c.requested_tick,
+                    c.paths.join(", "),
+                    describe_outcome(c)
+                );
+            }
         }
         if let Some(p) = &published {
             outln!("replay log: {}", p.display());
@@ -191,6 +233,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         return Ok(Status::ReplayDiffers.into());
     }
     Ok(Status::Success.into())
+}
+
+fn describe_outcome(c: &engine::ChangeOutcome) -> String {
+    match (&c.applied_tick, &c.refused) {
+        (Some(t), _) => format!("applied at controller tick {t}"),
+        (None, Some(why)) => format!("refused ({why})"),
+        (None, None) => "refused".into(),
+    }
 }
 
 fn print_changes(profile: &Path, c: &changes::Changes) -> anyhow::Result<()> {
@@ -312,12 +362,29 @@ fn write_log(
         ),
     });
     let mut records = log.inputs.iter().peekable();
+    let mut asked = inputs.changes.iter().zip(&run.changes).peekable();
     let mut prev = None;
     for (k, (sensor, torque)) in log.sensors.iter().zip(&run.ticks).enumerate() {
         let k = k as u64;
         writer.sensor(sensor);
         while let Some(r) = records.next_if(|r| r.tick == k) {
             writer.input(r);
+        }
+        while let Some((c, o)) = asked.next_if(|(c, _)| c.requested_tick == k) {
+            writer.event(&Event::ParameterChange(exo_log::ParameterChange {
+                applied_tick: o.applied_tick,
+                refused: o.refused.clone(),
+                fields: c
+                    .fields
+                    .iter()
+                    .zip(&o.old)
+                    .map(|(f, old)| exo_log::ChangedField {
+                        old: *old,
+                        ..f.clone()
+                    })
+                    .collect(),
+                ..c.clone()
+            }));
         }
         writer.torque(torque);
         for e in exo_log::derive_events(prev.as_ref(), torque) {
