@@ -54,6 +54,7 @@ fn main() {
         peer_timeout: Duration::from_millis(500),
         noise: true,
         events: Vec::new(),
+        overrides: Vec::new(),
     };
     let s = run(&opts, |_, _| {}).expect("closed-loop run");
     let bytes = s.log.as_ref().map(|l| l.bytes).unwrap_or(0);

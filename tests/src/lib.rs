@@ -64,6 +64,7 @@ pub fn options(
         peer_timeout: Duration::from_secs(5),
         noise: true,
         events: Vec::new(),
+        overrides: Vec::new(),
     }
 }
 

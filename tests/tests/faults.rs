@@ -27,6 +27,7 @@ fn a_controller_killed_mid_run_ends_the_run_with_an_error_and_a_readable_log() {
         peer_timeout: Duration::from_secs(5),
         noise: true,
         events: Vec::new(),
+        overrides: Vec::new(),
     };
     let start = Instant::now();
     let err = exo_sim::run::run(&opts, |_, _| {}).expect_err("a dead controller is an error");

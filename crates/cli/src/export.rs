@@ -202,25 +202,10 @@ impl Table {
         Ok(match self.format {
             Format::Csv => {
                 let mut w = BufWriter::new(file);
-                let names: Vec<&str> = batch
-                    .schema_ref()
-                    .fields()
-                    .iter()
-                    .map(|f| f.name().as_str())
-                    .collect();
-                writeln!(w, "{}", names.join(","))?;
+                write_csv_header(&mut w, batch)?;
                 Sink::Csv(w)
             }
-            Format::Parquet => {
-                let props = parquet::file::properties::WriterProperties::builder()
-                    .set_compression(parquet::basic::Compression::ZSTD(Default::default()))
-                    .build();
-                Sink::Parquet(Box::new(parquet::arrow::ArrowWriter::try_new(
-                    file,
-                    batch.schema(),
-                    Some(props),
-                )?))
-            }
+            Format::Parquet => Sink::Parquet(Box::new(parquet_writer(file, batch)?)),
         })
     }
 
@@ -240,12 +225,45 @@ impl Table {
     }
 }
 
-fn write_csv(w: &mut impl Write, batch: &RecordBatch) -> anyhow::Result<()> {
+/// Writes the CSV header row: the batch's column names.
+pub fn write_csv_header(w: &mut impl Write, batch: &RecordBatch) -> anyhow::Result<()> {
+    let names: Vec<&str> = batch
+        .schema_ref()
+        .fields()
+        .iter()
+        .map(|f| f.name().as_str())
+        .collect();
+    writeln!(w, "{}", names.join(","))?;
+    Ok(())
+}
+
+/// A Parquet writer (zstd) for batches of this one's schema.
+pub fn parquet_writer(
+    file: File,
+    batch: &RecordBatch,
+) -> anyhow::Result<parquet::arrow::ArrowWriter<File>> {
+    let props = parquet::file::properties::WriterProperties::builder()
+        .set_compression(parquet::basic::Compression::ZSTD(Default::default()))
+        .build();
+    Ok(parquet::arrow::ArrowWriter::try_new(
+        file,
+        batch.schema(),
+        Some(props),
+    )?)
+}
+
+/// Writes a batch's rows as CSV (no header): floats in their shortest exact decimal, a null as
+/// an empty cell, text quoted when it holds a comma, a quote or a line break. `exo sweep`'s
+/// results table is written by it too.
+pub fn write_csv(w: &mut impl Write, batch: &RecordBatch) -> anyhow::Result<()> {
     let cols = batch.columns();
     for row in 0..batch.num_rows() {
         for (j, c) in cols.iter().enumerate() {
             if j > 0 {
                 w.write_all(b",")?;
+            }
+            if c.is_null(row) {
+                continue;
             }
             let any = c.as_any();
             if let Some(a) = any.downcast_ref::<Float64Array>() {

@@ -22,8 +22,7 @@ use crate::out::outln;
 use anyhow::Context;
 use exo_frames::{Fault, FaultFlags, JOINTS, JointMode, TorqueFrame};
 use std::path::PathBuf;
-use std::process::{Child, Command, ExitCode, Stdio};
-use std::time::Duration;
+use std::process::ExitCode;
 
 /// Arguments of `exo faults`.
 #[derive(Debug, clap::Args)]
@@ -496,72 +495,47 @@ fn scenario_config(name: &str, base: &exo_control::Config) -> exo_control::Confi
     }
 }
 
-/// Runs every planned run, `--jobs` at a time, with a progress bar; returns each run's exit
-/// status and the ticks it ran.
+/// Runs every planned run through the child-process pool, `--jobs` at a time, with a
+/// progress bar; returns each run's exit status, the ticks it ran and why it failed.
 fn run_all(
     plan: &[Planned],
     args: &Args,
     duration: f32,
 ) -> anyhow::Result<Vec<(i32, u64, String)>> {
-    let me = std::env::current_exe().context("locating the exo executable")?;
-    let bar = progress(plan.len() as u64);
-    let mut results = vec![(0, 0, String::new()); plan.len()];
-    let mut running: Vec<(usize, Child)> = Vec::new();
-    let mut next = 0;
-    while next < plan.len() || !running.is_empty() {
-        exo_sim::signals::check()?;
-        while running.len() < args.jobs as usize && next < plan.len() {
-            let p = &plan[next];
-            let mut cmd = Command::new(&me);
-            cmd.arg("sim")
-                .arg(&p.scenario)
-                .arg("--duration")
-                .arg(format!("{duration}"))
-                .arg("--seed")
-                .arg(args.seed.to_string())
-                .arg("--out")
-                .arg(&p.log)
-                .arg("--force")
-                .arg("--peer-timeout-ms")
-                .arg(args.peer_timeout_ms.to_string())
-                .stdin(Stdio::null())
-                .stdout(Stdio::piped())
-                .stderr(Stdio::piped());
+    let argv: Vec<Vec<std::ffi::OsString>> = plan
+        .iter()
+        .map(|p| {
+            let mut a: Vec<std::ffi::OsString> = vec![
+                "sim".into(),
+                p.scenario.clone().into(),
+                "--duration".into(),
+                format!("{duration}").into(),
+                "--seed".into(),
+                args.seed.to_string().into(),
+                "--out".into(),
+                p.log.clone().into(),
+                "--force".into(),
+                "--peer-timeout-ms".into(),
+                args.peer_timeout_ms.to_string().into(),
+            ];
             if let Some(s) = &p.spec {
-                cmd.arg("--fault").arg(s);
+                a.push("--fault".into());
+                a.push(s.into());
             }
-            let child = cmd.spawn().context("starting exo sim")?;
-            running.push((next, child));
-            next += 1;
-        }
-        let mut i = 0;
-        while i < running.len() {
-            if let Some(status) = running[i].1.try_wait()? {
-                let (idx, child) = running.swap_remove(i);
-                let out = child.wait_with_output()?;
-                let text = format!(
-                    "{}{}",
-                    String::from_utf8_lossy(&out.stdout),
-                    String::from_utf8_lossy(&out.stderr)
-                );
-                let why = String::from_utf8_lossy(&out.stderr)
-                    .lines()
-                    .find(|l| l.starts_with("exo sim: ") || l.starts_with("exo: error"))
-                    .unwrap_or("")
-                    .to_string();
-                results[idx] = (status.code().unwrap_or(-1), ticks_in(&text), why);
-                if let Some(b) = &bar {
-                    b.inc(1);
-                }
-            } else {
-                i += 1;
-            }
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
+            a
+        })
+        .collect();
+    let mut results = vec![(0, 0, String::new()); plan.len()];
+    crate::pool::run(
+        &argv,
+        usize::from(args.jobs),
+        "{spinner} fault campaign [{bar:40}] {pos}/{len} runs, eta {eta}",
+        |i, f| {
+            let text = format!("{}{}", f.stdout, f.stderr);
+            results[i] = (f.code, ticks_in(&text), f.reason());
+            Ok(())
+        },
+    )?;
     Ok(results)
 }
 
@@ -584,13 +558,6 @@ fn ticks_in(text: &str) -> u64 {
         }
     }
     0
-}
-
-fn progress(n: u64) -> Option<indicatif::ProgressBar> {
-    crate::progress::bar(
-        n,
-        "{spinner} fault campaign [{bar:40}] {pos}/{len} runs, eta {eta}",
-    )
 }
 
 /// Faults that put joints on the safe torque: a detection.

@@ -15,10 +15,12 @@ mod normative;
 mod out;
 mod output;
 mod plot;
+mod pool;
 mod progress;
 mod record;
 mod review;
 mod sim;
+mod sweep;
 
 /// exo: an open-source control stack for powered lower-limb exoskeletons.
 #[derive(Debug, Parser)]
@@ -35,6 +37,10 @@ enum Command {
     /// Fault-injection campaign: every fault kind at three levels on each scenario, each an
     /// `exo sim --fault` process, measured from the logs (docs/reliability.md).
     Faults(faults::Args),
+    /// Parameter sweep: a grid of `--param PATH=START:STOP:N` × seeds, each trial an `exo sim`
+    /// process with its log and row, resumable, gathered into a table and plots
+    /// (docs/tuning.md).
+    Sweep(sweep::Args),
     /// Record a board's telemetry (the exo link on a serial port) into an MCAP log.
     Record(record::Args),
     /// Review one MCAP log, or compare two.
@@ -75,6 +81,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Sim(args) => sim::run(args),
         Command::Faults(args) => faults::run(args),
+        Command::Sweep(args) => sweep::run(args),
         Command::Record(args) => record::run(args),
         Command::Review(args) => review::run(args),
         Command::Plot(args) => plot::run(args),

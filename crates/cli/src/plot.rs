@@ -542,7 +542,7 @@ where
 
 /// The bundled font (DejaVu Sans, `crates/cli/assets/`), so text renders the same on every
 /// machine without system fonts.
-fn register_font() -> anyhow::Result<()> {
+pub fn register_font() -> anyhow::Result<()> {
     static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| anyhow::anyhow!("the bundled font cannot be read"))

@@ -225,7 +225,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(p) => exo_profile::load(p)?,
         None => exo_control::Config::default(),
     };
-    let config = with_set(&config, &args.set)?;
+    let overrides = parse_set(&args.set)?;
+    // Checked here, as the run will apply them (on top of the scenario's condition), so a bad
+    // one is a usage error before anything starts.
+    exo_sim::run::run_config(&scenario, assist, &config, &overrides)
+        .map_err(|e| usage(format_args!("--set {e}")))?;
     check_ipc_directory()?;
     let out_path = args
         .out
@@ -245,6 +249,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         peer_timeout: Duration::from_millis(args.peer_timeout_ms),
         noise: true,
         events,
+        overrides,
     };
 
     let ticks = (duration * 1000.0).round() as u64;
@@ -349,19 +354,17 @@ fn fault_events(
     Ok(out)
 }
 
-/// A duration must hold at least one 1 ms tick and at most an hour.
-/// The profile with the run's `--set PATH=VALUE` overrides; a bad one is a usage error that
+/// The run's `--set PATH=VALUE` overrides, parsed; a malformed one is a usage error that
 /// names the field.
-fn with_set(config: &exo_control::Config, set: &[String]) -> anyhow::Result<exo_control::Config> {
-    let overrides = set
-        .iter()
+pub fn parse_set(set: &[String]) -> anyhow::Result<Vec<(String, exo_frames::ParamValue)>> {
+    set.iter()
         .map(|s| exo_profile::parse_override(s))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| usage(format_args!("--set {e}")))?;
-    exo_profile::with_overrides(config, &overrides).map_err(|e| usage(format_args!("--set {e}")))
+        .map_err(|e| usage(format_args!("--set {e}")))
 }
 
-fn check_duration(duration: f32) -> anyhow::Result<()> {
+/// A duration must hold at least one 1 ms tick and at most an hour.
+pub fn check_duration(duration: f32) -> anyhow::Result<()> {
     if !duration.is_finite() || !(0.001..=3600.0).contains(&duration) {
         return Err(usage(format_args!(
             "--duration {duration} s: a run is 0.001 s (one tick) to 3600 s"

@@ -69,6 +69,10 @@ pub struct Options {
     pub noise: bool,
     /// Timed events besides the scenario's own (faults, perturbations, parameter changes).
     pub events: Vec<Timed>,
+    /// `PATH = VALUE` changes of the configuration for this run (`exo sim --set`, a sweep's
+    /// grid point), applied after the scenario's condition so that they win over it (the
+    /// race's own I_c is what a sweep of I_c changes), then validated as a whole.
+    pub overrides: Vec<(String, exo_frames::ParamValue)>,
 }
 
 /// What a run did.
@@ -117,6 +121,18 @@ pub fn scenario_config(scenario: &Scenario, assist: bool, base: &Config) -> Conf
     scenario.condition.config(assist, base)
 }
 
+/// The configuration a run uses: the scenario's condition applied to `base`, then the run's
+/// overrides on top, validated as a whole (one rule for `exo sim --set`, `exo sweep` and
+/// `exo tune`, which check a grid point with it before running it).
+pub fn run_config(
+    scenario: &Scenario,
+    assist: bool,
+    base: &Config,
+    overrides: &[(String, exo_frames::ParamValue)],
+) -> std::result::Result<Config, exo_profile::OverrideError> {
+    exo_profile::with_overrides(&scenario_config(scenario, assist, base), overrides)
+}
+
 /// Runs one scenario to the end (or to the first fatal fault) with the host controller
 /// process, logging to `opts.out` with the default log options.
 pub fn run(opts: &Options, on_tick: impl FnMut(u64, u64)) -> Result<Summary> {
@@ -129,10 +145,14 @@ pub fn run_with(
     log_options: exo_log::LogOptions,
     on_tick: impl FnMut(u64, u64),
 ) -> Result<Summary> {
-    let config = scenario_config(&opts.scenario, opts.assist, &opts.config);
-    config
-        .validate()
-        .map_err(|e| anyhow!("the controller configuration is invalid: {e}"))?;
+    let config = run_config(&opts.scenario, opts.assist, &opts.config, &opts.overrides).map_err(
+        |e| match e {
+            exo_profile::OverrideError::Invalid { error, .. } if opts.overrides.is_empty() => {
+                anyhow!("the controller configuration is invalid: {error}")
+            }
+            e => anyhow!("the controller configuration is invalid: {e}"),
+        },
+    )?;
     let profile_toml = exo_profile::to_toml_string(&config);
     let run_id = new_run_id();
     let mut link = ProcessLink::start(
@@ -302,6 +322,7 @@ impl Headless {
             peer_timeout: Duration::ZERO,
             noise: false,
             events,
+            overrides: Vec::new(),
         };
         Ok(Self {
             world: World::new(&opts, &Config::default())?,
