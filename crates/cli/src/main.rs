@@ -21,6 +21,7 @@ mod record;
 mod review;
 mod sim;
 mod sweep;
+mod tune;
 
 /// exo: an open-source control stack for powered lower-limb exoskeletons.
 #[derive(Debug, Parser)]
@@ -41,6 +42,9 @@ enum Command {
     /// process with its log and row, resumable, gathered into a table and plots
     /// (docs/tuning.md).
     Sweep(sweep::Args),
+    /// Auto-tuning: the parameters that minimise the wearer's effort, with argmin (Brent or
+    /// Nelder–Mead), the profile's rules and the safety monitor as constraints (docs/tuning.md).
+    Tune(tune::Args),
     /// Record a board's telemetry (the exo link on a serial port) into an MCAP log.
     Record(record::Args),
     /// Review one MCAP log, or compare two.
@@ -82,6 +86,7 @@ fn main() -> ExitCode {
         Command::Sim(args) => sim::run(args),
         Command::Faults(args) => faults::run(args),
         Command::Sweep(args) => sweep::run(args),
+        Command::Tune(args) => tune::run(args),
         Command::Record(args) => record::run(args),
         Command::Review(args) => review::run(args),
         Command::Plot(args) => plot::run(args),
