@@ -337,6 +337,7 @@ pub fn minimise(
             )
         })?;
     let cost = best.cost.unwrap_or(f64::NAN);
+    let problem = wrapped.problem.into_inner();
     let on_bound = (0..bounds.len())
         .map(|i| {
             let x = best.x[i];
@@ -351,18 +352,13 @@ pub fn minimise(
                     .clone()
                     .or(Some("the upper end of the search range".into()));
             }
-            // Several parameters: an infeasible point within the tolerance along this one.
-            points
-                .iter()
-                .filter(|p| p.cost.is_none())
-                .find(|p| {
-                    p.x.iter()
-                        .zip(&best.x)
-                        .zip(&tols)
-                        .all(|((u, v), t)| (u - v).abs() <= 2.0 * t)
-                        && (p.x[i] - x).abs() > 0.0
-                })
-                .and_then(|p| p.infeasible.clone())
+            // A rule that refuses a step of twice the tolerance along this parameter alone
+            // (the rules only: no trial runs).
+            [-2.0 * tols[i], 2.0 * tols[i]].iter().find_map(|d| {
+                let mut y = best.x.clone();
+                y[i] += d;
+                problem.check(&y).err()
+            })
         })
         .collect();
     Ok(Outcome {
