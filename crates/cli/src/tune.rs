@@ -168,20 +168,33 @@ struct Wrapped<'a> {
 }
 
 impl Wrapped<'_> {
+    /// The cost of `x` clamped into the search box, plus a slope outside it that leads the
+    /// optimiser back in (Nelder–Mead steps out of a box; the point recorded and run is the
+    /// clamped one).
     fn cost_of(&self, x: &[f64]) -> f64 {
+        let clamped: Vec<f64> = x
+            .iter()
+            .zip(&self.bounds)
+            .map(|(v, (lo, hi))| v.clamp(*lo, *hi))
+            .collect();
+        let outside: f64 = x
+            .iter()
+            .zip(&clamped)
+            .zip(&self.bounds)
+            .map(|((v, c), (lo, hi))| (v - c).abs() / (hi - lo).max(f64::MIN_POSITIVE))
+            .sum();
+        let cost = self.cost_inside(&clamped);
+        cost + outside * cost.abs().max(1.0)
+    }
+
+    fn cost_inside(&self, x: &[f64]) -> f64 {
         if let Some(p) = self.points.borrow().iter().find(|p| p.x == x) {
             return p.cost.unwrap_or(PENALTY);
         }
         if self.error.borrow().is_some() || self.points.borrow().len() >= self.budget {
             return PENALTY;
         }
-        let outside = x
-            .iter()
-            .zip(&self.bounds)
-            .any(|(v, (lo, hi))| v < lo || v > hi);
-        let (eval, ran) = if outside {
-            (Eval::Infeasible("outside the search range".into()), false)
-        } else {
+        let (eval, ran) = {
             let mut p = self.problem.borrow_mut();
             match p.check(x) {
                 Err(why) => (Eval::Infeasible(why), false),
@@ -230,23 +243,6 @@ impl CostFunction for Scalar<'_, '_> {
     }
 }
 
-/// Bisects between a feasible point `ok` and an infeasible one `bad` on the rules alone, to
-/// `tol`; returns the feasible end and the rule that refuses beyond it.
-fn edge(problem: &dyn Problem, mut ok: f64, mut bad: f64, tol: f64) -> (f64, String) {
-    let mut why = problem.check(&[bad]).err().unwrap_or_default();
-    while (bad - ok).abs() > tol / 4.0 {
-        let mid = 0.5 * (ok + bad);
-        match problem.check(&[mid]) {
-            Ok(()) => ok = mid,
-            Err(w) => {
-                why = w;
-                bad = mid;
-            }
-        }
-    }
-    (ok, why)
-}
-
 /// Minimises `problem` over the box `bounds` with at most `budget` evaluations; `tol` is the
 /// tolerance of each parameter as a fraction of its range.
 pub fn minimise(
@@ -258,34 +254,49 @@ pub fn minimise(
     let tols: Vec<f64> = bounds.iter().map(|(lo, hi)| (hi - lo) * tol).collect();
     let mut on_edge: Vec<[Option<String>; 2]> = vec![[None, None]; bounds.len()];
     let mut search = bounds.to_vec();
-    if bounds.len() == 1 {
-        // The feasible interval on the rules first: Brent then never leaves it.
-        let (lo, hi) = bounds[0];
-        let probe = [
-            hi,
-            lo,
-            0.5 * (lo + hi),
-            lo + 0.25 * (hi - lo),
-            lo + 0.75 * (hi - lo),
-        ];
-        let Some(inside) = probe.iter().copied().find(|x| problem.check(&[*x]).is_ok()) else {
-            anyhow::bail!(
-                "no point of the range is feasible: {}",
-                problem.check(&[lo]).err().unwrap_or_default()
-            );
+    // The feasible interval of each parameter on the rules first, along its axis through a
+    // feasible point (no trial runs): the optimiser then searches inside it.
+    let n = bounds.len();
+    let centre: Vec<f64> = bounds.iter().map(|(lo, hi)| 0.5 * (lo + hi)).collect();
+    let mut probes = vec![centre.clone()];
+    for f in [0.25, 0.75, 0.0, 1.0, 0.1, 0.9] {
+        probes.push(bounds.iter().map(|(lo, hi)| lo + f * (hi - lo)).collect());
+    }
+    let Some(inside) = probes.into_iter().find(|x| problem.check(x).is_ok()) else {
+        anyhow::bail!(
+            "no point of the search range is feasible: {}",
+            problem.check(&centre).err().unwrap_or_default()
+        );
+    };
+    for i in 0..n {
+        let (lo, hi) = bounds[i];
+        let at = |v: f64| {
+            let mut y = inside.clone();
+            y[i] = v;
+            y
         };
-        let (a, why_a) = if problem.check(&[lo]).is_ok() {
-            (lo, "the lower end of the search range".to_string())
-        } else {
-            edge(&*problem, inside, lo, tols[0])
+        let end = |v: f64, what: &str| -> (f64, String) {
+            if problem.check(&at(v)).is_ok() {
+                return (v, format!("the {what} end of the search range"));
+            }
+            let (mut ok, mut bad) = (inside[i], v);
+            let mut why = problem.check(&at(bad)).err().unwrap_or_default();
+            while (bad - ok).abs() > tols[i] / 4.0 {
+                let mid = 0.5 * (ok + bad);
+                match problem.check(&at(mid)) {
+                    Ok(()) => ok = mid,
+                    Err(w) => {
+                        why = w;
+                        bad = mid;
+                    }
+                }
+            }
+            (ok, why)
         };
-        let (b, why_b) = if problem.check(&[hi]).is_ok() {
-            (hi, "the upper end of the search range".to_string())
-        } else {
-            edge(&*problem, inside, hi, tols[0])
-        };
-        search[0] = (a, b);
-        on_edge[0] = [Some(why_a), Some(why_b)];
+        let (a, why_a) = end(lo, "lower");
+        let (b, why_b) = end(hi, "upper");
+        search[i] = (a, b);
+        on_edge[i] = [Some(why_a), Some(why_b)];
     }
     let wrapped = Wrapped {
         problem: RefCell::new(problem),

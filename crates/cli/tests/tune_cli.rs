@@ -54,6 +54,12 @@ fn tune_stops_at_the_stability_bound_and_says_so() {
         }
     }
     assert_eq!(report["trials"].as_u64().unwrap(), ran);
+    // I_c reaches the run (it is applied after the race's own I_c): the costs differ.
+    let costs: Vec<f64> = evals.iter().filter_map(|e| e["cost"].as_f64()).collect();
+    assert!(
+        costs.iter().any(|c| (c - costs[0]).abs() > 1e-6),
+        "{costs:?}"
+    );
     let best = report["optimum"][IC].as_f64().unwrap();
     assert!((best - bound).abs() < 0.005, "optimum {best}");
     let on = report["on_bound"][0].as_str().unwrap();
