@@ -252,10 +252,21 @@ fn the_csv_and_parquet_tables_agree_and_match_each_logs_review() {
     }
     // D_v changes the run: the two points' efforts differ.
     assert_ne!(rows[0][col], rows[1][col]);
+    // One panel (260 px under a 40 px title) per metric: effort of both hips and the left
+    // knee (the right knee's is 0 in every trial and left out).
     for png in ["effort", "activation", "swing_frequency", "faults"] {
-        let img = image::open(dir.join("plots").join(format!("{png}.png"))).unwrap();
-        assert_eq!((img.width(), img.height()), (1200, 700), "{png}");
+        let img = image::open(dir.join("plots").join(format!("{png}.png")))
+            .unwrap()
+            .to_rgb8();
+        assert_eq!(img.width(), 1200, "{png}");
+        assert_eq!((img.height() - 40) % 260, 0, "{png}");
+        assert!(
+            img.pixels().any(|p| p.0 != [255, 255, 255]),
+            "{png} is blank"
+        );
     }
+    let effort = image::open(dir.join("plots/effort.png")).unwrap();
+    assert_eq!(effort.height(), 40 + 3 * 260);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

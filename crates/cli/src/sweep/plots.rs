@@ -2,9 +2,10 @@
 //! the mean over seeds and the band the range over seeds (min to max: with the few seeds of a
 //! sweep a standard deviation says little), for the four families the issue asks for: effort
 //! J_τm (`effort.png`), activation A (`activation.png`), swing frequency
-//! (`swing_frequency.png`) and faults with lockstep misses (`faults.png`). With several
-//! parameters each file is per parameter (`effort-by-PATH.png`) and each line holds the other
-//! parameters at one of their values. Only ok rows are plotted. Drawn with plotters and the
+//! (`swing_frequency.png`) and faults with lockstep misses (`faults.png`), one panel per metric
+//! (each on its own scale: a knee's effort is not flattened by a hip's). With several
+//! parameters each file is per parameter (`effort-by-PATH.png`) and each line of a panel holds
+//! the other parameters at one of their values. Only ok rows are plotted. Drawn with plotters and the
 //! bundled font, as `exo plot`.
 
 use super::grid::Param;
@@ -14,10 +15,16 @@ use plotters::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Image size, px.
-const SIZE: (u32, u32) = (1200, 700);
-/// Lines per plot at most (the rest are left out, and the caption says so).
-const MAX_LINES: usize = 16;
+/// Image width, px.
+pub const WIDTH: u32 = 1200;
+/// Height of the title, px.
+pub const TITLE: u32 = 40;
+/// Height of one metric's panel, px.
+pub const PANEL: u32 = 260;
+/// Panels (metrics) per file at most; the caption says when some are left out.
+const MAX_PANELS: usize = 12;
+/// Lines per panel at most (one per value of the other parameters).
+const MAX_LINES: usize = 12;
 
 /// A family of metrics: file name, caption, axis label, and which metrics belong to it.
 struct Family {
@@ -138,12 +145,53 @@ fn draw(
     p: &Param,
     lines: &BTreeMap<(String, String), Line>,
 ) -> anyhow::Result<()> {
-    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    let mut metrics: Vec<&String> = lines.keys().map(|k| &k.0).collect();
+    metrics.dedup();
+    let shown = metrics.len().clamp(1, MAX_PANELS);
+    let height = TITLE + PANEL * shown as u32;
+    let root = BitMapBackend::new(path, (WIDTH, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut caption = format!("{}: mean over seeds, band min–max", fam.caption);
+    if lines.is_empty() {
+        caption.push_str(" — no such metric in any ok trial");
+    } else if metrics.len() > MAX_PANELS {
+        caption.push_str(&format!(" ({MAX_PANELS} of {} metrics)", metrics.len()));
+    }
+    let body = root
+        .titled(&caption, ("sans-serif", 20))
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let areas = body.split_evenly((shown, 1));
+    if metrics.is_empty() {
+        panel(&areas[0], fam, p, "", &[])?;
+    }
+    for (area, m) in areas.iter().zip(&metrics) {
+        let of_metric: Vec<(&str, &Line)> = lines
+            .iter()
+            .filter(|(k, _)| &k.0 == *m)
+            .take(MAX_LINES)
+            .map(|(k, l)| (k.1.as_str(), l))
+            .collect();
+        panel(area, fam, p, m, &of_metric)?;
+    }
+    root.present()
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+/// One metric's panel: a line per value of the other parameters.
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    fam: &Family,
+    p: &Param,
+    metric: &str,
+    lines: &[(&str, &Line)],
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
     let summary: Vec<(String, Points)> = lines
         .iter()
-        .take(MAX_LINES)
-        .map(|((m, others), line)| {
+        .map(|(others, line)| {
             let mut pts: Points = line
                 .values()
                 .map(|(x, vs)| {
@@ -155,9 +203,9 @@ fn draw(
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             let label = if others.is_empty() {
-                m.clone()
+                metric.to_string()
             } else {
-                format!("{m} ({others})")
+                (*others).to_string()
             };
             (label, pts)
         })
@@ -178,16 +226,10 @@ fn draw(
     }
     let pad = (y1 - y0) * 0.08;
     let xpad = (x1 - x0) * 0.03;
-    let mut caption = format!("{}: mean over seeds, band min–max", fam.caption);
-    if lines.is_empty() {
-        caption.push_str(" — no such metric in any ok trial");
-    } else if lines.len() > MAX_LINES {
-        caption.push_str(&format!(" ({MAX_LINES} of {} lines)", lines.len()));
-    }
-    let mut chart = ChartBuilder::on(&root)
-        .caption(caption, ("sans-serif", 20))
-        .margin(15)
-        .x_label_area_size(45)
+    let mut chart = ChartBuilder::on(area)
+        .caption(metric, ("sans-serif", 16))
+        .margin(10)
+        .x_label_area_size(40)
         .y_label_area_size(75)
         .build_cartesian_2d((x0 - xpad)..(x1 + xpad), (y0 - pad)..(y1 + pad))
         .map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -195,7 +237,7 @@ fn draw(
         .configure_mesh()
         .x_desc(p.path.as_str())
         .y_desc(fam.unit)
-        .label_style(("sans-serif", 15))
+        .label_style(("sans-serif", 14))
         .draw()
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     for (i, (label, pts)) in summary.iter().enumerate() {
@@ -224,7 +266,7 @@ fn draw(
         chart
             .draw_series(mean.iter().map(|q| Circle::new(*q, 4, color.filled())))
             .map_err(|e| anyhow::anyhow!("{e}"))?;
-        // Error bars: the range over seeds at each value.
+        // Bars: the range over seeds at each value.
         chart
             .draw_series(
                 pts.iter()
@@ -232,16 +274,14 @@ fn draw(
             )
             .map_err(|e| anyhow::anyhow!("{e}"))?;
     }
-    if !summary.is_empty() {
+    if summary.len() > 1 {
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
-            .label_font(("sans-serif", 14))
+            .label_font(("sans-serif", 12))
             .draw()
             .map_err(|e| anyhow::anyhow!("{e}"))?;
     }
-    root.present()
-        .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }
