@@ -77,6 +77,7 @@ fn inputs(d: &Path) -> Inputs {
 /// One invocation of every printing command.
 fn every_command(i: &Inputs, d: &Path) -> Vec<Vec<String>> {
     let sim_out = d.join("sim.mcap");
+    let sweep_out = d.join("sweep");
     [
         vec!["review", s(&i.log)],
         vec!["review", s(&i.log), s(&i.log), "--json"],
@@ -90,6 +91,15 @@ fn every_command(i: &Inputs, d: &Path) -> Vec<Vec<String>> {
         vec!["--help"],
         vec!["design", "--help"],
         vec!["--version"],
+        vec![
+            "sweep",
+            "knee-swing",
+            "--param",
+            "compensation.left_knee.impedance.virtual_viscous=0:0.5:2",
+            "--list",
+            "--out",
+            s(&sweep_out),
+        ],
         vec![
             "sim",
             "walk",
