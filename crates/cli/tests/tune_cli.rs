@@ -65,6 +65,19 @@ fn tune_stops_at_the_stability_bound_and_says_so() {
     let on = report["on_bound"][0].as_str().unwrap();
     assert!(on.contains("stability bound"), "{on}");
     assert!(stdout.contains("ON THE BOUND"), "{stdout}");
+    // The log of each trial records the I_c it ran with (applied over the race's own −0.125).
+    let ran_x: Vec<f64> = evals
+        .iter()
+        .filter(|e| e["ran"].as_bool().unwrap())
+        .map(|e| e["x"][0].as_f64().unwrap())
+        .collect();
+    for (i, x) in ran_x.iter().enumerate() {
+        let log = exo_log::read(&dir.join(format!("trials/e{i:03}-s0.mcap"))).unwrap();
+        let toml = log.metadata.unwrap().profile_toml;
+        let config = exo_profile::from_toml_str(&toml, "the log").unwrap();
+        let got = exo_control::config::params::get(&config, IC).unwrap();
+        assert_eq!(got, exo_frames::ParamValue::F32(*x as f32), "e{i:03}");
+    }
     // Every trial that ran has its log and row.
     for i in 0..ran {
         assert!(dir.join(format!("trials/e{i:03}-s0.mcap")).is_file());
