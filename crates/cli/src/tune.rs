@@ -57,6 +57,9 @@ pub struct Args {
     /// A fixed change of every trial's profile (repeatable), as `exo sim --set`.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
+    /// Subject profile TOML of every trial (the papers' defaults without one).
+    #[arg(long)]
+    pub profile: Option<PathBuf>,
     /// Trials at once (the seeds of one evaluation run together).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=64))]
     pub jobs: u8,
@@ -385,6 +388,7 @@ pub fn minimise(
 struct Trials<'a> {
     study: Study<'a>,
     scenario: exo_sim::scenario::Scenario,
+    base: exo_control::Config,
     fixed: Vec<(String, exo_frames::ParamValue)>,
     ranges: &'a [Range],
     joints: Vec<String>,
@@ -413,7 +417,7 @@ impl Problem for Trials<'_> {
     fn check(&self, x: &[f64]) -> Result<(), String> {
         let mut all = self.fixed.clone();
         all.extend(self.trial(x, 0).overrides());
-        exo_sim::run::run_config(&self.scenario, true, &exo_control::Config::default(), &all)
+        exo_sim::run::run_config(&self.scenario, true, &self.base, &all)
             .map(|_| ())
             .map_err(|e| match e {
                 exo_profile::OverrideError::Invalid { error, .. } => error.to_string(),
@@ -492,6 +496,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .map(|p| Range::parse(p))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let fixed = crate::sim::parse_set(&args.set)?;
+    let base = crate::sweep::base_config(args.profile.as_deref())?;
     let joints = if args.joints.is_empty() {
         default_joints(&args.scenario)
     } else {
@@ -514,7 +519,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         )
     }));
     if let Err(e @ exo_profile::OverrideError::Path { .. }) =
-        exo_sim::run::run_config(&scenario, true, &exo_control::Config::default(), &probe)
+        exo_sim::run::run_config(&scenario, true, &base, &probe)
     {
         return Err(usage(format_args!("--param {e}")));
     }
@@ -522,12 +527,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut problem = Trials {
         study: Study {
             dir: &args.out,
+            profile: args.profile.as_deref(),
             scenario: &args.scenario,
             duration: args.duration,
             sets: &args.set,
             peer_timeout_ms: args.peer_timeout_ms,
         },
         scenario,
+        base,
         fixed,
         ranges: &ranges,
         joints: joints.clone(),
@@ -562,8 +569,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         outcome.points.len(),
         outcome.points.len() - evals,
     );
-    let defaults =
-        exo_sim::run::scenario_config(&problem.scenario, true, &exo_control::Config::default());
+    let defaults = exo_sim::run::scenario_config(&problem.scenario, true, &problem.base);
     for ((r, x), bound) in ranges.iter().zip(&outcome.x).zip(&outcome.on_bound) {
         let ratio = identified(&r.path)
             .and_then(|base| exo_control::config::params::get(&defaults, &base).ok())
@@ -597,6 +603,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "seed0": args.seed0,
         "duration": args.duration,
         "sets": args.set,
+        "profile": args.profile.as_ref().map(|p| p.display().to_string()),
         "solver": outcome.solver,
         "optimum": ranges.iter().zip(&outcome.x).map(|(r, x)| (r.path.clone(), decimal(*x as f32))).collect::<std::collections::BTreeMap<_, _>>(),
         "cost": outcome.cost,

@@ -338,3 +338,40 @@ fn a_bad_param_names_the_field_and_refused_points_are_listed() {
     assert!(!err.contains("p02 ("), "{err}");
     assert!(!dir.exists(), "nothing ran");
 }
+
+#[test]
+fn a_profile_edited_between_two_runs_is_another_sweep() {
+    let dir = tmp("profile");
+    std::fs::create_dir_all(&dir).unwrap();
+    let profile = dir.join("subject.toml");
+    std::fs::write(&profile, "# the papers' defaults\n").unwrap();
+    let out = dir.join("sweep");
+    let args = ["--profile", profile.to_str().unwrap(), "--list"];
+    // --list writes nothing, so run one trial to write the manifest.
+    let first = sweep(
+        &out,
+        &["--profile", profile.to_str().unwrap(), "--trial", "p00-s0"],
+    );
+    assert_eq!(first.status.code(), Some(0));
+    assert_eq!(sweep(&out, &args).status.code(), Some(0));
+    // A comment changes nothing the trials use: the same sweep.
+    std::fs::write(&profile, "# the papers' defaults, still\n").unwrap();
+    let same = sweep(
+        &out,
+        &["--profile", profile.to_str().unwrap(), "--trial", "p00-s0"],
+    );
+    assert_eq!(same.status.code(), Some(0));
+    // A value does.
+    std::fs::write(&profile, "[walk]\nhip_assist = 7.0\n").unwrap();
+    let other = sweep(
+        &out,
+        &["--profile", profile.to_str().unwrap(), "--trial", "p01-s0"],
+    );
+    assert_eq!(other.status.code(), Some(4));
+    let err = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        err.contains("another sweep") && err.contains("digest"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

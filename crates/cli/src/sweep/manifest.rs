@@ -24,6 +24,29 @@ pub struct Manifest {
     pub duration: Option<f32>,
     /// The fixed `--set PATH=VALUE` overrides of every trial.
     pub sets: Vec<String>,
+    /// The `--profile`, if any (absent from the file without one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile: Option<Profile>,
+}
+
+/// A sweep's subject profile: its path and a digest of the configuration it loads to, so a
+/// profile edited between two runs into one directory is seen.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Profile {
+    /// The path as given.
+    pub path: String,
+    /// FNV-1a (64 bit, hex) of the loaded configuration as profile TOML.
+    pub digest: String,
+}
+
+/// FNV-1a, 64 bit, of `text`, as 16 hex digits: a fingerprint, not a security measure.
+pub fn digest(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
 }
 
 /// The manifest's file.

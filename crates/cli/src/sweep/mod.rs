@@ -47,6 +47,9 @@ pub struct Args {
     /// A fixed change of every trial's profile (repeatable), as `exo sim --set`.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
+    /// Subject profile TOML of every trial (the papers' defaults without one).
+    #[arg(long)]
+    pub profile: Option<PathBuf>,
     /// Trials at once (each is a simulator and a controller process).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=64))]
     pub jobs: u8,
@@ -94,11 +97,11 @@ pub fn scenario(name: &str) -> anyhow::Result<exo_sim::scenario::Scenario> {
 /// range: no point is dropped silently, and no refused point becomes a row).
 pub fn check_points(
     scenario: &exo_sim::scenario::Scenario,
+    base: &exo_control::Config,
     sets: &[String],
     points: &[Trial],
 ) -> anyhow::Result<()> {
     let fixed = crate::sim::parse_set(sets)?;
-    let base = exo_control::Config::default();
     let mut refused = Vec::new();
     let mut seen = std::collections::BTreeSet::new();
     for t in points {
@@ -108,7 +111,7 @@ pub fn check_points(
         }
         let mut all = fixed.clone();
         all.extend(t.overrides());
-        match exo_sim::run::run_config(scenario, true, &base, &all) {
+        match exo_sim::run::run_config(scenario, true, base, &all) {
             Ok(_) => {}
             Err(e @ exo_profile::OverrideError::Invalid { .. }) => {
                 let at: Vec<String> = t.values.iter().map(|(p, v)| format!("{p}={v}")).collect();
@@ -164,7 +167,8 @@ pub fn plan(args: &Args) -> anyhow::Result<Plan> {
         }
     }
     let trials = grid::trials(&params, args.seeds, args.seed0);
-    check_points(&sc, &args.set, &trials)?;
+    let base = base_config(args.profile.as_deref())?;
+    check_points(&sc, &base, &args.set, &trials)?;
     Ok(Plan {
         manifest: Manifest {
             exo_version: env!("CARGO_PKG_VERSION").to_owned(),
@@ -174,14 +178,27 @@ pub fn plan(args: &Args) -> anyhow::Result<Plan> {
             seed0: args.seed0,
             duration: args.duration,
             sets: args.set.clone(),
+            profile: args.profile.as_ref().map(|p| manifest::Profile {
+                path: p.display().to_string(),
+                digest: manifest::digest(&exo_profile::to_toml_string(&base)),
+            }),
         },
         trials,
+    })
+}
+
+/// The configuration the trials start from: the `--profile`, else the defaults.
+pub fn base_config(profile: Option<&Path>) -> anyhow::Result<exo_control::Config> {
+    Ok(match profile {
+        Some(p) => exo_profile::load(p)?,
+        None => exo_control::Config::default(),
     })
 }
 
 fn study<'a>(args: &'a Args) -> trial::Study<'a> {
     trial::Study {
         dir: &args.out,
+        profile: args.profile.as_deref(),
         scenario: &args.scenario,
         duration: args.duration,
         sets: &args.set,

@@ -12,6 +12,8 @@ use std::path::Path;
 pub struct Study<'a> {
     /// The output directory.
     pub dir: &'a Path,
+    /// The subject profile of every trial (`exo sim --profile`), if any.
+    pub profile: Option<&'a Path>,
     /// The scenario.
     pub scenario: &'a str,
     /// Simulated duration, s (`None`: the scenario's own).
@@ -37,6 +39,10 @@ impl Study<'_> {
             "--peer-timeout-ms".into(),
             self.peer_timeout_ms.to_string().into(),
         ];
+        if let Some(p) = self.profile {
+            a.push("--profile".into());
+            a.push(p.into());
+        }
         if let Some(d) = self.duration {
             a.push("--duration".into());
             a.push(format!("{d}").into());
