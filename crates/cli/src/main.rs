@@ -14,10 +14,12 @@ mod live;
 mod normative;
 mod out;
 mod output;
+mod param_set;
 mod plot;
 mod pool;
 mod progress;
 mod record;
+mod replay;
 mod review;
 mod sim;
 mod sweep;
@@ -47,6 +49,9 @@ enum Command {
     Tune(tune::Args),
     /// Record a board's telemetry (the exo link on a serial port) into an MCAP log.
     Record(record::Args),
+    /// Re-run the controller on a log's inputs, open-loop: bit-identical with the logged
+    /// profile, or what another profile changes (docs/replay.md).
+    Replay(replay::Args),
     /// Review one MCAP log, or compare two.
     Review(review::Args),
     /// Plot a log (or two, assisted vs unassisted) as PNG, SVG or HTML.
@@ -88,6 +93,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::run(args),
         Command::Tune(args) => tune::run(args),
         Command::Record(args) => record::run(args),
+        Command::Replay(args) => replay::run(args),
         Command::Review(args) => review::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Export(args) => export::run(args),

@@ -138,6 +138,22 @@ pub struct EventRecord {
     pub text: String,
     /// A one-line human-readable description, for Foxglove; ignored when read back.
     pub description: String,
+    /// Parameter change: the tick at which it was requested.
+    pub requested_tick: u64,
+    /// Parameter change: the first tick computed with the new values (see `applied`).
+    pub applied_tick: u64,
+    /// Parameter change: true if applied, false if refused (the reason is in `text`).
+    pub applied: bool,
+    /// Parameter change: who asked (`script` for `exo sim --set`, `link` for the serial link).
+    pub source: String,
+    /// Parameter change: the interlock it was asked under (`safe-phase` or `any`).
+    pub interlock: String,
+    /// Parameter change: the profile paths of the fields.
+    pub paths: Vec<String>,
+    /// Parameter change: each field's value before (switches 0/1, counts exact).
+    pub old_values: Vec<f64>,
+    /// Parameter change: each field's value asked for.
+    pub new_values: Vec<f64>,
 }
 
 proto_message! {
@@ -154,7 +170,74 @@ proto_message! {
         9 => has_got_seq: boolean,
         10 => text: string,
         11 => description: string,
+        12 => requested_tick: uint64,
+        13 => applied_tick: uint64,
+        14 => applied: boolean,
+        15 => source: string,
+        16 => interlock: string,
+        17 => paths: strings,
+        18 => old_values: doubles,
+        19 => new_values: doubles,
     }
+}
+
+/// The wire form of a [`crate::LoggedInput`]: one flat message, the frame's fields meaningful
+/// when `kind` is `INPUT_FRAME` (log format 4).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct InputRecord {
+    /// Tick (of the run, = log time) at which the controller took this input.
+    pub tick: u64,
+    /// An `exo.InputKind` code.
+    pub kind: u8,
+    /// Frame: its sequence number.
+    pub seq: u64,
+    /// Frame: the sender's tick it carries (`SensorFrame::tick`).
+    pub frame_tick: u64,
+    /// Frame: the joint angles.
+    pub angle: [f32; exo_frames::JOINTS],
+    /// Frame: the joint velocities.
+    pub velocity: [f32; exo_frames::JOINTS],
+    /// Frame: the interaction torques.
+    pub interaction_torque: [f32; exo_frames::JOINTS],
+    /// Frame: the heel FRFs.
+    pub frf_heel: [f32; exo_frames::LEGS],
+    /// Frame: the toe FRFs.
+    pub frf_toe: [f32; exo_frames::LEGS],
+    /// Frame: the measured-velocity bits.
+    pub velocity_measured: u8,
+    /// Frame: the task code.
+    pub task: u8,
+    /// Frame: its reserved bytes.
+    pub reserved: [u8; 6],
+}
+
+proto_message! {
+    /// `exo.ControllerInput`: an [`InputRecord`].
+    pub struct InputCodec for InputRecord = "exo.ControllerInput" {
+        1 => tick: uint64,
+        2 => kind: code enum "exo.InputKind",
+        3 => seq: uint64,
+        4 => frame_tick: uint64,
+        5 => angle: floats,
+        6 => velocity: floats,
+        7 => interaction_torque: floats,
+        8 => frf_heel: floats,
+        9 => frf_toe: floats,
+        10 => velocity_measured: code,
+        11 => task: code enum "exo.Task",
+        15 => reserved: reserved,
+    }
+}
+
+/// `exo.InputKind` codes: what the controller was given at one step. New kinds of input (a
+/// parameter change) get new codes in the same stream, so the inputs stay one ordered sequence.
+pub mod input_kind {
+    /// Not an input (proto3's zero value; never written).
+    pub const NONE: u8 = 0;
+    /// A sensor frame: `Controller::step`.
+    pub const FRAME: u8 = 1;
+    /// A tick without a frame: `Controller::stale_tick`.
+    pub const STALE_TICK: u8 = 2;
 }
 
 /// `exo.EventKind` codes.
@@ -167,6 +250,8 @@ pub mod event_kind {
     pub const FAULT: u8 = 2;
     /// The lockstep transport missed a frame.
     pub const LOCKSTEP_MISS: u8 = 3;
+    /// A run-time parameter change, applied or refused (the audit trail).
+    pub const PARAMETER_CHANGE: u8 = 4;
 }
 
 /// One enum of the descriptor: name and `(value name, number)` pairs.
@@ -222,6 +307,19 @@ fn enums() -> Vec<(&'static str, Vec<(String, u8)>)> {
                     ("phase_transition", event_kind::PHASE_TRANSITION),
                     ("fault", event_kind::FAULT),
                     ("lockstep_miss", event_kind::LOCKSTEP_MISS),
+                    ("parameter_change", event_kind::PARAMETER_CHANGE),
+                ]
+                .into_iter(),
+            ),
+        ),
+        (
+            "InputKind",
+            values(
+                "INPUT",
+                [
+                    ("none", input_kind::NONE),
+                    ("frame", input_kind::FRAME),
+                    ("stale_tick", input_kind::STALE_TICK),
                 ]
                 .into_iter(),
             ),
@@ -240,6 +338,7 @@ pub fn messages() -> Vec<(&'static str, Vec<FieldSpec>)> {
         (short(DiagnosticsCodec::NAME), DiagnosticsCodec::fields()),
         (short(TruthCodec::NAME), TruthCodec::fields()),
         (short(EventCodec::NAME), EventCodec::fields()),
+        (short(InputCodec::NAME), InputCodec::fields()),
     ]
 }
 

@@ -43,8 +43,18 @@ impl Display for Review {
         let m = &self.messages;
         writeln!(
             f,
-            "messages: sensor {}, torque {}, diagnostics {}, truth {}, events {}",
-            m.sensor, m.torque, m.diagnostics, m.truth, m.events
+            "messages: sensor {}, torque {}, diagnostics {}, truth {}, events {}{}",
+            m.sensor,
+            m.torque,
+            m.diagnostics,
+            m.truth,
+            m.events,
+            // Only a run with transport faults has controller inputs apart from /sensor.
+            if m.input > 0 {
+                format!(", input {}", m.input)
+            } else {
+                String::new()
+            }
         )?;
         if let Some(t) = &self.truncated {
             writeln!(f, "WARNING: incomplete log: {t}")?;
@@ -74,6 +84,12 @@ impl Display for Review {
                 "  tick {}: expected seq {}, got {got}: {}",
                 m.tick, m.expected_seq, m.reason
             )?;
+        }
+        if !self.parameter_changes.is_empty() {
+            writeln!(f, "parameter changes: {}", self.parameter_changes.len())?;
+            for c in &self.parameter_changes {
+                writeln!(f, "  {}", c.describe())?;
+            }
         }
         writeln!(
             f,
