@@ -16,11 +16,14 @@ mod out;
 mod output;
 mod param_set;
 mod plot;
+mod pool;
 mod progress;
 mod record;
 mod replay;
 mod review;
 mod sim;
+mod sweep;
+mod tune;
 
 /// exo: an open-source control stack for powered lower-limb exoskeletons.
 #[derive(Debug, Parser)]
@@ -37,6 +40,13 @@ enum Command {
     /// Fault-injection campaign: every fault kind at three levels on each scenario, each an
     /// `exo sim --fault` process, measured from the logs (docs/reliability.md).
     Faults(faults::Args),
+    /// Parameter sweep: a grid of `--param PATH=START:STOP:N` × seeds, each trial an `exo sim`
+    /// process with its log and row, resumable, gathered into a table and plots
+    /// (docs/tuning.md).
+    Sweep(sweep::Args),
+    /// Auto-tuning: the parameters that minimise the wearer's effort, with argmin (Brent or
+    /// Nelder–Mead), the profile's rules and the safety monitor as constraints (docs/tuning.md).
+    Tune(tune::Args),
     /// Record a board's telemetry (the exo link on a serial port) into an MCAP log.
     Record(record::Args),
     /// Re-run the controller on a log's inputs, open-loop: bit-identical with the logged
@@ -80,6 +90,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Sim(args) => sim::run(args),
         Command::Faults(args) => faults::run(args),
+        Command::Sweep(args) => sweep::run(args),
+        Command::Tune(args) => tune::run(args),
         Command::Record(args) => record::run(args),
         Command::Replay(args) => replay::run(args),
         Command::Review(args) => review::run(args),

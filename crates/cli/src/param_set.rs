@@ -86,10 +86,10 @@ impl SetArgs {
         Ok(out)
     }
 
-    /// The run's profile with the `PATH=VALUE` changes, validated as a whole.
-    pub fn profile(&self, config: &Config) -> anyhow::Result<Config> {
-        exo_profile::with_overrides(config, &self.profile)
-            .map_err(|e| usage(format_args!("--set {e}")))
+    /// The `PATH=VALUE` changes of the run's profile, in the order given (the run applies them
+    /// on top of the scenario's condition and validates the whole: `exo_sim::run::run_config`).
+    pub fn overrides(&self) -> &[(String, ParamValue)] {
+        &self.profile
     }
 
     /// The run-time sets, as events of the simulator's schedule.

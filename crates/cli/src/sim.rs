@@ -232,7 +232,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => exo_control::Config::default(),
     };
     let sets = crate::param_set::SetArgs::parse(&args.set, args.set_interlock, duration)?;
-    let config = sets.profile(&config)?;
+    // The `PATH=VALUE` changes are applied by the run on top of the scenario's condition (so
+    // they win over it, as the race's I_c); checked here the same way, so a bad one is a usage
+    // error before anything starts.
+    let overrides = sets.overrides().to_vec();
+    exo_sim::run::run_config(&scenario, assist, &config, &overrides)
+        .map_err(|e| usage(format_args!("--set {e}")))?;
     events.extend(sets.timed());
     check_ipc_directory()?;
     let out_path = args
@@ -253,6 +258,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         peer_timeout: Duration::from_millis(args.peer_timeout_ms),
         noise: true,
         events,
+        overrides,
     };
 
     let ticks = (duration * 1000.0).round() as u64;
@@ -357,8 +363,18 @@ fn fault_events(
     Ok(out)
 }
 
+/// The `--set PATH=VALUE` profile changes of a sweep or a tune, parsed; a malformed one is a
+/// usage error that names the field (a run-time `@SECONDS` set is not one: a trial's sets are
+/// its profile).
+pub fn parse_set(set: &[String]) -> anyhow::Result<Vec<(String, exo_frames::ParamValue)>> {
+    set.iter()
+        .map(|s| exo_profile::parse_override(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| usage(format_args!("--set {e}")))
+}
+
 /// A duration must hold at least one 1 ms tick and at most an hour.
-fn check_duration(duration: f32) -> anyhow::Result<()> {
+pub fn check_duration(duration: f32) -> anyhow::Result<()> {
     if !duration.is_finite() || !(0.001..=3600.0).contains(&duration) {
         return Err(usage(format_args!(
             "--duration {duration} s: a run is 0.001 s (one tick) to 3600 s"
