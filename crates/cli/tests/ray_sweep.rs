@@ -3,7 +3,7 @@
 //! Ray instance of 2 CPUs it must give the same trials, rows and table as `exo sweep --jobs 2`,
 //! and the same run in every trial's log (`exo_log::same_run`: the runs are deterministic per
 //! seed, docs/determinism.md), even though one task loses its Ray worker after its trial wrote
-//! its row and another fails once before its trial ran: Ray retries both, and each trial still
+//! its row and the `exo` of another is killed before its trial ran: Ray retries both, and each trial still
 //! has exactly one row. A Ray that cannot be reached ends with a clear error, not a hang.
 //!
 //! Everything runs through the project's Python environment (`exo-pyenv`, which pins Ray), with
@@ -81,7 +81,8 @@ fn driver() -> Command {
 
 /// A stand-in for `exo` that makes two tasks fail once: the first attempt of `kill` runs its
 /// trial (the row is written) and then kills its Ray worker, as a lost node would; the first
-/// attempt of `fail` exits 3 before the trial runs. Every attempt is logged in `attempts`.
+/// attempt of `fail` is killed (SIGKILL, as by the OOM killer) before the trial runs. Every
+/// attempt is logged in `attempts`.
 fn flaky_exo(dir: &Path, kill: &str, fail: &str) -> PathBuf {
     let script = format!(
         r#"#!/bin/sh
@@ -93,7 +94,7 @@ if [ "$id" = '{kill}' ] && mkdir '{dir}/killed' 2>/dev/null; then
   '{exo}' "$@"; kill -9 $PPID; exit 137
 fi
 if [ "$id" = '{fail}' ] && mkdir '{dir}/failed' 2>/dev/null; then
-  echo "flaky exo: the first attempt of {fail} fails" >&2; exit 3
+  echo "flaky exo: the first attempt of {fail} is killed" >&2; kill -9 $$
 fi
 exec '{exo}' "$@"
 "#,
@@ -138,10 +139,10 @@ fn table(dir: &Path) -> BTreeMap<String, Vec<String>> {
     columns
 }
 
-fn trial_ids(out: &Path) -> Vec<String> {
+fn trial_ids(grid: &[&str], out: &Path) -> Vec<String> {
     let o = Command::new(EXO)
         .arg("sweep")
-        .args(GRID)
+        .args(grid)
         .arg("--out")
         .arg(out)
         .arg("--list")
@@ -157,15 +158,14 @@ fn trial_ids(out: &Path) -> Vec<String> {
         .collect()
 }
 
-#[test]
-fn issue_14_a_ray_sweep_with_retried_tasks_gives_the_table_of_exo_sweep() {
-    let local = scratch("local").join("sweep");
+/// `exo sweep GRID --jobs 2` into `out`.
+fn exo_sweep(grid: &[&str], out: &Path) {
     let o = run_bounded(
         Command::new(EXO)
             .arg("sweep")
-            .args(GRID)
+            .args(grid)
             .args(["--jobs", "2", "--out"])
-            .arg(&local),
+            .arg(out),
         Duration::from_secs(600),
         "exo sweep",
     );
@@ -175,8 +175,13 @@ fn issue_14_a_ray_sweep_with_retried_tasks_gives_the_table_of_exo_sweep() {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
+}
 
-    let ids = trial_ids(&local);
+#[test]
+fn issue_14_a_ray_sweep_with_retried_tasks_gives_the_table_of_exo_sweep() {
+    let local = scratch("local").join("sweep");
+    exo_sweep(GRID, &local);
+    let ids = trial_ids(GRID, &local);
     assert_eq!(ids.len(), 4, "{ids:?}");
     let work = scratch("ray");
     let exo = flaky_exo(&work, &ids[0], &ids[3]);

@@ -32,12 +32,15 @@ class Summary:
     """What a sweep did."""
 
     trials: int
-    #: Trials that already had a row (skipped without --force).
+    #: Trials whose row was there when their task ran (``exo`` skipped them: no --force): done
+    #: by an earlier sweep, or by an earlier attempt of a retried task.
     skipped: int = 0
-    #: Trials run by a Ray task, by status of their row.
+    #: Trials run by a Ray task, by the status of their row.
     statuses: Dict[str, int] = field(default_factory=dict)
     #: Trials whose task failed on every attempt (no row): id → error.
     lost: Dict[str, str] = field(default_factory=dict)
+    #: Trials whose row a worker wrote but this machine does not see under DIR (not shared).
+    unseen: List[str] = field(default_factory=list)
     #: Wall time of the Ray phase (tasks only: not the start of Ray, the list or the gather).
     wall_s: float = 0.0
 
@@ -129,18 +132,6 @@ class _RayStarter:
         self._thread.join(30)
 
 
-def _write_row(path: str, row: dict) -> None:
-    """Writes a row that a worker returned where the driver's ``--gather`` reads it, if it is not
-    there already (a worker without the shared directory): atomically, as ``exo`` does."""
-    if os.path.exists(path):
-        return
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    tmp = f"{path}.{os.getpid()}.tmp"
-    with open(tmp, "w", encoding="utf-8") as f:
-        json.dump(row, f)
-    os.replace(tmp, path)
-
-
 def _stderr(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
@@ -171,34 +162,38 @@ def run(exo: str, grid: List[str], out: str, *, address: Optional[str] = None,
     def row_path(trial_id: str) -> str:
         return os.path.join(rows_dir, f"{trial_id}.json")
 
-    # As `exo sweep`: a trial with a row is done, unless --force, or --retry-failed and the row
-    # says failed; a trial that has a row and runs again runs with --force, so that its new row
-    # replaces the old one.
+    # Every trial goes to `exo sweep --trial`, which checks the directory's manifest and skips a
+    # trial that has its row (the one place that decides it); --retry-failed is --force for the
+    # trials whose row says failed.
     todo = []
     for t in trials:
         row = read_row(row_path(t["id"]), t["id"])
-        if force or row is None or (retry_failed and row.get("status") != "ok"):
-            todo.append(dict(t, force=row is not None))
-    summary.skipped = len(trials) - len(todo)
+        rerun = retry_failed and row is not None and row.get("status") != "ok"
+        todo.append(dict(t, force=force or rerun))
     started = None
-    if todo:
-        if not ray.is_initialized():
-            started = _RayStarter(address, num_cpus, init_timeout_s)
-        try:
-            _run_tasks(ray, cloudpickle, command, todo, row_path, summary, jobs=jobs,
-                       max_retries=max_retries, trial_timeout_s=trial_timeout_s,
-                       progress=progress)
-        finally:
-            if started is not None:
-                started.stop()
+    if not ray.is_initialized():
+        started = _RayStarter(address, num_cpus, init_timeout_s)
+    try:
+        _run_tasks(ray, cloudpickle, command, todo, row_path, summary, jobs=jobs,
+                   max_retries=max_retries, trial_timeout_s=trial_timeout_s,
+                   progress=progress)
+    finally:
+        if started is not None:
+            started.stop()
     progress(f"exo sweep (ray): {summary.ran} trials run in {summary.wall_s:.1f} s "
-             f"({summary.trials_per_minute:.1f} trials/min), {summary.skipped} already done, "
+             f"({summary.trials_per_minute:.1f} trials/min), {summary.skipped} had their row already, "
              f"{len(summary.lost)} lost; statuses {summary.statuses}")
     gathered = None
     if gather:
         gathered = _exo([*command, "--gather"], "exo sweep --gather")
         sys.stdout.write(gathered.stdout)
         sys.stdout.flush()
+    if summary.unseen:
+        raise SweepError(1, f"{len(summary.unseen)} trials wrote their row on a worker but "
+                            f"this machine does not see it under {out} (e.g. "
+                            f"{summary.unseen[0]}): --out must be a directory that every "
+                            "node shares at the same path, or the rows must be copied there "
+                            "before `exo sweep --gather` (docs/scale.md)")
     if summary.lost:
         lost = "; ".join(f"{k}: {v}" for k, v in sorted(summary.lost.items()))
         raise SweepError(1, f"{len(summary.lost)} of {len(trials)} trials lost after "
@@ -237,13 +232,23 @@ def _run_tasks(ray, cloudpickle, command, todo, row_path, summary, *, jobs, max_
             trial_id = pending.pop(ref)
             done += 1
             try:
-                row = ray.get(ref, timeout=60)
+                result = ray.get(ref, timeout=60)
             except Exception as e:  # the task failed on every attempt
                 summary.lost[trial_id] = f"{type(e).__name__}: {str(e).strip()[-400:]}"
                 progress(f"exo sweep (ray): [{done}/{len(todo)}] {trial_id} lost: "
                          f"{summary.lost[trial_id]}")
                 continue
-            _write_row(row_path(trial_id), row)
+            if "refused" in result:
+                for other in pending:
+                    ray.cancel(other)
+                raise SweepError(int(result["refused"]),
+                                 f"exo sweep --trial refused: {result['error']}")
+            row = result["row"]
+            if read_row(row_path(trial_id), trial_id) is None:
+                summary.unseen.append(trial_id)
+            if not result["ran"]:
+                summary.skipped += 1
+                continue
             status = str(row.get("status"))
             summary.statuses[status] = summary.statuses.get(status, 0) + 1
             elapsed = time.monotonic() - start

@@ -12,6 +12,11 @@ import subprocess
 from typing import List, Optional
 
 
+#: `exo` statuses that no retry changes (docs/exit-codes.md): a bad command line, bad input, or
+#: an output it cannot write, such as a sweep directory that holds another sweep's manifest.
+REFUSED = (2, 3, 4)
+
+
 class TrialLost(Exception):
     """The trial's ``exo`` ended without writing its row (killed, timed out, or failed before
     the trial ran): the task fails, and Ray retries it."""
@@ -35,13 +40,17 @@ def read_row(path: str, trial_id: str) -> Optional[dict]:
 
 def run_trial(command: List[str], trial_id: str, row_path: str, force: bool,
               timeout_s: float) -> dict:
-    """Runs the trial and returns its row (as ``exo`` wrote it, whatever its status: a trial
-    that failed is a row with its error, not a lost task).
+    """Runs the trial and returns ``{"row": …, "ran": …}``: its row as ``exo`` wrote it,
+    whatever its status (a trial that failed is a row with its error, not a lost task), and
+    whether this call ran it (``exo`` skips a trial that has a row, unless ``force``); or
+    ``{"refused": STATUS, "error": …}`` when ``exo`` refused it with a status in
+    :data:`REFUSED`.
 
     ``command`` is ``[exo, "sweep", SCENARIO, …grid…, "--out", DIR]``. Without ``force`` an
-    existing row is kept (``exo`` skips the trial): a retry after the row was written costs
-    nothing and changes nothing; with ``force`` the retry replaces the row with its own."""
+    existing row is kept: a retry after the row was written costs nothing and changes nothing;
+    with ``force`` the retry replaces the row with its own."""
     argv = [*command, "--trial", trial_id] + (["--force"] if force else [])
+    before = _identity(row_path)
     try:
         proc = subprocess.run(argv, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                               stderr=subprocess.PIPE, text=True, timeout=timeout_s)
@@ -51,9 +60,21 @@ def run_trial(command: List[str], trial_id: str, row_path: str, force: bool,
     except OSError as e:
         raise TrialLost(f"trial {trial_id}: cannot run {command[0]} on "
                         f"{os.uname().nodename}: {e}") from None
+    if proc.returncode in REFUSED:
+        # Retrying cannot help: report it to the driver, which stops the sweep.
+        return {"refused": proc.returncode, "error": f"trial {trial_id}: {_tail(proc.stderr)}"}
     row = read_row(row_path, trial_id)
     if row is None:
         raise TrialLost(f"trial {trial_id}: `exo sweep --trial` exited {proc.returncode} on "
                         f"{os.uname().nodename} without writing its row {row_path}: "
                         f"{_tail(proc.stderr)}")
-    return row
+    # A row is replaced by a rename: the same file means `exo` skipped the trial.
+    return {"row": row, "ran": _identity(row_path) != before}
+
+
+def _identity(path: str):
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return (st.st_dev, st.st_ino, st.st_mtime_ns)
