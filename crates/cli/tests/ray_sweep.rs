@@ -3,8 +3,8 @@
 //! Ray instance of 2 CPUs it must give the same trials, rows and table as `exo sweep --jobs 2`,
 //! and the same run in every trial's log (`exo_log::same_run`: the runs are deterministic per
 //! seed, docs/determinism.md), even though one task loses its Ray worker after its trial wrote
-//! its row and the `exo` of another is killed before its trial ran: Ray retries both, and each trial still
-//! has exactly one row. A Ray that cannot be reached ends with a clear error, not a hang.
+//! its row and the `exo` of another is killed before its trial ran: Ray retries both, and each
+//! trial still has exactly one row. A Ray that cannot be reached ends with a clear error, not a hang.
 //!
 //! Everything runs through the project's Python environment (`exo-pyenv`, which pins Ray), with
 //! the package from `python/` on `PYTHONPATH`. Ray's processes listen on loopback only
