@@ -172,7 +172,7 @@ fn pip_installs_the_package() {
         .command()
         .args([
             "-c",
-            "import exo_log, pathlib; print(exo_log.__version__); \
+            "import exo_log, exo_log.sweep.cli, pathlib; print(exo_log.__version__); \
              assert (exo_log.PROTO_DIR / 'exo' / 'log.proto').is_file()",
         ])
         .env("PYTHONPATH", &target)
@@ -183,6 +183,11 @@ fn pip_installs_the_package() {
         out.status.success(),
         "the installed package does not import: {}",
         String::from_utf8_lossy(&out.stderr)
+    );
+    // The Ray sweep driver's command (docs/scale.md).
+    assert!(
+        target.join("bin/exo-sweep").is_file(),
+        "no exo-sweep script"
     );
 }
 
