@@ -272,3 +272,35 @@ fn issue_14_a_ray_cluster_that_cannot_be_reached_fails_clearly() {
     assert!(!out.join("sweep/trials").exists(), "nothing ran");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The long options in a `--help` text.
+fn options(help: &[u8]) -> std::collections::BTreeSet<String> {
+    String::from_utf8_lossy(help)
+        .split(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+        .filter(|w| w.len() > 2 && w.starts_with("--"))
+        .map(str::to_owned)
+        .collect()
+}
+
+#[test]
+fn issue_14_the_driver_takes_every_option_of_exo_sweep() {
+    let exo = Command::new(EXO)
+        .args(["sweep", "--help"])
+        .output()
+        .expect("exo runs");
+    let py = run_bounded(
+        driver().arg("--help"),
+        Duration::from_secs(120),
+        "python -m exo_log.sweep --help",
+    );
+    assert!(exo.status.success() && py.status.success());
+    let (exo, py) = (options(&exo.stdout), options(&py.stdout));
+    // The modes are the driver's own steps: it lists, runs each trial, gathers.
+    let steps = ["--list", "--trial", "--gather"];
+    for o in &exo {
+        assert!(
+            steps.contains(&o.as_str()) || py.contains(o),
+            "exo sweep has {o}, the Ray driver does not: {py:?}"
+        );
+    }
+}
