@@ -191,7 +191,8 @@ fn issue_14_a_ray_sweep_with_retried_tasks_gives_the_table_of_exo_sweep() {
             .args(GRID)
             .arg("--out")
             .arg(&ray)
-            .args(["--num-cpus", "2", "--max-retries", "2", "--timeout", "300"])
+            .args(["--num-cpus", "2", "--jobs", "2", "--max-retries", "2"])
+            .args(["--timeout", "300"])
             .arg("--exo")
             .arg(&exo),
         Duration::from_secs(900),
