@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional
 
 from . import trial as trial_module
-from .trial import read_row
+from .trial import read_row, tail
 
 
 class SweepError(Exception):
@@ -53,10 +53,6 @@ class Summary:
         return self.ran / self.wall_s * 60.0 if self.wall_s > 0 else 0.0
 
 
-def _tail(text: str, lines: int = 12) -> str:
-    return "\n".join(text.strip().splitlines()[-lines:])
-
-
 def _exo(command: List[str], step: str) -> subprocess.CompletedProcess:
     """Runs an ``exo sweep`` step on the driver."""
     try:
@@ -68,7 +64,7 @@ def _exo(command: List[str], step: str) -> subprocess.CompletedProcess:
 
 def _failed(proc: subprocess.CompletedProcess, step: str) -> SweepError:
     status = proc.returncode if 0 < proc.returncode < 256 else 1
-    return SweepError(status, f"{step} exited {proc.returncode}: {_tail(proc.stderr)}")
+    return SweepError(status, f"{step} exited {proc.returncode}: {tail(proc.stderr)}")
 
 
 def list_trials(command: List[str]) -> List[dict]:

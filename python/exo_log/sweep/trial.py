@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 from typing import List, Optional
 
@@ -22,8 +23,32 @@ class TrialLost(Exception):
     the trial ran): the task fails, and Ray retries it."""
 
 
-def _tail(text: str, lines: int = 12) -> str:
+def tail(text: str, lines: int = 12) -> str:
+    """The end of a command's stderr: where it says what went wrong."""
     return "\n".join(text.strip().splitlines()[-lines:])
+
+
+def _run(argv: List[str], timeout_s: float):
+    """Runs ``argv`` in a process group of its own; its status and stderr. Past ``timeout_s``
+    the whole group (``exo``, its ``exo sim`` and controller) gets SIGTERM, on which
+    ``exo sim`` stops and finalises its log, then SIGKILL 10 s later; then TimeoutExpired."""
+    proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        _, stderr = proc.communicate(timeout=timeout_s)
+        return proc.returncode, stderr
+    except subprocess.TimeoutExpired:
+        for sig, grace in ((signal.SIGTERM, 10.0), (signal.SIGKILL, None)):
+            try:
+                os.killpg(proc.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                proc.communicate(timeout=grace)
+                break
+            except subprocess.TimeoutExpired:
+                continue
+        raise
 
 
 def read_row(path: str, trial_id: str) -> Optional[dict]:
@@ -52,22 +77,21 @@ def run_trial(command: List[str], trial_id: str, row_path: str, force: bool,
     argv = [*command, "--trial", trial_id] + (["--force"] if force else [])
     before = _identity(row_path)
     try:
-        proc = subprocess.run(argv, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                              stderr=subprocess.PIPE, text=True, timeout=timeout_s)
-    except subprocess.TimeoutExpired as e:
-        raise TrialLost(f"trial {trial_id}: exo ran longer than {timeout_s:g} s and was killed: "
-                        f"{_tail(e.stderr or '') if isinstance(e.stderr, str) else ''}") from None
+        returncode, stderr = _run(argv, timeout_s)
+    except subprocess.TimeoutExpired:
+        raise TrialLost(f"trial {trial_id}: exo ran longer than {timeout_s:g} s on "
+                        f"{os.uname().nodename} and was stopped") from None
     except OSError as e:
         raise TrialLost(f"trial {trial_id}: cannot run {command[0]} on "
                         f"{os.uname().nodename}: {e}") from None
-    if proc.returncode in REFUSED:
+    if returncode in REFUSED:
         # Retrying cannot help: report it to the driver, which stops the sweep.
-        return {"refused": proc.returncode, "error": f"trial {trial_id}: {_tail(proc.stderr)}"}
+        return {"refused": returncode, "error": f"trial {trial_id}: {tail(stderr)}"}
     row = read_row(row_path, trial_id)
     if row is None:
-        raise TrialLost(f"trial {trial_id}: `exo sweep --trial` exited {proc.returncode} on "
+        raise TrialLost(f"trial {trial_id}: `exo sweep --trial` exited {returncode} on "
                         f"{os.uname().nodename} without writing its row {row_path}: "
-                        f"{_tail(proc.stderr)}")
+                        f"{tail(stderr)}")
     # A row is replaced by a rename: the same file means `exo` skipped the trial.
     return {"row": row, "ran": _identity(row_path) != before}
 
