@@ -146,8 +146,13 @@ def run(exo: str, grid: List[str], out: str, *, address: Optional[str] = None,
     (default: no cap, Ray schedules by CPUs). A task is retried ``max_retries`` times, and one
     attempt of ``exo`` is killed after ``trial_timeout_s``. Lost trials (no row after every
     attempt) raise a SweepError after the gather, which covers the rows present."""
-    import ray
-    from ray import cloudpickle
+    try:
+        import ray
+        from ray import cloudpickle
+    except ImportError as e:
+        raise SweepError(1, f"Ray is not installed ({e}): pip install './python[ray]', or "
+                            "use the project's environment (python/requirements.txt pins "
+                            "it)") from None
 
     out = os.path.abspath(out)
     command = [exo, "sweep", *grid, "--out", out]
