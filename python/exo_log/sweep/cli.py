@@ -27,6 +27,8 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--duration", metavar="D", help="simulated duration of a trial, s")
     g.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                    help="a fixed profile field for every trial (repeatable)")
+    g.add_argument("--profile", metavar="SUBJECT.toml",
+                   help="subject profile of every trial (at the same path on every worker)")
     g.add_argument("--out", required=True, metavar="DIR",
                    help="the sweep directory: every worker must see the same path (docs/scale.md)")
     g.add_argument("--jobs", type=int, metavar="J",
@@ -67,6 +69,8 @@ def grid_args(ns: argparse.Namespace) -> List[str]:
         args += ["--duration", ns.duration]
     for spec in ns.set:
         args += ["--set", spec]
+    if ns.profile is not None:
+        args += ["--profile", ns.profile]
     if ns.peer_timeout_ms is not None:
         args += ["--peer-timeout-ms", ns.peer_timeout_ms]
     return args
