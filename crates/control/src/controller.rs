@@ -134,13 +134,15 @@ impl Controller {
         if !implausible.is_empty() {
             faults.set(Fault::Implausible);
         }
-        let mut d = DiagnosticsFrame {
-            seq: sensors.seq,
-            tick: self.tick,
-            invalid_fields: verdict.invalid.0,
-            requested_task: sensors.task,
-            ..DiagnosticsFrame::default()
-        };
+        {
+            // The diagnostics are written in place, each field once (`finish` writes the
+            // rest): no frame-sized temporary to clear and copy.
+            let d = &mut self.diagnostics;
+            d.seq = sensors.seq;
+            d.tick = self.tick;
+            d.invalid_fields = verdict.invalid.0;
+            d.requested_task = sensors.task;
+        }
 
         if verdict.fresh {
             let mut enabled = [false; JOINTS];
@@ -185,7 +187,7 @@ impl Controller {
             self.sequence.reset(&self.config, &input);
         }
         let measured = core::array::from_fn(|j| sensors.velocity_is_measured(j));
-        self.finish(&verdict, &input, sensors, measured, faults, &mut d)
+        self.finish(&verdict, &input, sensors, measured, faults)
     }
 
     /// One 1 ms tick in which no sensor frame arrived.
@@ -233,24 +235,21 @@ impl Controller {
             return frame;
         }
         self.sequence.reset(&self.config, &input);
-        let mut d = DiagnosticsFrame {
-            seq: self.last.seq,
-            tick: self.tick,
-            requested_task: self.diagnostics.requested_task,
-            ..DiagnosticsFrame::default()
-        };
+        {
+            // As in `step`; `requested_task` keeps the last frame's request.
+            let d = &mut self.diagnostics;
+            d.seq = self.last.seq;
+            d.tick = self.tick;
+            d.invalid_fields = 0;
+        }
         let none = SensorFrame::default();
-        self.finish(
-            &verdict,
-            &input,
-            &none,
-            [false; JOINTS],
-            verdict.faults,
-            &mut d,
-        )
+        self.finish(&verdict, &input, &none, [false; JOINTS], verdict.faults)
     }
 
     /// Steps 5–7 of the pipeline and the diagnostics, shared by `step` and `stale_tick`.
+    ///
+    /// The caller has written `seq`, `tick`, `invalid_fields` and `requested_task` of
+    /// `self.diagnostics`; every other field is written here, in place (`reserved` stays 0).
     fn finish(
         &mut self,
         verdict: &Verdict,
@@ -258,9 +257,10 @@ impl Controller {
         sensors: &SensorFrame,
         velocity_measured: [bool; JOINTS],
         mut faults: FaultFlags,
-        d: &mut DiagnosticsFrame,
     ) -> TorqueFrame {
-        let comp = self.compensation_out;
+        let comp = &self.compensation_out;
+        let d = &mut self.diagnostics;
+        d.safety = [0; JOINTS];
         let view: &SensorView = &input.view;
         let task = self.sequence.task();
         let mut safe = [false; JOINTS];
@@ -363,7 +363,6 @@ impl Controller {
         d.phase = phase.map(Phase::code);
         d.mode = mode.map(JointMode::code);
         d.monitor = code.code();
-        self.diagnostics = *d;
 
         let frame = TorqueFrame {
             seq: d.seq,

@@ -99,4 +99,11 @@ impl AdmittanceTracker {
     pub fn is_finite(&self) -> bool {
         self.reference.iter().all(|v| v.is_finite()) && self.integral.is_finite()
     }
+
+    /// The sum of every state [`Self::is_finite`] checks: finite only if each of them is (an
+    /// infinite or NaN term makes the sum infinite or NaN), so one comparison clears the
+    /// common case; a non-finite sum may still be an overflow of finite states.
+    pub fn state_sum(&self) -> f32 {
+        self.reference[0] + self.reference[1] + self.integral
+    }
 }

@@ -44,6 +44,13 @@ impl Biquad {
     pub fn is_finite(&self) -> bool {
         self.s1.is_finite() && self.s2.is_finite()
     }
+
+    /// The sum of every state [`Self::is_finite`] checks: finite only if each of them is (an
+    /// infinite or NaN term makes the sum infinite or NaN), so one comparison clears the
+    /// common case; a non-finite sum may still be an overflow of finite states.
+    pub fn state_sum(&self) -> f32 {
+        self.s1 + self.s2
+    }
 }
 
 /// A cascade of `N` sections.
@@ -88,6 +95,13 @@ impl<const N: usize> Cascade<N> {
     /// True if every state is finite.
     pub fn is_finite(&self) -> bool {
         self.sections.iter().all(Biquad::is_finite)
+    }
+
+    /// The sum of every state of the sections: finite only if each of them is (an
+    /// infinite or NaN term makes the sum infinite or NaN), so one comparison clears the
+    /// common case; a non-finite sum may still be an overflow of finite states.
+    pub fn state_sum(&self) -> f32 {
+        self.sections.iter().map(Biquad::state_sum).sum()
     }
 }
 

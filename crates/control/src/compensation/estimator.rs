@@ -71,4 +71,14 @@ impl DifferenceEstimator {
             && self.velocity_lp.is_finite()
             && self.acceleration_lp.is_finite()
     }
+
+    /// The sum of every state [`Self::is_finite`] checks: finite only if each of them is (an
+    /// infinite or NaN term makes the sum infinite or NaN), so one comparison clears the
+    /// common case; a non-finite sum may still be an overflow of finite states.
+    pub fn state_sum(&self) -> f32 {
+        self.velocity
+            + self.acceleration
+            + self.velocity_lp.state_sum()
+            + self.acceleration_lp.state_sum()
+    }
 }

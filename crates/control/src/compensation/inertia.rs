@@ -82,4 +82,11 @@ impl InertiaCompensator {
     pub fn is_finite(&self) -> bool {
         self.filtered.is_finite() && self.lowpass.is_finite()
     }
+
+    /// The sum of every state [`Self::is_finite`] checks: finite only if each of them is (an
+    /// infinite or NaN term makes the sum infinite or NaN), so one comparison clears the
+    /// common case; a non-finite sum may still be an overflow of finite states.
+    pub fn state_sum(&self) -> f32 {
+        self.filtered + self.lowpass.state_sum()
+    }
 }

@@ -103,7 +103,21 @@ struct JointState {
 }
 
 impl JointState {
+    /// True if every state is finite. Checked every tick for every joint, so the common case
+    /// is one sum and one comparison (a finite sum of the states means each is finite); only a
+    /// non-finite sum, which an overflow of finite states could also give, checks them one by
+    /// one. Same answer as the one-by-one check, for every state.
     fn is_finite(&self) -> bool {
+        let sum = self.difference.state_sum()
+            + self.observer.state_sum()
+            + self.inertia.state_sum()
+            + self.tracker.state_sum()
+            + self.last_torque;
+        sum.is_finite() || self.is_each_finite()
+    }
+
+    #[cold]
+    fn is_each_finite(&self) -> bool {
         self.difference.is_finite()
             && self.observer.is_finite()
             && self.inertia.is_finite()
@@ -132,14 +146,14 @@ impl Compensation {
         self.joints = [JointState::default(); JOINTS];
     }
 
-    /// One tick for all joints; `out` is overwritten.
+    /// One tick for all joints; every field of `out` is overwritten (each joint's values are
+    /// written once, in place, instead of clearing the whole output first).
     pub fn step(
         &mut self,
         config: &CompensationConfig,
         input: &CompensationInput,
         out: &mut CompensationOutput,
     ) {
-        *out = CompensationOutput::default();
         for joint in Joint::ALL {
             let j = joint as usize;
             let hip = joint.leg().hip() as usize;
@@ -222,6 +236,10 @@ fn step_joint<K: JointKind>(
         out.observer_velocity[j] = x[1];
         out.reference_angle[j] = x[0];
         out.reference_velocity[j] = x[1];
+        out.impedance[j] = 0.0;
+        out.admittance[j] = 0.0;
+        out.inertia[j] = 0.0;
+        out.lq_integral[j] = 0.0;
         return;
     }
 
@@ -292,6 +310,7 @@ fn step_joint<K: JointKind>(
         s.tracker.release(x);
         out.reference_angle[j] = x[0];
         out.reference_velocity[j] = x[1];
+        out.lq_integral[j] = 0.0;
         let direct = if enabled { finite_or_zero(tau_ic) } else { 0.0 };
         (0.0, direct)
     };

@@ -84,4 +84,11 @@ impl KalmanObserver {
             && self.last_velocity.is_finite()
             && self.acceleration.is_finite()
     }
+
+    /// The sum of every state [`Self::is_finite`] checks: finite only if each of them is (an
+    /// infinite or NaN term makes the sum infinite or NaN), so one comparison clears the
+    /// common case; a non-finite sum may still be an overflow of finite states.
+    pub fn state_sum(&self) -> f32 {
+        self.x[0] + self.x[1] + self.last_velocity + self.acceleration
+    }
 }
