@@ -55,7 +55,8 @@ pub struct DiagnosticsFrame {
     pub velocity: [f32; JOINTS],
     /// Angular acceleration estimate, rad/s².
     pub acceleration: [f32; JOINTS],
-    /// Acceleration after the inertia compensator's low-pass, rad/s².
+    /// Acceleration after the inertia compensator's low-pass, rad/s² (0 on a joint whose
+    /// inertia compensation is off in the config: its low-pass is not run).
     pub acceleration_filtered: [f32; JOINTS],
     /// Kalman observer angle estimate, rad.
     pub observer_angle: [f32; JOINTS],

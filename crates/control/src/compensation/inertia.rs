@@ -73,6 +73,11 @@ impl InertiaCompensator {
         (self.filtered, -c.gain * self.filtered)
     }
 
+    /// Back to rest (zero filter state and output): the compensator is off in the config.
+    pub fn reset(&mut self) {
+        *self = Self::default();
+    }
+
     /// Last filtered acceleration, rad/s².
     pub fn filtered(&self) -> f32 {
         self.filtered

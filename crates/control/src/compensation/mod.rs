@@ -10,7 +10,8 @@
 //! Per joint and tick:
 //! 1. smoothed-difference velocity and acceleration (always);
 //! 2. Kalman observer `[θ̂, θ̂̇]`, predicted with the torque this module commanded last tick;
-//! 3. inertia compensator `τ_ic = −I_c · H_lo(θ̈)`;
+//! 3. inertia compensator `τ_ic = −I_c · H_lo(θ̈)` (only where it is on in the config; elsewhere
+//!    its low-pass rests at zero and `acceleration_filtered` is 0);
 //! 4. impedance torque, eq (10);
 //! 5. admittance: model driven by `τ_net = τ_interaction + τ_ic`, LQ torque toward its state.
 //!    With admittance on, `τ_ic` acts through the model (Fig. 10) and `inertia` is reported 0
@@ -70,7 +71,8 @@ pub struct CompensationOutput {
     pub velocity: [f32; JOINTS],
     /// Smoothed-difference acceleration estimate, rad/s².
     pub acceleration: [f32; JOINTS],
-    /// Acceleration after the inertia compensator's low-pass, rad/s².
+    /// Acceleration after the inertia compensator's low-pass, rad/s² (0 where inertia
+    /// compensation is off in the config).
     pub acceleration_filtered: [f32; JOINTS],
     /// Virtual impedance compensation torque, N m.
     pub impedance: [f32; JOINTS],
@@ -266,17 +268,27 @@ fn step_joint<K: JointKind>(
     out.observer_velocity[j] = x[1];
 
     let enabled = input.enabled[j];
-    // 3. inertia compensator (Aguirre-Ollinger et al. 2010 eq (11)); filtered every tick so enabling is bumpless
-    let (_, a_ic) = pick(
-        c.inertia.source,
-        velocity,
-        acceleration,
-        x[1],
-        observer_acceleration,
-    );
-    let (filtered, tau_ic) = s.inertia.step(&c.inertia, a_ic);
-    out.acceleration_filtered[j] = filtered;
-    let tau_ic = if c.inertia.enabled { tau_ic } else { 0.0 };
+    // 3. inertia compensator (Aguirre-Ollinger et al. 2010 eq (11)). While it is on in the
+    //    config it is filtered every tick, also while the joint is not enabled, so enabling the
+    //    joint is bumpless. Off in the config, its low-pass is not run at all and rests at zero
+    //    (`acceleration_filtered` reports 0): switching it on (a new config) starts from rest, so
+    //    τ_ic rises with the filter from 0 instead of stepping.
+    let tau_ic = if c.inertia.enabled {
+        let (_, a_ic) = pick(
+            c.inertia.source,
+            velocity,
+            acceleration,
+            x[1],
+            observer_acceleration,
+        );
+        let (filtered, tau_ic) = s.inertia.step(&c.inertia, a_ic);
+        out.acceleration_filtered[j] = filtered;
+        tau_ic
+    } else {
+        s.inertia.reset();
+        out.acceleration_filtered[j] = 0.0;
+        0.0
+    };
 
     // 4. virtual impedance (Lee & Sankai 2005 eq (10)); with a hip coupling the gravity term needs the
     //    same leg's hip angle, and without a valid one the term is not computed this tick
