@@ -21,6 +21,7 @@
 
 use crate::compensation::{Compensation, CompensationInput, CompensationOutput};
 use crate::config::{Config, ConfigError};
+use crate::derived::Derived;
 use crate::input::{InputMonitor, Verdict};
 use crate::monitor::{Monitor, MonitorInput};
 use crate::phase::SensorView;
@@ -52,6 +53,8 @@ use exo_frames::{
 #[derive(Clone, Debug)]
 pub struct Controller {
     config: Config,
+    /// The tick's constants of `config` ([`Derived::new`], the one place they are computed).
+    derived: Derived,
     tick: u64,
     input: InputMonitor,
     plausibility: Plausibility,
@@ -77,6 +80,7 @@ impl Controller {
         config.validate()?;
         Ok(Self {
             config: *config,
+            derived: Derived::new(config),
             tick: 0,
             input: InputMonitor::new(),
             plausibility: Plausibility::new(),
@@ -157,8 +161,9 @@ impl Controller {
                 valid: verdict.joint_valid,
                 enabled,
             };
-            self.compensation.step(
+            self.compensation.step_with(
                 &self.config.compensation,
+                &self.derived.impedance,
                 &input,
                 &mut self.compensation_out,
             );
@@ -214,9 +219,13 @@ impl Controller {
                     );
                 }
             }
-            let out =
-                self.envelope
-                    .apply(&self.config.safety, &hold, &view.angle, &[false; JOINTS]);
+            let out = self.envelope.apply_with(
+                &self.config.safety,
+                &self.derived.envelope,
+                &hold,
+                &view.angle,
+                &[false; JOINTS],
+            );
             let mut frame = TorqueFrame {
                 tick: self.tick,
                 torque: out.torque,
@@ -295,9 +304,13 @@ impl Controller {
             faults.set(Fault::InvalidInput);
         }
         let before = self.envelope;
-        let mut out = self
-            .envelope
-            .apply(&self.config.safety, &d.requested, &view.angle, &safe);
+        let mut out = self.envelope.apply_with(
+            &self.config.safety,
+            &self.derived.envelope,
+            &d.requested,
+            &view.angle,
+            &safe,
+        );
 
         let mut phase = [Phase::Idle; LEGS];
         for leg in Leg::ALL {
@@ -325,9 +338,13 @@ impl Controller {
                 self.monitor
                     .safe_request(&self.config, task, j, view.angle[j])
             });
-            out = self
-                .envelope
-                .apply(&self.config.safety, &request, &view.angle, &safe);
+            out = self.envelope.apply_with(
+                &self.config.safety,
+                &self.derived.envelope,
+                &request,
+                &view.angle,
+                &safe,
+            );
             for (j, m) in mode.iter_mut().enumerate() {
                 *m = JointMode::Safe;
                 d.safety[j] |= safety_bits::MONITOR_SAFE;

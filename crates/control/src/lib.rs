@@ -14,6 +14,7 @@ pub mod compensation;
 pub mod config;
 mod controller;
 pub mod debounce;
+pub mod derived;
 pub mod gait;
 pub mod input;
 pub mod monitor;

@@ -49,6 +49,37 @@ pub struct EnvelopeOutput {
     pub faults: FaultFlags,
 }
 
+/// The envelope's per-joint constants, computed from the [`SafetyConfig`] once (in
+/// [`crate::derived::Derived::new`]) instead of every tick, with the very `f32` operations the
+/// tick performed, so the results are the same bit for bit.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnvelopeLimits {
+    /// `rate_limit · DT`: the largest change of torque per tick, N m.
+    pub rate_step: [f32; JOINTS],
+    /// The extension cap's holding torque, `min(holding_limit, torque_limit)`, N m.
+    pub hold: [f32; JOINTS],
+    /// Half the extension band (where the cap starts to rise), rad.
+    pub cap_half: [f32; JOINTS],
+    /// Full extension plus half the band (where the cap rises from), rad.
+    pub cap_from: [f32; JOINTS],
+}
+
+impl EnvelopeLimits {
+    /// The constants of `config`.
+    pub fn new(config: &SafetyConfig) -> Self {
+        let mut l = Self::default();
+        for j in 0..JOINTS {
+            let limit = config.torque_limit[j];
+            l.rate_step[j] = config.rate_limit[j] * DT;
+            l.hold[j] = config.holding_limit[j].min(limit);
+            let half = 0.5 * config.extension_band[j];
+            l.cap_half[j] = half;
+            l.cap_from[j] = config.full_extension[j] + half;
+        }
+        l
+    }
+}
+
 /// The envelope's memory: the last commanded torque (for the rate limit).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Envelope {
@@ -136,6 +167,20 @@ impl Envelope {
         angle: &[f32; JOINTS],
         safe: &[bool; JOINTS],
     ) -> EnvelopeOutput {
+        self.apply_with(config, &EnvelopeLimits::new(config), requested, angle, safe)
+    }
+
+    /// [`Self::apply`] with the constants of `config` computed beforehand (`limits` must be
+    /// `EnvelopeLimits::new(config)`: the controller keeps them in its
+    /// [`crate::derived::Derived`]).
+    pub fn apply_with(
+        &mut self,
+        config: &SafetyConfig,
+        limits: &EnvelopeLimits,
+        requested: &[f32; JOINTS],
+        angle: &[f32; JOINTS],
+        safe: &[bool; JOINTS],
+    ) -> EnvelopeOutput {
         let mut out = EnvelopeOutput::default();
         for j in 0..JOINTS {
             let mut bits = 0;
@@ -160,11 +205,10 @@ impl Envelope {
             }
             let limit = config.torque_limit[j];
             if !safe[j] && t < 0.0 {
-                let hold = config.holding_limit[j].min(limit);
+                let hold = limits.hold[j];
                 // The cap is the holding limit over the first half of the band, then rises
                 // to the torque limit at the band's edge.
-                let half = 0.5 * config.extension_band[j];
-                let f = extension_fraction(t, angle[j], config.full_extension[j] + half, half);
+                let f = extension_fraction(t, angle[j], limits.cap_from[j], limits.cap_half[j]);
                 let cap = hold + (limit - hold) * f;
                 if f < 1.0 && t < -cap {
                     t = -cap;
@@ -177,7 +221,7 @@ impl Envelope {
                 bits |= safety_bits::TORQUE_LIMITED;
                 out.faults.set(Fault::TorqueLimited);
             }
-            let step = config.rate_limit[j] * DT;
+            let step = limits.rate_step[j];
             let last = self.last[j];
             let rated = clamp_or(limited, last - step, last + step, last);
             if rated != limited {

@@ -21,9 +21,56 @@ pub fn impedance_torque<K: JointKind>(
     velocity: f32,
     acceleration: f32,
 ) -> f32 {
+    torque_with(
+        c,
+        &ImpedanceCoefficients::new(c),
+        angle,
+        hip_angle,
+        velocity,
+        acceleration,
+    )
+}
+
+/// The coefficients of eq (10)'s four terms, computed from the configuration once (in
+/// [`crate::derived::Derived::new`]) with the very `f32` operations the tick performed, so
+/// the torque is the same bit for bit.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ImpedanceCoefficients {
+    /// `I_h − I_v`, kg m².
+    pub inertia: f32,
+    /// `D_h − D_v`, N m s/rad.
+    pub viscous: f32,
+    /// `(M_h − M_v) g l_h · s`, N m.
+    pub gravity: f32,
+    /// `C_a − C_v`, N m.
+    pub coulomb: f32,
+}
+
+impl ImpedanceCoefficients {
+    /// The coefficients of `c`.
+    pub fn new<K: JointKind>(c: &ImpedanceConfig<K>) -> Self {
+        Self {
+            inertia: c.inertia - c.virtual_inertia,
+            viscous: c.viscous - c.virtual_viscous,
+            gravity: (c.gravity - c.virtual_gravity) * c.gravity_sign,
+            coulomb: c.coulomb - c.virtual_coulomb,
+        }
+    }
+}
+
+/// [`impedance_torque`] with the coefficients computed beforehand (`k` must be
+/// `ImpedanceCoefficients::new(c)`).
+pub fn torque_with<K: JointKind>(
+    c: &ImpedanceConfig<K>,
+    k: &ImpedanceCoefficients,
+    angle: f32,
+    hip_angle: f32,
+    velocity: f32,
+    acceleration: f32,
+) -> f32 {
     let phi = c.gravity_sign * angle + c.gravity_hip_coupling * hip_angle + c.gravity_offset;
-    (c.inertia - c.virtual_inertia) * acceleration
-        + (c.viscous - c.virtual_viscous) * velocity
-        + (c.gravity - c.virtual_gravity) * c.gravity_sign * super::sine::sin(phi)
-        + (c.coulomb - c.virtual_coulomb) * libm::tanhf(velocity / c.coulomb_smoothing)
+    k.inertia * acceleration
+        + k.viscous * velocity
+        + k.gravity * super::sine::sin(phi)
+        + k.coulomb * libm::tanhf(velocity / c.coulomb_smoothing)
 }

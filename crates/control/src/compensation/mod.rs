@@ -43,6 +43,7 @@ pub use config::{
 use admittance::AdmittanceTracker;
 use estimator::DifferenceEstimator;
 use exo_frames::{JOINTS, Joint};
+use impedance::ImpedanceCoefficients;
 use inertia::InertiaCompensator;
 use observer::KalmanObserver;
 
@@ -156,6 +157,19 @@ impl Compensation {
         input: &CompensationInput,
         out: &mut CompensationOutput,
     ) {
+        self.step_with(config, &impedance_coefficients(config), input, out);
+    }
+
+    /// [`Self::step`] with the impedance coefficients computed beforehand (`impedance` must be
+    /// `impedance_coefficients(config)`: the controller keeps them in its
+    /// [`crate::derived::Derived`]).
+    pub fn step_with(
+        &mut self,
+        config: &CompensationConfig,
+        impedance: &[ImpedanceCoefficients; JOINTS],
+        input: &CompensationInput,
+        out: &mut CompensationOutput,
+    ) {
         for joint in Joint::ALL {
             let j = joint as usize;
             let hip = joint.leg().hip() as usize;
@@ -164,16 +178,19 @@ impl Compensation {
             let state = &mut self.joints[j];
             let hip_angle = hip_ok.then_some(hip_angle);
             let e = &config.estimator;
+            let k = &impedance[j];
             match joint {
-                Joint::LeftHip => step_joint(e, &config.left_hip, state, input, j, hip_angle, out),
+                Joint::LeftHip => {
+                    step_joint(e, &config.left_hip, k, state, input, j, hip_angle, out)
+                }
                 Joint::LeftKnee => {
-                    step_joint(e, &config.left_knee, state, input, j, hip_angle, out)
+                    step_joint(e, &config.left_knee, k, state, input, j, hip_angle, out)
                 }
                 Joint::RightHip => {
-                    step_joint(e, &config.right_hip, state, input, j, hip_angle, out)
+                    step_joint(e, &config.right_hip, k, state, input, j, hip_angle, out)
                 }
                 Joint::RightKnee => {
-                    step_joint(e, &config.right_knee, state, input, j, hip_angle, out)
+                    step_joint(e, &config.right_knee, k, state, input, j, hip_angle, out)
                 }
             }
             if !state.is_finite() {
@@ -183,6 +200,17 @@ impl Compensation {
             }
         }
     }
+}
+
+/// The impedance coefficients of every joint, in joint order (computed once per configuration,
+/// in [`crate::derived::Derived::new`]).
+pub fn impedance_coefficients(config: &CompensationConfig) -> [ImpedanceCoefficients; JOINTS] {
+    [
+        ImpedanceCoefficients::new(&config.left_hip.impedance),
+        ImpedanceCoefficients::new(&config.left_knee.impedance),
+        ImpedanceCoefficients::new(&config.right_hip.impedance),
+        ImpedanceCoefficients::new(&config.right_knee.impedance),
+    ]
 }
 
 fn clear_joint(out: &mut CompensationOutput, j: usize) {
@@ -207,9 +235,12 @@ fn finite_or_zero(v: f32) -> f32 {
     if v.is_finite() { v } else { 0.0 }
 }
 
+// The joint's configuration, its constants, its state, the input and the output.
+#[allow(clippy::too_many_arguments)]
 fn step_joint<K: JointKind>(
     e: &EstimatorConfig,
     c: &JointCompensationConfig<K>,
+    k: &ImpedanceCoefficients,
     s: &mut JointState,
     input: &CompensationInput,
     j: usize,
@@ -306,7 +337,7 @@ fn step_joint<K: JointKind>(
                 x[1],
                 observer_acceleration,
             );
-            finite_or_zero(impedance::impedance_torque(&c.impedance, angle, hip, v, a))
+            finite_or_zero(impedance::torque_with(&c.impedance, k, angle, hip, v, a))
         }
         _ => 0.0,
     };
