@@ -21,6 +21,7 @@
 
 use crate::compensation::{Compensation, CompensationInput, CompensationOutput};
 use crate::config::{Config, ConfigError};
+use crate::derived::Derived;
 use crate::input::{InputMonitor, Verdict};
 use crate::monitor::{Monitor, MonitorInput};
 use crate::param_change::Transfer;
@@ -53,6 +54,8 @@ use exo_frames::{
 #[derive(Clone, Debug)]
 pub struct Controller {
     config: Config,
+    /// The tick's constants of `config` ([`Derived::new`], the one place they are computed).
+    derived: Derived,
     tick: u64,
     input: InputMonitor,
     plausibility: Plausibility,
@@ -79,6 +82,7 @@ impl Controller {
         config.validate()?;
         Ok(Self {
             config: *config,
+            derived: Derived::new(config),
             tick: 0,
             input: InputMonitor::new(),
             plausibility: Plausibility::new(),
@@ -156,13 +160,15 @@ impl Controller {
         if !implausible.is_empty() {
             faults.set(Fault::Implausible);
         }
-        let mut d = DiagnosticsFrame {
-            seq: sensors.seq,
-            tick: self.tick,
-            invalid_fields: verdict.invalid.0,
-            requested_task: sensors.task,
-            ..DiagnosticsFrame::default()
-        };
+        {
+            // The diagnostics are written in place, each field once (`finish` writes the
+            // rest): no frame-sized temporary to clear and copy.
+            let d = &mut self.diagnostics;
+            d.seq = sensors.seq;
+            d.tick = self.tick;
+            d.invalid_fields = verdict.invalid.0;
+            d.requested_task = sensors.task;
+        }
 
         if verdict.fresh {
             let mut enabled = [false; JOINTS];
@@ -177,8 +183,9 @@ impl Controller {
                 valid: verdict.joint_valid,
                 enabled,
             };
-            self.compensation.step(
+            self.compensation.step_with(
                 &self.config.compensation,
+                &self.derived.impedance,
                 &input,
                 &mut self.compensation_out,
             );
@@ -207,7 +214,7 @@ impl Controller {
             self.sequence.reset(&self.config, &input);
         }
         let measured = core::array::from_fn(|j| sensors.velocity_is_measured(j));
-        self.finish(&verdict, &input, sensors, measured, faults, &mut d)
+        self.finish(&verdict, &input, sensors, measured, faults)
     }
 
     /// One 1 ms tick in which no sensor frame arrived.
@@ -234,9 +241,13 @@ impl Controller {
                     );
                 }
             }
-            let out =
-                self.envelope
-                    .apply(&self.config.safety, &hold, &view.angle, &[false; JOINTS]);
+            let out = self.envelope.apply_with(
+                &self.config.safety,
+                &self.derived.envelope,
+                &hold,
+                &view.angle,
+                &[false; JOINTS],
+            );
             let mut frame = TorqueFrame {
                 tick: self.tick,
                 torque: out.torque,
@@ -255,24 +266,21 @@ impl Controller {
             return frame;
         }
         self.sequence.reset(&self.config, &input);
-        let mut d = DiagnosticsFrame {
-            seq: self.last.seq,
-            tick: self.tick,
-            requested_task: self.diagnostics.requested_task,
-            ..DiagnosticsFrame::default()
-        };
+        {
+            // As in `step`; `requested_task` keeps the last frame's request.
+            let d = &mut self.diagnostics;
+            d.seq = self.last.seq;
+            d.tick = self.tick;
+            d.invalid_fields = 0;
+        }
         let none = SensorFrame::default();
-        self.finish(
-            &verdict,
-            &input,
-            &none,
-            [false; JOINTS],
-            verdict.faults,
-            &mut d,
-        )
+        self.finish(&verdict, &input, &none, [false; JOINTS], verdict.faults)
     }
 
     /// Steps 5–7 of the pipeline and the diagnostics, shared by `step` and `stale_tick`.
+    ///
+    /// The caller has written `seq`, `tick`, `invalid_fields` and `requested_task` of
+    /// `self.diagnostics`; every other field is written here, in place (`reserved` stays 0).
     fn finish(
         &mut self,
         verdict: &Verdict,
@@ -280,9 +288,10 @@ impl Controller {
         sensors: &SensorFrame,
         velocity_measured: [bool; JOINTS],
         mut faults: FaultFlags,
-        d: &mut DiagnosticsFrame,
     ) -> TorqueFrame {
-        let comp = self.compensation_out;
+        let comp = &self.compensation_out;
+        let d = &mut self.diagnostics;
+        d.safety = [0; JOINTS];
         let view: &SensorView = &input.view;
         let task = self.sequence.task();
         let mut safe = [false; JOINTS];
@@ -319,9 +328,13 @@ impl Controller {
             faults.set(Fault::InvalidInput);
         }
         let before = self.envelope;
-        let mut out = self
-            .envelope
-            .apply(&self.config.safety, &d.requested, &view.angle, &safe);
+        let mut out = self.envelope.apply_with(
+            &self.config.safety,
+            &self.derived.envelope,
+            &d.requested,
+            &view.angle,
+            &safe,
+        );
 
         let mut phase = [Phase::Idle; LEGS];
         for leg in Leg::ALL {
@@ -349,9 +362,13 @@ impl Controller {
                 self.monitor
                     .safe_request(&self.config, task, j, view.angle[j])
             });
-            out = self
-                .envelope
-                .apply(&self.config.safety, &request, &view.angle, &safe);
+            out = self.envelope.apply_with(
+                &self.config.safety,
+                &self.derived.envelope,
+                &request,
+                &view.angle,
+                &safe,
+            );
             for (j, m) in mode.iter_mut().enumerate() {
                 *m = JointMode::Safe;
                 d.safety[j] |= safety_bits::MONITOR_SAFE;
@@ -387,7 +404,6 @@ impl Controller {
         d.phase = phase.map(Phase::code);
         d.mode = mode.map(JointMode::code);
         d.monitor = code.code();
-        self.diagnostics = *d;
 
         let frame = TorqueFrame {
             seq: d.seq,

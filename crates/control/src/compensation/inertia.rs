@@ -73,6 +73,11 @@ impl InertiaCompensator {
         (self.filtered, -c.gain * self.filtered)
     }
 
+    /// Back to rest (zero filter state and output): the compensator is off in the config.
+    pub fn reset(&mut self) {
+        *self = Self::default();
+    }
+
     /// Last filtered acceleration, rad/s².
     pub fn filtered(&self) -> f32 {
         self.filtered
@@ -81,5 +86,12 @@ impl InertiaCompensator {
     /// True if every state is finite.
     pub fn is_finite(&self) -> bool {
         self.filtered.is_finite() && self.lowpass.is_finite()
+    }
+
+    /// The sum of every state [`Self::is_finite`] checks: finite only if each of them is (an
+    /// infinite or NaN term makes the sum infinite or NaN), so one comparison clears the
+    /// common case; a non-finite sum may still be an overflow of finite states.
+    pub fn state_sum(&self) -> f32 {
+        self.filtered + self.lowpass.state_sum()
     }
 }

@@ -10,7 +10,8 @@
 //! Per joint and tick:
 //! 1. smoothed-difference velocity and acceleration (always);
 //! 2. Kalman observer `[θ̂, θ̂̇]`, predicted with the torque this module commanded last tick;
-//! 3. inertia compensator `τ_ic = −I_c · H_lo(θ̈)`;
+//! 3. inertia compensator `τ_ic = −I_c · H_lo(θ̈)` (only where it is on in the config; elsewhere
+//!    its low-pass rests at zero and `acceleration_filtered` is 0);
 //! 4. impedance torque, eq (10);
 //! 5. admittance: model driven by `τ_net = τ_interaction + τ_ic`, LQ torque toward its state.
 //!    With admittance on, `τ_ic` acts through the model (Fig. 10) and `inertia` is reported 0
@@ -42,6 +43,7 @@ pub use config::{
 use admittance::AdmittanceTracker;
 use estimator::DifferenceEstimator;
 use exo_frames::{JOINTS, Joint};
+use impedance::ImpedanceCoefficients;
 use inertia::InertiaCompensator;
 use observer::KalmanObserver;
 
@@ -70,7 +72,8 @@ pub struct CompensationOutput {
     pub velocity: [f32; JOINTS],
     /// Smoothed-difference acceleration estimate, rad/s².
     pub acceleration: [f32; JOINTS],
-    /// Acceleration after the inertia compensator's low-pass, rad/s².
+    /// Acceleration after the inertia compensator's low-pass, rad/s² (0 where inertia
+    /// compensation is off in the config).
     pub acceleration_filtered: [f32; JOINTS],
     /// Virtual impedance compensation torque, N m.
     pub impedance: [f32; JOINTS],
@@ -103,7 +106,21 @@ struct JointState {
 }
 
 impl JointState {
+    /// True if every state is finite. Checked every tick for every joint, so the common case
+    /// is one sum and one comparison (a finite sum of the states means each is finite); only a
+    /// non-finite sum, which an overflow of finite states could also give, checks them one by
+    /// one. Same answer as the one-by-one check, for every state.
     fn is_finite(&self) -> bool {
+        let sum = self.difference.state_sum()
+            + self.observer.state_sum()
+            + self.inertia.state_sum()
+            + self.tracker.state_sum()
+            + self.last_torque;
+        sum.is_finite() || self.is_each_finite()
+    }
+
+    #[cold]
+    fn is_each_finite(&self) -> bool {
         self.difference.is_finite()
             && self.observer.is_finite()
             && self.inertia.is_finite()
@@ -132,14 +149,27 @@ impl Compensation {
         self.joints = [JointState::default(); JOINTS];
     }
 
-    /// One tick for all joints; `out` is overwritten.
+    /// One tick for all joints; every field of `out` is overwritten (each joint's values are
+    /// written once, in place, instead of clearing the whole output first).
     pub fn step(
         &mut self,
         config: &CompensationConfig,
         input: &CompensationInput,
         out: &mut CompensationOutput,
     ) {
-        *out = CompensationOutput::default();
+        self.step_with(config, &impedance_coefficients(config), input, out);
+    }
+
+    /// [`Self::step`] with the impedance coefficients computed beforehand (`impedance` must be
+    /// `impedance_coefficients(config)`: the controller keeps them in its
+    /// [`crate::derived::Derived`]).
+    pub fn step_with(
+        &mut self,
+        config: &CompensationConfig,
+        impedance: &[ImpedanceCoefficients; JOINTS],
+        input: &CompensationInput,
+        out: &mut CompensationOutput,
+    ) {
         for joint in Joint::ALL {
             let j = joint as usize;
             let hip = joint.leg().hip() as usize;
@@ -148,16 +178,19 @@ impl Compensation {
             let state = &mut self.joints[j];
             let hip_angle = hip_ok.then_some(hip_angle);
             let e = &config.estimator;
+            let k = &impedance[j];
             match joint {
-                Joint::LeftHip => step_joint(e, &config.left_hip, state, input, j, hip_angle, out),
+                Joint::LeftHip => {
+                    step_joint(e, &config.left_hip, k, state, input, j, hip_angle, out)
+                }
                 Joint::LeftKnee => {
-                    step_joint(e, &config.left_knee, state, input, j, hip_angle, out)
+                    step_joint(e, &config.left_knee, k, state, input, j, hip_angle, out)
                 }
                 Joint::RightHip => {
-                    step_joint(e, &config.right_hip, state, input, j, hip_angle, out)
+                    step_joint(e, &config.right_hip, k, state, input, j, hip_angle, out)
                 }
                 Joint::RightKnee => {
-                    step_joint(e, &config.right_knee, state, input, j, hip_angle, out)
+                    step_joint(e, &config.right_knee, k, state, input, j, hip_angle, out)
                 }
             }
             if !state.is_finite() {
@@ -167,6 +200,17 @@ impl Compensation {
             }
         }
     }
+}
+
+/// The impedance coefficients of every joint, in joint order (computed once per configuration,
+/// in [`crate::derived::Derived::new`]).
+pub fn impedance_coefficients(config: &CompensationConfig) -> [ImpedanceCoefficients; JOINTS] {
+    [
+        ImpedanceCoefficients::new(&config.left_hip.impedance),
+        ImpedanceCoefficients::new(&config.left_knee.impedance),
+        ImpedanceCoefficients::new(&config.right_hip.impedance),
+        ImpedanceCoefficients::new(&config.right_knee.impedance),
+    ]
 }
 
 fn clear_joint(out: &mut CompensationOutput, j: usize) {
@@ -191,9 +235,12 @@ fn finite_or_zero(v: f32) -> f32 {
     if v.is_finite() { v } else { 0.0 }
 }
 
+// The joint's configuration, its constants, its state, the input and the output.
+#[allow(clippy::too_many_arguments)]
 fn step_joint<K: JointKind>(
     e: &EstimatorConfig,
     c: &JointCompensationConfig<K>,
+    k: &ImpedanceCoefficients,
     s: &mut JointState,
     input: &CompensationInput,
     j: usize,
@@ -222,6 +269,10 @@ fn step_joint<K: JointKind>(
         out.observer_velocity[j] = x[1];
         out.reference_angle[j] = x[0];
         out.reference_velocity[j] = x[1];
+        out.impedance[j] = 0.0;
+        out.admittance[j] = 0.0;
+        out.inertia[j] = 0.0;
+        out.lq_integral[j] = 0.0;
         return;
     }
 
@@ -248,17 +299,27 @@ fn step_joint<K: JointKind>(
     out.observer_velocity[j] = x[1];
 
     let enabled = input.enabled[j];
-    // 3. inertia compensator (Aguirre-Ollinger et al. 2010 eq (11)); filtered every tick so enabling is bumpless
-    let (_, a_ic) = pick(
-        c.inertia.source,
-        velocity,
-        acceleration,
-        x[1],
-        observer_acceleration,
-    );
-    let (filtered, tau_ic) = s.inertia.step(&c.inertia, a_ic);
-    out.acceleration_filtered[j] = filtered;
-    let tau_ic = if c.inertia.enabled { tau_ic } else { 0.0 };
+    // 3. inertia compensator (Aguirre-Ollinger et al. 2010 eq (11)). While it is on in the
+    //    config it is filtered every tick, also while the joint is not enabled, so enabling the
+    //    joint is bumpless. Off in the config, its low-pass is not run at all and rests at zero
+    //    (`acceleration_filtered` reports 0): switching it on (a new config) starts from rest, so
+    //    τ_ic rises with the filter from 0 instead of stepping.
+    let tau_ic = if c.inertia.enabled {
+        let (_, a_ic) = pick(
+            c.inertia.source,
+            velocity,
+            acceleration,
+            x[1],
+            observer_acceleration,
+        );
+        let (filtered, tau_ic) = s.inertia.step(&c.inertia, a_ic);
+        out.acceleration_filtered[j] = filtered;
+        tau_ic
+    } else {
+        s.inertia.reset();
+        out.acceleration_filtered[j] = 0.0;
+        0.0
+    };
 
     // 4. virtual impedance (Lee & Sankai 2005 eq (10)); with a hip coupling the gravity term needs the
     //    same leg's hip angle, and without a valid one the term is not computed this tick
@@ -276,7 +337,7 @@ fn step_joint<K: JointKind>(
                 x[1],
                 observer_acceleration,
             );
-            finite_or_zero(impedance::impedance_torque(&c.impedance, angle, hip, v, a))
+            finite_or_zero(impedance::torque_with(&c.impedance, k, angle, hip, v, a))
         }
         _ => 0.0,
     };
@@ -292,6 +353,7 @@ fn step_joint<K: JointKind>(
         s.tracker.release(x);
         out.reference_angle[j] = x[0];
         out.reference_velocity[j] = x[1];
+        out.lq_integral[j] = 0.0;
         let direct = if enabled { finite_or_zero(tau_ic) } else { 0.0 };
         (0.0, direct)
     };
