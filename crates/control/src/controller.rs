@@ -124,6 +124,7 @@ impl Controller {
     /// (H-PARAM-4). Only [`Controller::apply_change`] calls it, after its checks.
     pub(crate) fn swap_config(&mut self, next: &Config) {
         self.config = *next;
+        self.derived = Derived::new(next);
         self.transfer.start(self.config.ramp.assist_ticks);
     }
 

@@ -16,20 +16,21 @@ fn seated() -> exo_control::frames::SensorFrame {
     frame(Task::Standby, [1.5, 0.6, 1.5, 1.4], [0.0; 2], [0.0; 2])
 }
 
-#[test]
-fn a_change_in_the_safe_phase_is_applied_whole_and_ramped_from_the_old_request_to_the_new() {
-    let gain = "compensation.left_knee.impedance.virtual_gravity";
-    let enable = "compensation.left_knee.impedance.enabled";
+/// Applies `set` at run time to a still, seated wearer in standby and checks the request of
+/// `joint`: from the steady request of a controller built with the old values to that of one
+/// built with the new values, linearly over `ramp.assist_ticks`.
+fn assert_ramped(set: &[(&str, ParamValue)], joint: Joint) {
+    let j = joint as usize;
     let base = Config::default();
     let mut changed = base;
-    exo_control::config::params::set(&mut changed, enable, ParamValue::Bool(true)).unwrap();
-    exo_control::config::params::set(&mut changed, gain, ParamValue::F32(0.5)).unwrap();
-
+    for (path, value) in set {
+        exo_control::config::params::set(&mut changed, path, *value).unwrap();
+    }
     // The two steady requests, each from a controller built with its configuration.
     let steady = |c: &Config| {
         let mut rig = Rig::new(c);
         rig.run(400, &seated());
-        rig.diag().requested[Joint::LeftKnee as usize]
+        rig.diag().requested[j]
     };
     let (old, new) = (steady(&base), steady(&changed));
     assert!(
@@ -41,13 +42,7 @@ fn a_change_in_the_safe_phase_is_applied_whole_and_ramped_from_the_old_request_t
     rig.run(400, &seated());
     let next = rig
         .controller
-        .prepare_change(
-            [
-                (enable, ParamValue::Bool(true)),
-                (gain, ParamValue::F32(0.5)),
-            ],
-            Interlock::SafePhase,
-        )
+        .prepare_change(set.iter().copied(), Interlock::SafePhase)
         .expect("standby is the safe phase");
     assert_eq!(rig.controller.config(), &base, "preparing changes nothing");
     rig.controller
@@ -58,7 +53,7 @@ fn a_change_in_the_safe_phase_is_applied_whole_and_ramped_from_the_old_request_t
     let ticks = usize::from(base.ramp.assist_ticks);
     for k in 0..=ticks + 5 {
         rig.step(&seated());
-        let got = rig.diag().requested[Joint::LeftKnee as usize];
+        let got = rig.diag().requested[j];
         let w = (k as f32 / ticks as f32).min(1.0);
         let want = old + (new - old) * w;
         assert!(
@@ -66,6 +61,38 @@ fn a_change_in_the_safe_phase_is_applied_whole_and_ramped_from_the_old_request_t
             "tick {k} after the swap: {got}, want {want} ({old} -> {new})"
         );
     }
+}
+
+#[test]
+fn a_change_in_the_safe_phase_is_applied_whole_and_ramped_from_the_old_request_to_the_new() {
+    assert_ramped(
+        &[
+            (
+                "compensation.left_knee.impedance.enabled",
+                ParamValue::Bool(true),
+            ),
+            (
+                "compensation.left_knee.impedance.virtual_gravity",
+                ParamValue::F32(0.5),
+            ),
+        ],
+        Joint::LeftKnee,
+    );
+    // A hip's impedance coefficients are computed once per configuration: a swap recomputes
+    // them.
+    assert_ramped(
+        &[
+            (
+                "compensation.left_hip.impedance.enabled",
+                ParamValue::Bool(true),
+            ),
+            (
+                "compensation.left_hip.impedance.virtual_gravity",
+                ParamValue::F32(0.5),
+            ),
+        ],
+        Joint::LeftHip,
+    );
 }
 
 #[test]
