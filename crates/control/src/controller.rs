@@ -65,9 +65,9 @@ pub struct Controller {
     ramps: Ramps,
     envelope: Envelope,
     monitor: Monitor,
-    transfer: Transfer,
     last: TorqueFrame,
     diagnostics: DiagnosticsFrame,
+    transfer: Transfer,
 }
 
 impl Controller {
@@ -92,7 +92,7 @@ impl Controller {
             ramps: Ramps::default(),
             envelope: Envelope::default(),
             monitor: Monitor::default(),
-            transfer: Transfer::default(),
+            transfer: Transfer::new(),
             last: TorqueFrame::default(),
             diagnostics: DiagnosticsFrame::default(),
         })

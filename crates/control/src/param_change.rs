@@ -136,28 +136,42 @@ impl core::fmt::Display for Refusal {
 }
 
 /// The bumpless transfer after a swap: an offset on the requested torque that decays to zero.
+/// Plain arrays and counters only (no padding, no flag): the controller is built in place in
+/// the firmware's static, and a field with padding made the compiler build it on the boot stack.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct Transfer {
     /// The requested torque of the last tick.
     last: [f32; JOINTS],
-    /// Set by a swap: the next tick measures the offset.
-    capture: bool,
     offset: [f32; JOINTS],
+    /// Ticks of the transfer left; [`CAPTURE`] right after a swap (the next tick measures the
+    /// offset).
     left: u16,
     total: u16,
 }
 
+/// [`Transfer::left`] after a swap, before the next tick has measured the offset.
+const CAPTURE: u16 = u16::MAX;
+
 impl Transfer {
+    /// No transfer under way.
+    pub(crate) const fn new() -> Self {
+        Self {
+            last: [0.0; JOINTS],
+            offset: [0.0; JOINTS],
+            left: 0,
+            total: 0,
+        }
+    }
+
     /// Starts a transfer over `ticks` from the next tick on.
     pub(crate) fn start(&mut self, ticks: u16) {
-        self.capture = true;
-        self.total = ticks.max(1);
+        self.left = CAPTURE;
+        self.total = ticks.clamp(1, CAPTURE - 1);
     }
 
     /// Adds the decaying offset to this tick's request, and remembers the request.
     pub(crate) fn apply(&mut self, requested: &mut [f32; JOINTS]) {
-        if self.capture {
-            self.capture = false;
+        if self.left == CAPTURE {
             self.left = self.total;
             for (o, (r, l)) in self.offset.iter_mut().zip(requested.iter().zip(&self.last)) {
                 // A non-finite request is the envelope's to refuse; it carries no offset.
