@@ -125,8 +125,8 @@ impl core::fmt::Display for Refusal {
             Refusal::Invalid(e) => write!(f, "{e}"),
             Refusal::NotSafePhase { task, phase } => write!(
                 f,
-                "{} is not in its safe phase (left {}, right {}); changes wait for it \
-                 (H-PARAM-3)",
+                "{} is not in its safe phase (left {}, right {}); a change is accepted only \
+                 there unless the interlock is lifted (H-PARAM-3)",
                 task.name(),
                 phase[0].name(),
                 phase[1].name()

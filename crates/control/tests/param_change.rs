@@ -166,7 +166,7 @@ fn a_set_breaking_a_rule_is_refused_whole_with_the_field_named() {
 }
 
 #[test]
-fn during_assistance_a_change_waits_for_the_safe_phase_unless_the_interlock_is_lifted() {
+fn during_assistance_a_change_is_refused_unless_the_interlock_is_lifted() {
     let mut rig = Rig::default_config();
     let mut t = 0;
     while rig.controller.in_safe_phase() {
