@@ -12,6 +12,8 @@
 //! - `cargo xtask pil [SCENARIO] [--duration S] [--seed N]`: processor-in-the-loop: the same
 //!   simulated run (default 10 s of walking) with the host controller process and with the
 //!   image under QEMU must give bit-identical torque and diagnostics frames.
+//! - `cargo xtask proptest [--rounds N] [--cases N] [--seed N]`: the property tests with fresh
+//!   random cases (`cargo test` draws fixed ones), round after round.
 //! - `cargo xtask record`: `exo record --serial` against the QEMU image's UART (a pty) standing
 //!   in for a board: every recorded frame bit-identical to the host build's.
 //!
@@ -28,6 +30,7 @@ mod image;
 mod paths;
 mod pil;
 mod proof_script;
+mod proptest;
 mod qemu;
 mod record;
 mod reference;
@@ -45,6 +48,7 @@ const USAGE: &str = "usage:
   cargo xtask qemu [--profile PATH]
   cargo xtask fuzz [--for DURATION] [--target NAME|all] [--engine auto|libfuzzer|mutator]
   cargo xtask pil [SCENARIO] [--duration S] [--seed N]
+  cargo xtask proptest [--rounds N] [--cases N] [--seed N]
   cargo xtask record";
 
 /// Parsed command-line options.
@@ -114,6 +118,7 @@ fn run() -> Result<()> {
             qemu::prove(o.profile.as_deref())
         }
         ["fuzz", rest @ ..] => fuzz::run(&to_owned(rest)),
+        ["proptest", rest @ ..] => proptest::run(&to_owned(rest)),
         ["record"] => record::run(),
         ["pil", rest @ ..] => {
             let mut scenario = "walk".to_owned();

@@ -325,3 +325,54 @@ fn conditions_6_and_8_need_the_heel_unloaded_too() {
         [Phase::Swing.code(), Phase::Support.code()]
     );
 }
+
+/// H-SUPPORT-3, monitor M1: a standing wearer who comes back upright from a bow (both hips
+/// extending at 0.2 rad/s from 0.06 rad) is not pushed forward by the hold. Unlimited, its
+/// damping term would brake the extension with more than the monitor's standing limit of hip
+/// flexion; the hold limits it there, and the hip extended beyond `upright_hip` (a trailing
+/// leg) keeps its full PD.
+#[test]
+fn the_hold_never_pushes_an_upright_standing_hip_into_flexion() {
+    let config = Config::default();
+    let m = config.monitor;
+    let g = config.walk_support.support_gains;
+    let mut rig = Rig::new(&config);
+    let bow = 0.06f32;
+    let pose = |hip: f32| {
+        let mut fr = f((150.0, 250.0), (150.0, 250.0));
+        fr.angle = [hip, 0.05, hip, 0.05];
+        fr
+    };
+    rig.run(1500, &pose(bow));
+    let mut unlimited_peak = 0.0f32;
+    for k in 0..300 {
+        let hip = bow - 0.2 * 1e-3 * k as f32;
+        let out = rig.step(&pose(hip));
+        let d = rig.diag();
+        assert_eq!(d.phase, [Phase::Standing.code(); 2]);
+        for j in [Joint::LeftHip as usize, Joint::RightHip as usize] {
+            let unlimited = g.k[j] * (0.0 - hip) + g.k_hat[j] * (0.0 - d.velocity[j]);
+            unlimited_peak = unlimited_peak.max(unlimited);
+            assert!(
+                d.tracking[j] <= m.standing_torque_limit
+                    && out.torque[j] <= m.standing_torque_limit,
+                "tick {k}: hip flexion {} N m (unlimited {unlimited}) at {hip} rad",
+                d.tracking[j]
+            );
+        }
+    }
+    assert!(
+        unlimited_peak > m.standing_torque_limit,
+        "the case must need the limit: unlimited peak {unlimited_peak} N m"
+    );
+    // A hip extended beyond upright (the trailing leg of a double support) keeps its full PD.
+    rig.run(500, &pose(-0.2));
+    let d = rig.diag();
+    let full = g.k[0] * 0.2;
+    assert!(
+        (d.tracking[0] - full).abs() < 0.05 * full && full > m.standing_torque_limit,
+        "extended hip: {} N m against K Δθ = {full}",
+        d.tracking[0]
+    );
+    assert_eq!(rig.diag().phase, [Phase::Standing.code(); 2]);
+}

@@ -8,7 +8,8 @@
 //! [`crate::gait::GaitTable`] played over `swing_ticks` (0.9 s); in **landing**, the constant
 //! last sample of that segment ("constant-value control until heel-on"); in **support** and
 //! **standing**, the constant support posture ("the reference angles of all joints are almost
-//! zero"). Each phase has its own gains (swing / landing / support), as §4.3 allows.
+//! zero"). Each phase has its own gains (swing / landing / support), as §4.3 allows. On both
+//! feet, the hold's flexion of an upright hip is limited (`limit_standing_hip_flexion`).
 //!
 //! The paper's `τ` are command voltages; here they are torques in N m, with gains in N m/rad and
 //! N m s/rad designed for a damping ratio on the limb inertia ([`crate::config::PdGains`]).
@@ -154,6 +155,37 @@ impl Tracking {
                     + gains.k_hat[j] * (reference_velocity - velocity[j]);
             }
         }
+        limit_standing_hip_flexion(config, intention, angle, &mut out.torque);
         out
+    }
+}
+
+/// On both feet (both legs in support or standing), the hold flexes no hip that is upright or
+/// flexed (at or beyond `monitor.upright_hip`) by more than `monitor.standing_torque_limit`
+/// (H-SUPPORT-3, monitor M1).
+///
+/// With the support posture's hip at about zero, such a flexion torque is never the position
+/// term: it is the damping term braking the wearer's own extension back to upright (at the
+/// default hip gains, K = 100 N m/rad and K̂ ≈ 36 N m s/rad, a hip coming back from a bow at
+/// 0.2 rad/s is braked with ≈ 7 N m less K θ), which pushes a standing wearer's trunk forward. Braking above the limit is given up there;
+/// the trailing hip of a double support (extended beyond `upright_hip`) keeps its full PD.
+fn limit_standing_hip_flexion(
+    config: &Config,
+    intention: &Intention,
+    angle: &[f32; JOINTS],
+    torque: &mut [f32; JOINTS],
+) {
+    let on_both_feet = Leg::ALL
+        .iter()
+        .all(|l| matches!(intention.phase(*l), Phase::Support | Phase::Standing));
+    if !on_both_feet {
+        return;
+    }
+    let m = &config.monitor;
+    for leg in Leg::ALL {
+        let j = leg.hip() as usize;
+        if angle[j] >= m.upright_hip {
+            torque[j] = torque[j].min(m.standing_torque_limit);
+        }
     }
 }
