@@ -18,9 +18,14 @@ fn the_unassisted_walk_against_normative_gait() {
         "a 15 s window of walking: {} strides",
         f.strides
     );
-    // The figures inside their bands today (measured 2026-12-18: 0.80 N m/kg, 109 steps/min,
-    // 4.2 % BW).
-    for key in ["hip.flexor_peak", "cadence", "stabiliser.mean_force"] {
+    // The figures inside their bands today (measured 2026-12-24: 0.86 N m/kg, 1.42 N m/kg,
+    // 109 steps/min, 4.4 % BW).
+    for key in [
+        "hip.flexor_peak",
+        "ankle.plantarflexor_peak",
+        "cadence",
+        "stabiliser.mean_force",
+    ] {
         let fig = f.get(key).expect("figure");
         assert_eq!(
             fig.within(),
@@ -30,4 +35,9 @@ fn the_unassisted_walk_against_normative_gait() {
             fig.band
         );
     }
+    // A person's foot does not chatter: no brief loss of contact in any stance (the explicit
+    // forefoot contact did, about ten times per push-off, before its dissipation was set to the
+    // heel pad's measured hysteresis).
+    let losses = f.get("contact_losses").and_then(|fig| fig.value);
+    assert_eq!(losses, Some(0.0), "brief losses of contact per stance");
 }

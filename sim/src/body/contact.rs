@@ -119,10 +119,15 @@ pub struct ContactMaterial {
 
 impl ContactMaterial {
     /// A shod foot's heel pad or forefoot on a hard floor: one body weight (700 N) compresses it
-    /// by 8 mm (`k = 700 / 0.008^1.5`); c = 1 s/m; μ = 0.8 (rubber sole on a dry floor).
+    /// by 8 mm (`k = 700 / 0.008^1.5`); μ = 0.8 (rubber sole on a dry floor). c = 0.5 s/m: the
+    /// heel pad's hysteresis, ≈ 30–33 % of the energy lost per loading cycle under
+    /// locomotion-like loading (Ker 1996, *J. Exp. Biol.* 199:1501), is a restitution e ≈ 0.82,
+    /// and a Hunt–Crossley contact has `c = 3 (1 − e) / (2 v)`: 0.54 s/m at a 0.5 m/s strike.
+    /// It also keeps the explicit contact stable at the forefoot (see the test
+    /// `the_forefoot_settles_under_two_body_weights_at_the_body_step`); c = 1 s/m was not.
     pub const FOOT: ContactMaterial = ContactMaterial {
         stiffness: 978_000.0,
-        dissipation: 1.0,
+        dissipation: 0.5,
         friction: 0.8,
         bristle_stiffness: 50_000.0,
         bristle_damping: 300.0,
@@ -208,6 +213,39 @@ mod tests {
         let m = ContactMaterial::FOOT;
         let f = |depth: f32| m.stiffness * depth.powf(1.5);
         assert!((f(0.008) - 700.0).abs() < 5.0, "{}", f(0.008));
+    }
+
+    /// The forefoot at push-off: two body weights (1500 N) on the forefoot's effective mass
+    /// (the foot's ankle inertia over the 0.14 m lever squared, 0.65–1 kg), integrated as the
+    /// body step does (the force of the state at the end of a step acts during the next,
+    /// semi-implicit Euler at 1 ms). The explicit damping `1.5 c F` must stay below `2 m / dt`:
+    /// with c = 1 s/m it does not (2250 > 1600 N s/m at 0.8 kg), and the sphere chatters on
+    /// and off the floor, as the walk's push-off did; with the foot's c it settles.
+    #[test]
+    fn the_forefoot_settles_under_two_body_weights_at_the_body_step() {
+        let m = ContactMaterial::FOOT;
+        let floor = Terrain::default();
+        let (press, r, dt) = (1500.0f32, 0.02f32, 1e-3f32);
+        for mass in [0.65f32, 0.8, 1.0] {
+            let mut bristle = Bristle::default();
+            let (mut z, mut v) = (r, 0.0f32);
+            let mut force = 0.0f32;
+            let mut lost = 0;
+            for step in 0..400 {
+                let dv = (force - press) / mass * dt;
+                v += dv;
+                z += v * dt;
+                force = contact_force(&m, &floor, [0.0, z], [0.0, v], r, &mut bristle).normal;
+                if step > 50 && force == 0.0 {
+                    lost += 1;
+                }
+            }
+            assert_eq!(lost, 0, "{mass} kg: {lost} steps off the floor");
+            assert!(
+                (force - press).abs() < 0.02 * press,
+                "{mass} kg: {force} N at the end, pressed with {press}"
+            );
+        }
     }
 
     #[test]
