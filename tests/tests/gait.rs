@@ -18,10 +18,11 @@ fn the_unassisted_walk_against_normative_gait() {
         "a 15 s window of walking: {} strides",
         f.strides
     );
-    // The figures inside their bands today (measured 2026-12-24: 0.86 N m/kg, 1.42 N m/kg,
-    // 109 steps/min, 4.4 % BW).
+    // The figures inside their bands today (measured 2026-12-24: 0.896, 0.297 and 1.35 N m/kg,
+    // 109 steps/min, 4.3 % BW).
     for key in [
         "hip.flexor_peak",
+        "knee.mean_abs_moment",
         "ankle.plantarflexor_peak",
         "cadence",
         "stabiliser.mean_force",

@@ -436,11 +436,15 @@ fn stairs_top(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
 fn walk_support(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
     // Suzuki et al. 2007: a paraplegic wearer, weak left leg, a walking frame carrying part of
     // the body weight, a slow gait after standing.
+    let frame_share = 0.3;
     let w = Walk {
         period: 1.8,
         speed: 0.4,
         heel_ahead: 0.12,
         start: 2.0,
+        // The feet carry what the frame does not.
+        sole_compression: crate::body::contact::ContactMaterial::FOOT
+            .compression((1.0 - frame_share) * k.total_mass() * crate::body::G),
         ..Walk::normal(k)
     };
     let mut s = base("walk-support", Task::WalkSupport, k, Motion::Walk(w), 20.0);
@@ -451,7 +455,7 @@ fn walk_support(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
     for j in [2, 3, ANKLE[1]] {
         strength[j] = 0.8;
     }
-    s.stabiliser.weight_support = 0.3;
+    s.stabiliser.weight_support = frame_share;
     s
 }
 

@@ -8,8 +8,9 @@
 //! forefoot rocker (the heel rises, the foot rotates about the metatarsal heads), then swing.
 //! Every length comes from the URDF through [`Kinematics`].
 
+use crate::body::contact::ContactMaterial;
 use crate::body::kinematics::{Kinematics, rotate};
-use crate::body::{ANKLE, WJ};
+use crate::body::{ANKLE, G, WJ};
 use crate::wearer::{Hold, Plan};
 use exo_frames::LEGS;
 use std::f32::consts::{FRAC_PI_2, PI, TAU};
@@ -58,6 +59,13 @@ pub struct Walk {
     pub clearance: f32,
     /// When the walk starts from standing (s); before it the wearer stands.
     pub start: f32,
+    /// How far the soles compress under the whole carried weight, m. The plan sets a loaded
+    /// foot that deep in the floor (in proportion to its planned load to the power 2/3, as the
+    /// Hunt–Crossley pad compresses), as a person's internal model expects the heel pad to give:
+    /// a plan that put the loaded sole on the surface would have the landing foot take its load
+    /// only once the pelvis had sunk by the pad's compression, late, and the trailing foot keep
+    /// its load until it had risen by it.
+    pub sole_compression: f32,
 }
 
 /// Foot pitch at heel strike (toe up) and at toe-off (toe down), rad.
@@ -86,6 +94,7 @@ impl Walk {
             stance: 0.6,
             clearance: 0.04,
             start: 0.0,
+            sole_compression: ContactMaterial::FOOT.compression(k.total_mass() * G),
         }
     }
 
@@ -117,10 +126,11 @@ impl Walk {
         self.pelvis_x(strike) + self.heel_ahead
     }
 
-    /// The stance foot's pose `s` s after heel strike at `strike`, its contact at `heel_x`.
-    fn stance_foot(&self, k: &Kinematics, heel_x: f32, p: f32) -> FootPose {
+    /// The stance foot's pose at cycle phase `p` of its stance, its heel's contact at `heel_x`,
+    /// its sole `depth` m into the floor.
+    fn stance_foot(&self, k: &Kinematics, heel_x: f32, p: f32, depth: f32) -> FootPose {
         let d = &k.dims;
-        let ground = 0.0;
+        let ground = -depth;
         if p < FOOT_FLAT {
             // Heel rocker: rotate about the heel's contact point.
             let pitch = HEEL_STRIKE_PITCH * (1.0 - smooth(p, 0.0, FOOT_FLAT));
@@ -157,7 +167,6 @@ impl Walk {
         let ds = 0.5 * (self.stance - 0.5) * 2.0; // double-support share at each end (0.1)
         if p < self.stance {
             let strike = t - p * period;
-            let foot = self.stance_foot(k, self.heel_x(strike), p);
             let load = if p < ds {
                 smooth(p, 0.0, ds)
             } else if p > self.stance - ds {
@@ -165,13 +174,21 @@ impl Walk {
             } else {
                 1.0
             };
+            let depth = self.sole_compression * load.powf(2.0 / 3.0);
+            let foot = self.stance_foot(k, self.heel_x(strike), p, depth);
             let cop = d.heel[0] + (d.toe[0] - d.heel[0]) * smooth(p, 0.0, self.stance - ds);
             (foot, load, cop)
         } else {
             let lift = t - (p - self.stance) * period;
             let land = t + (1.0 - p) * period;
-            let a0 = self.stance_foot(k, self.heel_x(lift - self.stance * period), self.stance);
-            let a1 = self.stance_foot(k, self.heel_x(land), 0.0);
+            // Lift-off and landing carry no load, so the sole is on the surface at both.
+            let a0 = self.stance_foot(
+                k,
+                self.heel_x(lift - self.stance * period),
+                self.stance,
+                0.0,
+            );
+            let a1 = self.stance_foot(k, self.heel_x(land), 0.0, 0.0);
             let sw = (p - self.stance) / (1.0 - self.stance);
             let w = smooth(sw, 0.0, 1.0);
             let x = a0.ankle[0] + (a1.ankle[0] - a0.ankle[0]) * w;
@@ -624,7 +641,13 @@ mod tests {
                 let lowest =
                     (pose.heel[1] - k.dims.heel_radius).min(pose.toe[1] - k.dims.toe_radius);
                 if plan.load[leg] > 0.0 {
-                    assert!(lowest.abs() < 2e-3, "t {t} leg {leg}: sole at {lowest}");
+                    // In the floor by the pad's compression under the planned load.
+                    let depth = w.sole_compression * plan.load[leg].powf(2.0 / 3.0);
+                    assert!(
+                        (lowest + depth).abs() < 2e-3,
+                        "t {t} leg {leg}: sole at {lowest}, planned {}",
+                        -depth
+                    );
                 } else {
                     assert!(
                         lowest > -2e-3,
