@@ -28,7 +28,7 @@ use crate::param_change::Transfer;
 use crate::phase::SensorView;
 use crate::plausibility::Plausibility;
 use crate::ramp::Ramps;
-use crate::safety::{Envelope, extension_fade, motion_gate};
+use crate::safety::{Envelope, EnvelopeOutput, extension_fade, motion_gate};
 use crate::sequence::{SequenceInput, Sequences};
 use exo_frames::{
     DiagnosticsFrame, Fault, FaultFlags, JOINTS, Joint, JointMode, LEGS, Leg, MonitorCode, Phase,
@@ -329,13 +329,21 @@ impl Controller {
             faults.set(Fault::InvalidInput);
         }
         let before = self.envelope;
-        let mut out = self.envelope.apply_with(
-            &self.config.safety,
-            &self.derived.envelope,
-            &d.requested,
-            &view.angle,
-            &safe,
-        );
+        // Once the monitor has latched, its safe state replaces this tick's command whatever
+        // the envelope makes of the request, and the monitor does not read that torque (see
+        // `Monitor::check`): the envelope then runs once, on the safe state, below.
+        let latched = self.monitor.latched() != MonitorCode::None;
+        let mut out = if latched {
+            EnvelopeOutput::default()
+        } else {
+            self.envelope.apply_with(
+                &self.config.safety,
+                &self.derived.envelope,
+                &d.requested,
+                &view.angle,
+                &safe,
+            )
+        };
 
         let mut phase = [Phase::Idle; LEGS];
         for leg in Leg::ALL {

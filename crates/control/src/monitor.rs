@@ -108,11 +108,20 @@ impl Monitor {
 
     /// One tick: updates the estimates and timers, checks every invariant, and latches the
     /// first one broken. Returns the latched code (also on later ticks).
+    ///
+    /// Once latched, only the velocity estimate is updated (the safe state's hold reads it):
+    /// the invariants are not checked again, because nothing they could find changes the
+    /// outcome. The latch holds until [`Self::clear`], which also resets every timer the checks
+    /// keep, so skipping them leaves every later verdict as it was; `input.torque` is then not
+    /// read (the controller does not compute the torque the safe state replaces).
     pub fn check(&mut self, config: &Config, input: &MonitorInput) -> MonitorCode {
         let m = &config.monitor;
         self.estimate(input);
+        if self.latched != MonitorCode::None {
+            return self.latched;
+        }
         let code = self.violation(config, m, input);
-        if self.latched == MonitorCode::None && code != MonitorCode::None {
+        if code != MonitorCode::None {
             self.latched = code;
             self.hold = input.view.angle;
         }
