@@ -69,60 +69,71 @@ impl Plausibility {
     /// Judges a new frame: the readings found implausible, as invalid fields.
     ///
     /// One pass over the readings, comparing each with its last value and storing it in place
-    /// (it runs every tick on the M4F: no frame-sized temporaries).
+    /// (it runs every tick on the M4F: no frame-sized temporaries). Whether any reading changed
+    /// is the OR of every reading's bits XOR its last bits (non-zero exactly when one differs),
+    /// so the frozen-stream check costs one OR a reading.
     pub fn check(&mut self, f: &SensorFrame, c: &PlausibilityConfig) -> InvalidFields {
         if self.last_seq == Some(f.seq) {
             return self.verdict(c);
         }
         let first = self.last_seq.is_none();
         self.last_seq = Some(f.seq);
-        let mut changed = false;
+        let mut diff = 0u32;
         let mut moving = [false; JOINTS];
         for (j, moving_j) in moving.iter_mut().enumerate() {
             *moving_j = f.velocity_is_measured(j) && f.velocity[j].abs() > c.moving_velocity;
             let angle = f.angle[j].to_bits();
-            let angle_changed = angle != self.previous[j];
-            changed |= angle_changed;
-            if angle_changed {
+            let angle_diff = angle ^ self.previous[j];
+            diff |= angle_diff;
+            if angle_diff != 0 {
                 self.angle_same[j] = 0;
             } else if *moving_j && !first {
                 bump(&mut self.angle_same[j]);
             }
             self.previous[j] = angle;
-            for (k, reading) in [
-                (JOINTS + j, f.velocity[j]),
-                (2 * JOINTS + j, f.interaction_torque[j]),
-            ] {
-                let bits = reading.to_bits();
-                changed |= bits != self.previous[k];
-                self.previous[k] = bits;
-            }
+            diff |= self.replace(JOINTS + j, f.velocity[j]);
+            diff |= self.replace(2 * JOINTS + j, f.interaction_torque[j]);
         }
         for leg in Leg::ALL {
             let l = leg as usize;
             let leg_moving = moving[leg.hip() as usize] || moving[leg.knee() as usize];
-            for (s, reading) in [f.frf_heel[l], f.frf_toe[l]].into_iter().enumerate() {
-                let i = 3 * JOINTS + 2 * l + s;
-                let bits = reading.to_bits();
-                let same = bits == self.previous[i];
-                changed |= !same;
-                if !same || bits == 0 {
-                    self.frf_same[l][s] = 0;
-                } else if leg_moving && !first {
-                    bump(&mut self.frf_same[l][s]);
-                }
-                self.previous[i] = bits;
-            }
+            let count = leg_moving && !first;
+            diff |= self.frf(l, 0, f.frf_heel[l], count);
+            diff |= self.frf(l, 1, f.frf_toe[l], count);
         }
         if first {
             return InvalidFields::default();
         }
-        if changed {
+        if diff != 0 {
             self.stream_same = 0;
         } else if moving.iter().any(|m| *m) {
             bump(&mut self.stream_same);
         }
         self.verdict(c)
+    }
+
+    /// Stores reading `i` of the frame; returns its bits XOR the last ones (0: unchanged).
+    #[inline(always)]
+    fn replace(&mut self, i: usize, reading: f32) -> u32 {
+        let bits = reading.to_bits();
+        let diff = bits ^ self.previous[i];
+        self.previous[i] = bits;
+        diff
+    }
+
+    /// Stores load cell `s` (0 heel, 1 toe) of leg `l` and counts its stuck frames (`count`:
+    /// a joint of the leg moves, and this is not the first frame); returns its bits XOR the
+    /// last ones.
+    #[inline(always)]
+    fn frf(&mut self, l: usize, s: usize, reading: f32, count: bool) -> u32 {
+        let bits = reading.to_bits();
+        let diff = self.replace(3 * JOINTS + 2 * l + s, reading);
+        if diff != 0 || bits == 0 {
+            self.frf_same[l][s] = 0;
+        } else if count {
+            bump(&mut self.frf_same[l][s]);
+        }
+        diff
     }
 
     fn verdict(&self, c: &PlausibilityConfig) -> InvalidFields {
