@@ -31,7 +31,7 @@ use crate::ramp::Ramps;
 use crate::safety::{Envelope, EnvelopeOutput, extension_fade, motion_gate};
 use crate::sequence::{SequenceInput, Sequences};
 use exo_frames::{
-    DiagnosticsFrame, Fault, FaultFlags, JOINTS, Joint, JointMode, LEGS, Leg, MonitorCode, Phase,
+    DiagnosticsFrame, Fault, FaultFlags, JOINTS, JointMode, LEGS, Leg, MonitorCode, Phase,
     SensorFrame, Task, TorqueFrame, safety_bits,
 };
 
@@ -297,9 +297,8 @@ impl Controller {
         let task = self.sequence.task();
         let mut safe = [false; JOINTS];
         let mut mode = [JointMode::Free; JOINTS];
-        for joint in Joint::ALL {
-            let j = joint as usize;
-            let mut cmd = self.sequence.command(&self.config, input, joint);
+        let commands = self.sequence.commands(&self.config, input);
+        for (j, mut cmd) in commands.into_iter().enumerate() {
             if verdict.safe(j) {
                 safe[j] = true;
                 cmd = crate::phase::JointCommand::without_assist(JointMode::Safe);
@@ -345,11 +344,8 @@ impl Controller {
             )
         };
 
-        let mut phase = [Phase::Idle; LEGS];
-        for leg in Leg::ALL {
-            phase[leg as usize] = self.sequence.phase(leg);
-            d.phase_ticks[leg as usize] = self.sequence.phase_ticks(leg);
-        }
+        let phase;
+        (phase, d.phase_ticks) = self.sequence.phases();
         let code = self.monitor.check(
             &self.config,
             &MonitorInput {

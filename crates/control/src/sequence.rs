@@ -21,7 +21,7 @@ use crate::phase::stand_up::StandUp;
 use crate::phase::walking::Walking;
 use crate::phase::{JointCommand, SensorView};
 use crate::support::WalkSupport;
-use exo_frames::{JOINTS, Joint, JointMode, Leg, Phase, Task};
+use exo_frames::{JOINTS, Joint, JointMode, LEGS, Leg, Phase, Task};
 
 /// What a sequence reads each tick.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -150,6 +150,18 @@ impl Sequences {
     /// What the phase asks of a joint this tick.
     pub fn command(&self, config: &Config, input: &SequenceInput, joint: Joint) -> JointCommand {
         each!(self, s => s.command(config, input, joint))
+    }
+
+    /// What the phase asks of every joint this tick, in joint order: [`Self::command`] for
+    /// each, with one dispatch on the running sequence instead of one a joint.
+    pub fn commands(&self, config: &Config, input: &SequenceInput) -> [JointCommand; JOINTS] {
+        each!(self, s => Joint::ALL.map(|joint| s.command(config, input, joint)))
+    }
+
+    /// Each leg's phase and the ticks it has spent in it ([`Self::phase`] and
+    /// [`Self::phase_ticks`]), with one dispatch.
+    pub fn phases(&self) -> ([Phase; LEGS], [u32; LEGS]) {
+        each!(self, s => (Leg::ALL.map(|leg| s.phase(leg)), Leg::ALL.map(|leg| s.phase_ticks(leg))))
     }
 
     /// The reference being tracked, angle and velocity per joint, if the sequence tracks one.
