@@ -177,27 +177,45 @@ impl Compensation {
             let hip_ok = input.valid[hip] && hip_angle.is_finite();
             let state = &mut self.joints[j];
             let hip_angle = hip_ok.then_some(hip_angle);
-            let e = &config.estimator;
-            let k = &impedance[j];
-            match joint {
-                Joint::LeftHip => {
-                    step_joint(e, &config.left_hip, k, state, input, j, hip_angle, out)
-                }
-                Joint::LeftKnee => {
-                    step_joint(e, &config.left_knee, k, state, input, j, hip_angle, out)
-                }
-                Joint::RightHip => {
-                    step_joint(e, &config.right_hip, k, state, input, j, hip_angle, out)
-                }
-                Joint::RightKnee => {
-                    step_joint(e, &config.right_knee, k, state, input, j, hip_angle, out)
-                }
-            }
+            let c = match joint {
+                Joint::LeftHip => config.left_hip.parts(),
+                Joint::LeftKnee => config.left_knee.parts(),
+                Joint::RightHip => config.right_hip.parts(),
+                Joint::RightKnee => config.right_knee.parts(),
+            };
+            step_joint(
+                &config.estimator,
+                &c,
+                &impedance[j],
+                state,
+                input,
+                j,
+                hip_angle,
+                out,
+            );
             if !state.is_finite() {
                 // Unreachable with finite inputs of sane size; never let it spread.
                 *state = JointState::default();
                 clear_joint(out, j);
             }
+        }
+    }
+}
+
+/// What the tick reads of a joint's configuration besides its [`ImpedanceCoefficients`]: none
+/// of it depends on the joint's kind, so one body of [`step_joint`] serves every joint.
+struct JointRefs<'a> {
+    observer: &'a ObserverConfig,
+    inertia: &'a InertiaConfig,
+    admittance: &'a AdmittanceConfig,
+}
+
+impl<K: JointKind> JointCompensationConfig<K> {
+    fn parts(&self) -> JointRefs<'_> {
+        JointRefs {
+            observer: &self.observer,
+            inertia: &self.inertia,
+            admittance: &self.admittance,
         }
     }
 }
@@ -235,11 +253,13 @@ fn finite_or_zero(v: f32) -> f32 {
     if v.is_finite() { v } else { 0.0 }
 }
 
-// The joint's configuration, its constants, its state, the input and the output.
+// The joint's configuration, its constants, its state, the input and the output. Inlined into
+// its one caller's loop: no call and no argument passing per joint.
 #[allow(clippy::too_many_arguments)]
-fn step_joint<K: JointKind>(
+#[inline(always)]
+fn step_joint(
     e: &EstimatorConfig,
-    c: &JointCompensationConfig<K>,
+    c: &JointRefs,
     k: &ImpedanceCoefficients,
     s: &mut JointState,
     input: &CompensationInput,
@@ -323,21 +343,21 @@ fn step_joint<K: JointKind>(
 
     // 4. virtual impedance (Lee & Sankai 2005 eq (10)); with a hip coupling the gravity term needs the
     //    same leg's hip angle, and without a valid one the term is not computed this tick
-    let hip = if c.impedance.gravity_hip_coupling == 0.0 {
+    let hip = if k.gravity_hip_coupling == 0.0 {
         Some(0.0)
     } else {
         hip_angle
     };
-    let impedance = match (c.impedance.enabled, hip) {
+    let impedance = match (k.enabled, hip) {
         (true, Some(hip)) if enabled => {
             let (v, a) = pick(
-                c.impedance.source,
+                k.source,
                 velocity,
                 acceleration,
                 x[1],
                 observer_acceleration,
             );
-            finite_or_zero(impedance::torque_with(&c.impedance, k, angle, hip, v, a))
+            finite_or_zero(impedance::torque_with(k, angle, hip, v, a))
         }
         _ => 0.0,
     };
