@@ -19,7 +19,7 @@
 //!    broken, the task's safe state (through the envelope again) is `commanded`, the torque
 //!    frame, until the task is switched to standby.
 
-use crate::compensation::{Compensation, CompensationInput, CompensationOutput};
+use crate::compensation::{Compensation, CompensationInput, CompensationSink, JointOutput};
 use crate::config::{Config, ConfigError};
 use crate::derived::Derived;
 use crate::input::{InputMonitor, Verdict};
@@ -60,7 +60,9 @@ pub struct Controller {
     input: InputMonitor,
     plausibility: Plausibility,
     compensation: Compensation,
-    compensation_out: CompensationOutput,
+    /// The admittance model's reference angle and velocity per joint, from the last fresh
+    /// tick (every other value of the compensation goes straight into `diagnostics`).
+    compensation_reference: ([f32; JOINTS], [f32; JOINTS]),
     sequence: Sequences,
     ramps: Ramps,
     envelope: Envelope,
@@ -87,7 +89,7 @@ impl Controller {
             input: InputMonitor::new(),
             plausibility: Plausibility::new(),
             compensation: Compensation::new(&config.compensation),
-            compensation_out: CompensationOutput::default(),
+            compensation_reference: ([0.0; JOINTS], [0.0; JOINTS]),
             sequence: Sequences::enter(Task::Standby, config, &SequenceInput::default()),
             ramps: Ramps::default(),
             envelope: Envelope::default(),
@@ -146,7 +148,7 @@ impl Controller {
     fn sequence_input(&self) -> SequenceInput {
         SequenceInput {
             view: *self.input.view(),
-            velocity: self.compensation_out.velocity,
+            velocity: self.diagnostics.velocity,
         }
     }
 
@@ -188,7 +190,10 @@ impl Controller {
                 &self.config.compensation,
                 &self.derived.impedance,
                 &input,
-                &mut self.compensation_out,
+                &mut DiagnosticsSink {
+                    d: &mut self.diagnostics,
+                    reference: &mut self.compensation_reference,
+                },
             );
         }
 
@@ -290,7 +295,6 @@ impl Controller {
         velocity_measured: [bool; JOINTS],
         mut faults: FaultFlags,
     ) -> TorqueFrame {
-        let comp = &self.compensation_out;
         let d = &mut self.diagnostics;
         d.safety = [0; JOINTS];
         let view: &SensorView = &input.view;
@@ -311,12 +315,12 @@ impl Controller {
             }
             let ramped = self.ramps[j].update(cmd.assist, self.config.ramp.assist_ticks);
             let faded = extension_fade(&self.config.safety, j, ramped, view.angle[j]);
-            let assist = motion_gate(&self.config.safety, faded, comp.velocity[j]);
+            let assist = motion_gate(&self.config.safety, faded, d.velocity[j]);
             mode[j] = cmd.mode;
             d.assist[j] = assist;
             d.tracking[j] = cmd.tracking;
             d.requested[j] =
-                assist + cmd.tracking + comp.impedance[j] + comp.admittance[j] + comp.inertia[j];
+                assist + cmd.tracking + d.impedance[j] + d.admittance[j] + d.inertia[j];
         }
         // After a run-time parameter change: from the old values' request to the new one's.
         self.transfer.apply(&mut d.requested);
@@ -386,22 +390,14 @@ impl Controller {
             d.safety[j] |= out.bits[j];
         }
 
-        d.impedance = comp.impedance;
-        d.admittance = comp.admittance;
-        d.inertia = comp.inertia;
+        // The compensation's values are in the frame already (`DiagnosticsSink`).
         d.commanded = out.torque;
-        d.velocity = comp.velocity;
-        d.acceleration = comp.acceleration;
-        d.acceleration_filtered = comp.acceleration_filtered;
-        d.observer_angle = comp.observer_angle;
-        d.observer_velocity = comp.observer_velocity;
-        d.lq_integral = comp.lq_integral;
         // The reference being tracked: the gait PD's in walking support, else the admittance
         // model's.
         (d.reference_angle, d.reference_velocity) = self
             .sequence
             .reference()
-            .unwrap_or((comp.reference_angle, comp.reference_velocity));
+            .unwrap_or(self.compensation_reference);
         d.stale_ticks = self.input.stale_ticks();
         d.seq_gaps = self.input.seq_gaps();
         d.faults = faults.0;
@@ -422,5 +418,34 @@ impl Controller {
         };
         self.last = frame;
         frame
+    }
+}
+
+/// The controller's [`CompensationSink`]: each joint's values straight into the diagnostics
+/// frame, where they are read (the sequences' velocity, the requested torque) and reported,
+/// instead of into a [`crate::compensation::CompensationOutput`] copied into the frame every
+/// tick. The frame's fields change only here, so between fresh ticks they keep the last fresh
+/// tick's values, as the copies did. The admittance model's reference is kept apart: the frame
+/// shows a tracking sequence's reference instead where there is one (`finish`).
+struct DiagnosticsSink<'a> {
+    d: &'a mut DiagnosticsFrame,
+    reference: &'a mut ([f32; JOINTS], [f32; JOINTS]),
+}
+
+impl CompensationSink for DiagnosticsSink<'_> {
+    #[inline(always)]
+    fn set(&mut self, j: usize, o: &JointOutput) {
+        let d = &mut *self.d;
+        d.velocity[j] = o.velocity;
+        d.acceleration[j] = o.acceleration;
+        d.acceleration_filtered[j] = o.acceleration_filtered;
+        d.impedance[j] = o.impedance;
+        d.admittance[j] = o.admittance;
+        d.inertia[j] = o.inertia;
+        d.observer_angle[j] = o.observer_angle;
+        d.observer_velocity[j] = o.observer_velocity;
+        d.lq_integral[j] = o.lq_integral;
+        self.reference.0[j] = o.reference_angle;
+        self.reference.1[j] = o.reference_velocity;
     }
 }

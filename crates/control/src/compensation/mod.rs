@@ -163,12 +163,12 @@ impl Compensation {
     /// [`Self::step`] with the impedance coefficients computed beforehand (`impedance` must be
     /// `impedance_coefficients(config)`: the controller keeps them in its
     /// [`crate::derived::Derived`]).
-    pub fn step_with(
+    pub fn step_with<O: CompensationSink>(
         &mut self,
         config: &CompensationConfig,
         impedance: &[ImpedanceCoefficients; JOINTS],
         input: &CompensationInput,
-        out: &mut CompensationOutput,
+        out: &mut O,
     ) {
         for joint in Joint::ALL {
             let j = joint as usize;
@@ -183,7 +183,7 @@ impl Compensation {
                 Joint::RightHip => config.right_hip.parts(),
                 Joint::RightKnee => config.right_knee.parts(),
             };
-            step_joint(
+            let mut o = step_joint(
                 &config.estimator,
                 &c,
                 &impedance[j],
@@ -191,13 +191,13 @@ impl Compensation {
                 input,
                 j,
                 hip_angle,
-                out,
             );
             if !state.is_finite() {
                 // Unreachable with finite inputs of sane size; never let it spread.
                 *state = JointState::default();
-                clear_joint(out, j);
+                o = JointOutput::default();
             }
+            out.set(j, &o);
         }
     }
 }
@@ -231,21 +231,55 @@ pub fn impedance_coefficients(config: &CompensationConfig) -> [ImpedanceCoeffici
     ]
 }
 
-fn clear_joint(out: &mut CompensationOutput, j: usize) {
-    for field in [
-        &mut out.velocity,
-        &mut out.acceleration,
-        &mut out.acceleration_filtered,
-        &mut out.impedance,
-        &mut out.admittance,
-        &mut out.inertia,
-        &mut out.observer_angle,
-        &mut out.observer_velocity,
-        &mut out.reference_angle,
-        &mut out.reference_velocity,
-        &mut out.lq_integral,
-    ] {
-        field[j] = 0.0;
+/// One joint's values of a [`CompensationOutput`], as a tick computes them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointOutput {
+    /// See [`CompensationOutput::velocity`].
+    pub velocity: f32,
+    /// See [`CompensationOutput::acceleration`].
+    pub acceleration: f32,
+    /// See [`CompensationOutput::acceleration_filtered`].
+    pub acceleration_filtered: f32,
+    /// See [`CompensationOutput::impedance`].
+    pub impedance: f32,
+    /// See [`CompensationOutput::admittance`].
+    pub admittance: f32,
+    /// See [`CompensationOutput::inertia`].
+    pub inertia: f32,
+    /// See [`CompensationOutput::observer_angle`].
+    pub observer_angle: f32,
+    /// See [`CompensationOutput::observer_velocity`].
+    pub observer_velocity: f32,
+    /// See [`CompensationOutput::reference_angle`].
+    pub reference_angle: f32,
+    /// See [`CompensationOutput::reference_velocity`].
+    pub reference_velocity: f32,
+    /// See [`CompensationOutput::lq_integral`].
+    pub lq_integral: f32,
+}
+
+/// Where [`Compensation::step_with`] puts each joint's values: a [`CompensationOutput`], or
+/// (the controller) the diagnostics frame itself, so that they are stored once, where they are
+/// read, instead of being copied there every tick.
+pub trait CompensationSink {
+    /// Stores joint `j`'s values of this tick.
+    fn set(&mut self, j: usize, o: &JointOutput);
+}
+
+impl CompensationSink for CompensationOutput {
+    #[inline(always)]
+    fn set(&mut self, j: usize, o: &JointOutput) {
+        self.velocity[j] = o.velocity;
+        self.acceleration[j] = o.acceleration;
+        self.acceleration_filtered[j] = o.acceleration_filtered;
+        self.impedance[j] = o.impedance;
+        self.admittance[j] = o.admittance;
+        self.inertia[j] = o.inertia;
+        self.observer_angle[j] = o.observer_angle;
+        self.observer_velocity[j] = o.observer_velocity;
+        self.reference_angle[j] = o.reference_angle;
+        self.reference_velocity[j] = o.reference_velocity;
+        self.lq_integral[j] = o.lq_integral;
     }
 }
 
@@ -265,8 +299,7 @@ fn step_joint(
     input: &CompensationInput,
     j: usize,
     hip_angle: Option<f32>,
-    out: &mut CompensationOutput,
-) {
+) -> JointOutput {
     let angle = input.angle[j];
     let measured = input.velocity_measured & (1 << j) != 0;
     let measured_velocity = measured.then_some(input.velocity[j]);
@@ -282,18 +315,19 @@ fn step_joint(
         s.tracker.release(s.observer.state());
         s.last_torque = 0.0;
         let x = s.observer.state();
-        out.velocity[j] = s.difference.velocity();
-        out.acceleration[j] = s.difference.acceleration();
-        out.acceleration_filtered[j] = s.inertia.filtered();
-        out.observer_angle[j] = x[0];
-        out.observer_velocity[j] = x[1];
-        out.reference_angle[j] = x[0];
-        out.reference_velocity[j] = x[1];
-        out.impedance[j] = 0.0;
-        out.admittance[j] = 0.0;
-        out.inertia[j] = 0.0;
-        out.lq_integral[j] = 0.0;
-        return;
+        return JointOutput {
+            velocity: s.difference.velocity(),
+            acceleration: s.difference.acceleration(),
+            acceleration_filtered: s.inertia.filtered(),
+            observer_angle: x[0],
+            observer_velocity: x[1],
+            reference_angle: x[0],
+            reference_velocity: x[1],
+            impedance: 0.0,
+            admittance: 0.0,
+            inertia: 0.0,
+            lq_integral: 0.0,
+        };
     }
 
     // 1. smoothed differences (Lee & Sankai 2005 §2.2)
@@ -313,10 +347,13 @@ fn step_joint(
     );
     let observer_acceleration = s.observer.acceleration();
 
-    out.velocity[j] = velocity;
-    out.acceleration[j] = acceleration;
-    out.observer_angle[j] = x[0];
-    out.observer_velocity[j] = x[1];
+    let mut out = JointOutput {
+        velocity,
+        acceleration,
+        observer_angle: x[0],
+        observer_velocity: x[1],
+        ..JointOutput::default()
+    };
 
     let enabled = input.enabled[j];
     // 3. inertia compensator (Aguirre-Ollinger et al. 2010 eq (11)). While it is on in the
@@ -333,11 +370,11 @@ fn step_joint(
             observer_acceleration,
         );
         let (filtered, tau_ic) = s.inertia.step(&c.inertia, a_ic);
-        out.acceleration_filtered[j] = filtered;
+        out.acceleration_filtered = filtered;
         tau_ic
     } else {
         s.inertia.reset();
-        out.acceleration_filtered[j] = 0.0;
+        out.acceleration_filtered = 0.0;
         0.0
     };
 
@@ -365,23 +402,24 @@ fn step_joint(
     // 5. admittance + LQ tracker (Aguirre-Ollinger et al. 2010 eq (15)–(17), Fig. 10)
     let (admittance, inertia) = if c.admittance.enabled && enabled {
         let t = s.tracker.step(&c.admittance, x, torque_in + tau_ic);
-        out.reference_angle[j] = t.reference_angle;
-        out.reference_velocity[j] = t.reference_velocity;
-        out.lq_integral[j] = t.integral;
+        out.reference_angle = t.reference_angle;
+        out.reference_velocity = t.reference_velocity;
+        out.lq_integral = t.integral;
         (finite_or_zero(t.torque), 0.0)
     } else {
         s.tracker.release(x);
-        out.reference_angle[j] = x[0];
-        out.reference_velocity[j] = x[1];
-        out.lq_integral[j] = 0.0;
+        out.reference_angle = x[0];
+        out.reference_velocity = x[1];
+        out.lq_integral = 0.0;
         let direct = if enabled { finite_or_zero(tau_ic) } else { 0.0 };
         (0.0, direct)
     };
 
-    out.impedance[j] = impedance;
-    out.admittance[j] = admittance;
-    out.inertia[j] = inertia;
+    out.impedance = impedance;
+    out.admittance = admittance;
+    out.inertia = inertia;
     s.last_torque = impedance + admittance + inertia;
+    out
 }
 
 /// `(velocity, acceleration)` from the selected estimate.
