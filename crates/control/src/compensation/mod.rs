@@ -339,7 +339,7 @@ fn step_joint(
     );
     // 2. Kalman observer (Aguirre-Ollinger et al. 2010 Fig. 10)
     let x = s.observer.step(
-        &c.observer,
+        c.observer,
         s.last_torque,
         angle,
         measured_velocity,
@@ -369,7 +369,7 @@ fn step_joint(
             x[1],
             observer_acceleration,
         );
-        let (filtered, tau_ic) = s.inertia.step(&c.inertia, a_ic);
+        let (filtered, tau_ic) = s.inertia.step(c.inertia, a_ic);
         out.acceleration_filtered = filtered;
         tau_ic
     } else {
@@ -401,7 +401,7 @@ fn step_joint(
 
     // 5. admittance + LQ tracker (Aguirre-Ollinger et al. 2010 eq (15)–(17), Fig. 10)
     let (admittance, inertia) = if c.admittance.enabled && enabled {
-        let t = s.tracker.step(&c.admittance, x, torque_in + tau_ic);
+        let t = s.tracker.step(c.admittance, x, torque_in + tau_ic);
         out.reference_angle = t.reference_angle;
         out.reference_velocity = t.reference_velocity;
         out.lq_integral = t.integral;
