@@ -287,6 +287,9 @@ impl Controller {
     ///
     /// The caller has written `seq`, `tick`, `invalid_fields` and `requested_task` of
     /// `self.diagnostics`; every other field is written here, in place (`reserved` stays 0).
+    ///
+    /// Never inlined: it has two callers, and the STM32 images have no flash for two copies.
+    #[inline(never)]
     fn finish(
         &mut self,
         verdict: &Verdict,

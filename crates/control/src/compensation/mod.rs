@@ -287,8 +287,9 @@ fn finite_or_zero(v: f32) -> f32 {
     if v.is_finite() { v } else { 0.0 }
 }
 
-// The joint's configuration, its constants, its state, the input and the output. Inlined into
-// its one caller's loop: no call and no argument passing per joint.
+// The joint's configuration, its constants, its state and the input; returns the joint's
+// values. One body for every joint, inlined into its one caller's loop: no call and no
+// argument passing per joint.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn step_joint(
