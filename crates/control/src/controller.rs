@@ -19,7 +19,7 @@
 //!    broken, the task's safe state (through the envelope again) is `commanded`, the torque
 //!    frame, until the task is switched to standby.
 
-use crate::compensation::{Compensation, CompensationInput, CompensationOutput};
+use crate::compensation::{Compensation, CompensationInput, CompensationSink, JointOutput};
 use crate::config::{Config, ConfigError};
 use crate::derived::Derived;
 use crate::input::{InputMonitor, Verdict};
@@ -28,10 +28,10 @@ use crate::param_change::Transfer;
 use crate::phase::SensorView;
 use crate::plausibility::Plausibility;
 use crate::ramp::Ramps;
-use crate::safety::{Envelope, extension_fade, motion_gate};
+use crate::safety::{Envelope, EnvelopeOutput, extension_fade, motion_gate};
 use crate::sequence::{SequenceInput, Sequences};
 use exo_frames::{
-    DiagnosticsFrame, Fault, FaultFlags, JOINTS, Joint, JointMode, LEGS, Leg, MonitorCode, Phase,
+    DiagnosticsFrame, Fault, FaultFlags, JOINTS, JointMode, LEGS, Leg, MonitorCode, Phase,
     SensorFrame, Task, TorqueFrame, safety_bits,
 };
 
@@ -60,7 +60,9 @@ pub struct Controller {
     input: InputMonitor,
     plausibility: Plausibility,
     compensation: Compensation,
-    compensation_out: CompensationOutput,
+    /// The admittance model's reference angle and velocity per joint, from the last fresh
+    /// tick (every other value of the compensation goes straight into `diagnostics`).
+    compensation_reference: ([f32; JOINTS], [f32; JOINTS]),
     sequence: Sequences,
     ramps: Ramps,
     envelope: Envelope,
@@ -87,7 +89,7 @@ impl Controller {
             input: InputMonitor::new(),
             plausibility: Plausibility::new(),
             compensation: Compensation::new(&config.compensation),
-            compensation_out: CompensationOutput::default(),
+            compensation_reference: ([0.0; JOINTS], [0.0; JOINTS]),
             sequence: Sequences::enter(Task::Standby, config, &SequenceInput::default()),
             ramps: Ramps::default(),
             envelope: Envelope::default(),
@@ -146,7 +148,7 @@ impl Controller {
     fn sequence_input(&self) -> SequenceInput {
         SequenceInput {
             view: *self.input.view(),
-            velocity: self.compensation_out.velocity,
+            velocity: self.diagnostics.velocity,
         }
     }
 
@@ -188,7 +190,10 @@ impl Controller {
                 &self.config.compensation,
                 &self.derived.impedance,
                 &input,
-                &mut self.compensation_out,
+                &mut DiagnosticsSink {
+                    d: &mut self.diagnostics,
+                    reference: &mut self.compensation_reference,
+                },
             );
         }
 
@@ -282,6 +287,9 @@ impl Controller {
     ///
     /// The caller has written `seq`, `tick`, `invalid_fields` and `requested_task` of
     /// `self.diagnostics`; every other field is written here, in place (`reserved` stays 0).
+    ///
+    /// Never inlined: it has two callers, and the STM32 images have no flash for two copies.
+    #[inline(never)]
     fn finish(
         &mut self,
         verdict: &Verdict,
@@ -290,16 +298,14 @@ impl Controller {
         velocity_measured: [bool; JOINTS],
         mut faults: FaultFlags,
     ) -> TorqueFrame {
-        let comp = &self.compensation_out;
         let d = &mut self.diagnostics;
         d.safety = [0; JOINTS];
         let view: &SensorView = &input.view;
         let task = self.sequence.task();
         let mut safe = [false; JOINTS];
         let mut mode = [JointMode::Free; JOINTS];
-        for joint in Joint::ALL {
-            let j = joint as usize;
-            let mut cmd = self.sequence.command(&self.config, input, joint);
+        let commands = self.sequence.commands(&self.config, input);
+        for (j, mut cmd) in commands.into_iter().enumerate() {
             if verdict.safe(j) {
                 safe[j] = true;
                 cmd = crate::phase::JointCommand::without_assist(JointMode::Safe);
@@ -312,12 +318,12 @@ impl Controller {
             }
             let ramped = self.ramps[j].update(cmd.assist, self.config.ramp.assist_ticks);
             let faded = extension_fade(&self.config.safety, j, ramped, view.angle[j]);
-            let assist = motion_gate(&self.config.safety, faded, comp.velocity[j]);
+            let assist = motion_gate(&self.config.safety, faded, d.velocity[j]);
             mode[j] = cmd.mode;
             d.assist[j] = assist;
             d.tracking[j] = cmd.tracking;
             d.requested[j] =
-                assist + cmd.tracking + comp.impedance[j] + comp.admittance[j] + comp.inertia[j];
+                assist + cmd.tracking + d.impedance[j] + d.admittance[j] + d.inertia[j];
         }
         // After a run-time parameter change: from the old values' request to the new one's.
         self.transfer.apply(&mut d.requested);
@@ -329,19 +335,24 @@ impl Controller {
             faults.set(Fault::InvalidInput);
         }
         let before = self.envelope;
-        let mut out = self.envelope.apply_with(
-            &self.config.safety,
-            &self.derived.envelope,
-            &d.requested,
-            &view.angle,
-            &safe,
-        );
+        // Once the monitor has latched, its safe state replaces this tick's command whatever
+        // the envelope makes of the request, and the monitor does not read that torque (see
+        // `Monitor::check`): the envelope then runs once, on the safe state, below.
+        let latched = self.monitor.latched() != MonitorCode::None;
+        let mut out = if latched {
+            EnvelopeOutput::default()
+        } else {
+            self.envelope.apply_with(
+                &self.config.safety,
+                &self.derived.envelope,
+                &d.requested,
+                &view.angle,
+                &safe,
+            )
+        };
 
-        let mut phase = [Phase::Idle; LEGS];
-        for leg in Leg::ALL {
-            phase[leg as usize] = self.sequence.phase(leg);
-            d.phase_ticks[leg as usize] = self.sequence.phase_ticks(leg);
-        }
+        let phase;
+        (phase, d.phase_ticks) = self.sequence.phases();
         let code = self.monitor.check(
             &self.config,
             &MonitorInput {
@@ -382,22 +393,14 @@ impl Controller {
             d.safety[j] |= out.bits[j];
         }
 
-        d.impedance = comp.impedance;
-        d.admittance = comp.admittance;
-        d.inertia = comp.inertia;
+        // The compensation's values are in the frame already (`DiagnosticsSink`).
         d.commanded = out.torque;
-        d.velocity = comp.velocity;
-        d.acceleration = comp.acceleration;
-        d.acceleration_filtered = comp.acceleration_filtered;
-        d.observer_angle = comp.observer_angle;
-        d.observer_velocity = comp.observer_velocity;
-        d.lq_integral = comp.lq_integral;
         // The reference being tracked: the gait PD's in walking support, else the admittance
         // model's.
         (d.reference_angle, d.reference_velocity) = self
             .sequence
             .reference()
-            .unwrap_or((comp.reference_angle, comp.reference_velocity));
+            .unwrap_or(self.compensation_reference);
         d.stale_ticks = self.input.stale_ticks();
         d.seq_gaps = self.input.seq_gaps();
         d.faults = faults.0;
@@ -418,5 +421,34 @@ impl Controller {
         };
         self.last = frame;
         frame
+    }
+}
+
+/// The controller's [`CompensationSink`]: each joint's values straight into the diagnostics
+/// frame, where they are read (the sequences' velocity, the requested torque) and reported,
+/// instead of into a [`crate::compensation::CompensationOutput`] copied into the frame every
+/// tick. The frame's fields change only here, so between fresh ticks they keep the last fresh
+/// tick's values, as the copies did. The admittance model's reference is kept apart: the frame
+/// shows a tracking sequence's reference instead where there is one (`finish`).
+struct DiagnosticsSink<'a> {
+    d: &'a mut DiagnosticsFrame,
+    reference: &'a mut ([f32; JOINTS], [f32; JOINTS]),
+}
+
+impl CompensationSink for DiagnosticsSink<'_> {
+    #[inline(always)]
+    fn set(&mut self, j: usize, o: &JointOutput) {
+        let d = &mut *self.d;
+        d.velocity[j] = o.velocity;
+        d.acceleration[j] = o.acceleration;
+        d.acceleration_filtered[j] = o.acceleration_filtered;
+        d.impedance[j] = o.impedance;
+        d.admittance[j] = o.admittance;
+        d.inertia[j] = o.inertia;
+        d.observer_angle[j] = o.observer_angle;
+        d.observer_velocity[j] = o.observer_velocity;
+        d.lq_integral[j] = o.lq_integral;
+        self.reference.0[j] = o.reference_angle;
+        self.reference.1[j] = o.reference_velocity;
     }
 }

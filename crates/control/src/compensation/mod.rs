@@ -163,12 +163,12 @@ impl Compensation {
     /// [`Self::step`] with the impedance coefficients computed beforehand (`impedance` must be
     /// `impedance_coefficients(config)`: the controller keeps them in its
     /// [`crate::derived::Derived`]).
-    pub fn step_with(
+    pub fn step_with<O: CompensationSink>(
         &mut self,
         config: &CompensationConfig,
         impedance: &[ImpedanceCoefficients; JOINTS],
         input: &CompensationInput,
-        out: &mut CompensationOutput,
+        out: &mut O,
     ) {
         for joint in Joint::ALL {
             let j = joint as usize;
@@ -177,27 +177,45 @@ impl Compensation {
             let hip_ok = input.valid[hip] && hip_angle.is_finite();
             let state = &mut self.joints[j];
             let hip_angle = hip_ok.then_some(hip_angle);
-            let e = &config.estimator;
-            let k = &impedance[j];
-            match joint {
-                Joint::LeftHip => {
-                    step_joint(e, &config.left_hip, k, state, input, j, hip_angle, out)
-                }
-                Joint::LeftKnee => {
-                    step_joint(e, &config.left_knee, k, state, input, j, hip_angle, out)
-                }
-                Joint::RightHip => {
-                    step_joint(e, &config.right_hip, k, state, input, j, hip_angle, out)
-                }
-                Joint::RightKnee => {
-                    step_joint(e, &config.right_knee, k, state, input, j, hip_angle, out)
-                }
-            }
+            let c = match joint {
+                Joint::LeftHip => config.left_hip.parts(),
+                Joint::LeftKnee => config.left_knee.parts(),
+                Joint::RightHip => config.right_hip.parts(),
+                Joint::RightKnee => config.right_knee.parts(),
+            };
+            let mut o = step_joint(
+                &config.estimator,
+                &c,
+                &impedance[j],
+                state,
+                input,
+                j,
+                hip_angle,
+            );
             if !state.is_finite() {
                 // Unreachable with finite inputs of sane size; never let it spread.
                 *state = JointState::default();
-                clear_joint(out, j);
+                o = JointOutput::default();
             }
+            out.set(j, &o);
+        }
+    }
+}
+
+/// What the tick reads of a joint's configuration besides its [`ImpedanceCoefficients`]: none
+/// of it depends on the joint's kind, so one body of [`step_joint`] serves every joint.
+struct JointRefs<'a> {
+    observer: &'a ObserverConfig,
+    inertia: &'a InertiaConfig,
+    admittance: &'a AdmittanceConfig,
+}
+
+impl<K: JointKind> JointCompensationConfig<K> {
+    fn parts(&self) -> JointRefs<'_> {
+        JointRefs {
+            observer: &self.observer,
+            inertia: &self.inertia,
+            admittance: &self.admittance,
         }
     }
 }
@@ -213,21 +231,55 @@ pub fn impedance_coefficients(config: &CompensationConfig) -> [ImpedanceCoeffici
     ]
 }
 
-fn clear_joint(out: &mut CompensationOutput, j: usize) {
-    for field in [
-        &mut out.velocity,
-        &mut out.acceleration,
-        &mut out.acceleration_filtered,
-        &mut out.impedance,
-        &mut out.admittance,
-        &mut out.inertia,
-        &mut out.observer_angle,
-        &mut out.observer_velocity,
-        &mut out.reference_angle,
-        &mut out.reference_velocity,
-        &mut out.lq_integral,
-    ] {
-        field[j] = 0.0;
+/// One joint's values of a [`CompensationOutput`], as a tick computes them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointOutput {
+    /// See [`CompensationOutput::velocity`].
+    pub velocity: f32,
+    /// See [`CompensationOutput::acceleration`].
+    pub acceleration: f32,
+    /// See [`CompensationOutput::acceleration_filtered`].
+    pub acceleration_filtered: f32,
+    /// See [`CompensationOutput::impedance`].
+    pub impedance: f32,
+    /// See [`CompensationOutput::admittance`].
+    pub admittance: f32,
+    /// See [`CompensationOutput::inertia`].
+    pub inertia: f32,
+    /// See [`CompensationOutput::observer_angle`].
+    pub observer_angle: f32,
+    /// See [`CompensationOutput::observer_velocity`].
+    pub observer_velocity: f32,
+    /// See [`CompensationOutput::reference_angle`].
+    pub reference_angle: f32,
+    /// See [`CompensationOutput::reference_velocity`].
+    pub reference_velocity: f32,
+    /// See [`CompensationOutput::lq_integral`].
+    pub lq_integral: f32,
+}
+
+/// Where [`Compensation::step_with`] puts each joint's values: a [`CompensationOutput`], or
+/// (the controller) the diagnostics frame itself, so that they are stored once, where they are
+/// read, instead of being copied there every tick.
+pub trait CompensationSink {
+    /// Stores joint `j`'s values of this tick.
+    fn set(&mut self, j: usize, o: &JointOutput);
+}
+
+impl CompensationSink for CompensationOutput {
+    #[inline(always)]
+    fn set(&mut self, j: usize, o: &JointOutput) {
+        self.velocity[j] = o.velocity;
+        self.acceleration[j] = o.acceleration;
+        self.acceleration_filtered[j] = o.acceleration_filtered;
+        self.impedance[j] = o.impedance;
+        self.admittance[j] = o.admittance;
+        self.inertia[j] = o.inertia;
+        self.observer_angle[j] = o.observer_angle;
+        self.observer_velocity[j] = o.observer_velocity;
+        self.reference_angle[j] = o.reference_angle;
+        self.reference_velocity[j] = o.reference_velocity;
+        self.lq_integral[j] = o.lq_integral;
     }
 }
 
@@ -235,18 +287,20 @@ fn finite_or_zero(v: f32) -> f32 {
     if v.is_finite() { v } else { 0.0 }
 }
 
-// The joint's configuration, its constants, its state, the input and the output.
+// The joint's configuration, its constants, its state and the input; returns the joint's
+// values. One body for every joint, inlined into its one caller's loop: no call and no
+// argument passing per joint.
 #[allow(clippy::too_many_arguments)]
-fn step_joint<K: JointKind>(
+#[inline(always)]
+fn step_joint(
     e: &EstimatorConfig,
-    c: &JointCompensationConfig<K>,
+    c: &JointRefs,
     k: &ImpedanceCoefficients,
     s: &mut JointState,
     input: &CompensationInput,
     j: usize,
     hip_angle: Option<f32>,
-    out: &mut CompensationOutput,
-) {
+) -> JointOutput {
     let angle = input.angle[j];
     let measured = input.velocity_measured & (1 << j) != 0;
     let measured_velocity = measured.then_some(input.velocity[j]);
@@ -262,18 +316,19 @@ fn step_joint<K: JointKind>(
         s.tracker.release(s.observer.state());
         s.last_torque = 0.0;
         let x = s.observer.state();
-        out.velocity[j] = s.difference.velocity();
-        out.acceleration[j] = s.difference.acceleration();
-        out.acceleration_filtered[j] = s.inertia.filtered();
-        out.observer_angle[j] = x[0];
-        out.observer_velocity[j] = x[1];
-        out.reference_angle[j] = x[0];
-        out.reference_velocity[j] = x[1];
-        out.impedance[j] = 0.0;
-        out.admittance[j] = 0.0;
-        out.inertia[j] = 0.0;
-        out.lq_integral[j] = 0.0;
-        return;
+        return JointOutput {
+            velocity: s.difference.velocity(),
+            acceleration: s.difference.acceleration(),
+            acceleration_filtered: s.inertia.filtered(),
+            observer_angle: x[0],
+            observer_velocity: x[1],
+            reference_angle: x[0],
+            reference_velocity: x[1],
+            impedance: 0.0,
+            admittance: 0.0,
+            inertia: 0.0,
+            lq_integral: 0.0,
+        };
     }
 
     // 1. smoothed differences (Lee & Sankai 2005 §2.2)
@@ -285,7 +340,7 @@ fn step_joint<K: JointKind>(
     );
     // 2. Kalman observer (Aguirre-Ollinger et al. 2010 Fig. 10)
     let x = s.observer.step(
-        &c.observer,
+        c.observer,
         s.last_torque,
         angle,
         measured_velocity,
@@ -293,10 +348,13 @@ fn step_joint<K: JointKind>(
     );
     let observer_acceleration = s.observer.acceleration();
 
-    out.velocity[j] = velocity;
-    out.acceleration[j] = acceleration;
-    out.observer_angle[j] = x[0];
-    out.observer_velocity[j] = x[1];
+    let mut out = JointOutput {
+        velocity,
+        acceleration,
+        observer_angle: x[0],
+        observer_velocity: x[1],
+        ..JointOutput::default()
+    };
 
     let enabled = input.enabled[j];
     // 3. inertia compensator (Aguirre-Ollinger et al. 2010 eq (11)). While it is on in the
@@ -312,56 +370,57 @@ fn step_joint<K: JointKind>(
             x[1],
             observer_acceleration,
         );
-        let (filtered, tau_ic) = s.inertia.step(&c.inertia, a_ic);
-        out.acceleration_filtered[j] = filtered;
+        let (filtered, tau_ic) = s.inertia.step(c.inertia, a_ic);
+        out.acceleration_filtered = filtered;
         tau_ic
     } else {
         s.inertia.reset();
-        out.acceleration_filtered[j] = 0.0;
+        out.acceleration_filtered = 0.0;
         0.0
     };
 
     // 4. virtual impedance (Lee & Sankai 2005 eq (10)); with a hip coupling the gravity term needs the
     //    same leg's hip angle, and without a valid one the term is not computed this tick
-    let hip = if c.impedance.gravity_hip_coupling == 0.0 {
+    let hip = if k.gravity_hip_coupling == 0.0 {
         Some(0.0)
     } else {
         hip_angle
     };
-    let impedance = match (c.impedance.enabled, hip) {
+    let impedance = match (k.enabled, hip) {
         (true, Some(hip)) if enabled => {
             let (v, a) = pick(
-                c.impedance.source,
+                k.source,
                 velocity,
                 acceleration,
                 x[1],
                 observer_acceleration,
             );
-            finite_or_zero(impedance::torque_with(&c.impedance, k, angle, hip, v, a))
+            finite_or_zero(impedance::torque_with(k, angle, hip, v, a))
         }
         _ => 0.0,
     };
 
     // 5. admittance + LQ tracker (Aguirre-Ollinger et al. 2010 eq (15)–(17), Fig. 10)
     let (admittance, inertia) = if c.admittance.enabled && enabled {
-        let t = s.tracker.step(&c.admittance, x, torque_in + tau_ic);
-        out.reference_angle[j] = t.reference_angle;
-        out.reference_velocity[j] = t.reference_velocity;
-        out.lq_integral[j] = t.integral;
+        let t = s.tracker.step(c.admittance, x, torque_in + tau_ic);
+        out.reference_angle = t.reference_angle;
+        out.reference_velocity = t.reference_velocity;
+        out.lq_integral = t.integral;
         (finite_or_zero(t.torque), 0.0)
     } else {
         s.tracker.release(x);
-        out.reference_angle[j] = x[0];
-        out.reference_velocity[j] = x[1];
-        out.lq_integral[j] = 0.0;
+        out.reference_angle = x[0];
+        out.reference_velocity = x[1];
+        out.lq_integral = 0.0;
         let direct = if enabled { finite_or_zero(tau_ic) } else { 0.0 };
         (0.0, direct)
     };
 
-    out.impedance[j] = impedance;
-    out.admittance[j] = admittance;
-    out.inertia[j] = inertia;
+    out.impedance = impedance;
+    out.admittance = admittance;
+    out.inertia = inertia;
     s.last_torque = impedance + admittance + inertia;
+    out
 }
 
 /// `(velocity, acceleration)` from the selected estimate.
