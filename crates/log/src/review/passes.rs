@@ -82,9 +82,14 @@ impl TickSpans {
     }
 }
 
-/// True if some gap lies between ticks `a` and `b` (`a` < `b`).
+/// True if the ticks missing between torque frames `a` and `b` (`a` < `b`) overlap a gap of
+/// the primary channel. Overlap, not containment: a damaged chunk holds every channel's
+/// messages of its ticks, but a tick's messages may straddle the chunk's edges differently per
+/// channel, so the torque frames' jump and the primary channel's gap can differ by a tick or
+/// two at either end (a transition seen across such a jump has no known tick).
 fn across_gap(gaps: &[Gap], a: u64, b: u64) -> bool {
-    gaps.iter().any(|g| g.after_tick >= a && g.next_tick <= b)
+    gaps.iter()
+        .any(|g| g.after_tick + 1 < b && a + 1 < g.next_tick)
 }
 
 /// One leg's phase segment under construction: code, first and last tick, and whether the
@@ -709,5 +714,36 @@ impl LegActivation {
                 *total += sum / n as f64;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gap(after_tick: u64, next_tick: u64) -> Gap {
+        Gap {
+            after_tick,
+            next_tick,
+            ticks_lost: next_tick - after_tick - 1,
+            seconds_lost: (next_tick - after_tick - 1) as f64 / SAMPLE_RATE_HZ,
+        }
+    }
+
+    /// The case a damaged chunk gave in CI (the review invented a transition): the primary
+    /// channel lost 20,000..20,128 and the torque frames 20,001..20,127, so neither contains the
+    /// other.
+    #[test]
+    fn a_torque_jump_overlapping_a_gap_at_either_end_is_across_it() {
+        let gaps = [gap(19_999, 20_129)];
+        assert!(across_gap(&gaps, 20_000, 20_128));
+        assert!(across_gap(&gaps, 19_990, 20_128));
+        assert!(across_gap(&gaps, 20_000, 20_140));
+        assert!(across_gap(&gaps, 19_990, 20_140));
+        // Missing ticks that do not meet the gap's.
+        assert!(!across_gap(&gaps, 19_000, 19_999));
+        assert!(!across_gap(&gaps, 20_129, 20_200));
+        assert!(!across_gap(&gaps, 20_128, 20_130));
+        assert!(!across_gap(&[], 0, 100));
     }
 }
