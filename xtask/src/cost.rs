@@ -21,17 +21,19 @@ use exo_frames::{Task, TorqueFrame};
 /// plausibility checks' change test one XOR a reading, 3,800 with one dispatch on the running
 /// sequence for every joint's command and for both legs' phases, 3,600 with one body of the
 /// joints' compensation inlined into its loop, 3,520 with the compensation's values stored in
-/// the diagnostics frame directly), kept as a ratchet so no change makes it worse
-/// unnoticed: raise it only for a stated reason.
-pub const MEDIAN_BUDGET: u64 = 3_560;
+/// the diagnostics frame directly; 3,640 once the envelope's rate limit no longer holds an
+/// extension torque beyond its cap (H-EXT-1): the proof's monitor no longer latches M2 in the
+/// stairs, so stairs and walking support run their full tick, not the cheaper safe state),
+/// kept as a ratchet so no change makes it worse unnoticed: raise it only for a stated reason.
+pub const MEDIAN_BUDGET: u64 = 3_680;
 /// Budget of the most expensive controller call of the proof, instructions (issue 12's target:
 /// 3,500; 6,320 before this budget existed, 6,120 after the copy routines, 6,400 with the
 /// plausibility checks, 5,840 with the diagnostics written in place, 5,760 without the disabled
 /// inertia low-pass, 5,560 with the per-config constants, 5,680 on main at `c87b924`, 5,120
 /// without the latched monitor's replaced pass, 5,000 with the XOR change test, 4,920 with one
 /// dispatch on the sequence, 4,720 with the joints' compensation inlined, 4,600 with its values stored in the
-/// diagnostics directly).
-pub const MAX_BUDGET: u64 = 4_640;
+/// diagnostics directly, 4,800 with the monitor no longer latched in the proof, as above).
+pub const MAX_BUDGET: u64 = 4_840;
 
 /// Instructions in the longer calibration loop minus the shorter one.
 const CALIBRATION_INSTRUCTIONS: u32 = 20_000;

@@ -18,6 +18,9 @@
 //! 5. **Rate limit**: `|τ − τ_prev| ≤ rate_limit · DT` per tick, including the way down to the
 //!    safe torque, so even a fault never steps the actuator (24 N m reach zero in 24 ms at the
 //!    default 1000 N m/s). Because the previous torque is within the limit, so is the result.
+//!    The one exception is the extension cap: an extension torque the rate limit would hold
+//!    beyond the cap at this angle drops to the cap at once (a joint straightening faster than
+//!    the cap falls at the rate step, H-EXT-1; dropping only lowers an extension torque).
 //!
 //! Every clipping sets its [`exo_frames::safety_bits`] bit and [`Fault`] flag.
 
@@ -204,16 +207,21 @@ impl Envelope {
                 }
             }
             let limit = config.torque_limit[j];
-            if !safe[j] && t < 0.0 {
+            // The extension cap at this angle, where the joint is inside its band.
+            let mut cap = None;
+            if !safe[j] {
                 let hold = limits.hold[j];
                 // The cap is the holding limit over the first half of the band, then rises
                 // to the torque limit at the band's edge.
-                let f = extension_fraction(t, angle[j], limits.cap_from[j], limits.cap_half[j]);
-                let cap = hold + (limit - hold) * f;
-                if f < 1.0 && t < -cap {
-                    t = -cap;
-                    bits |= safety_bits::EXTENSION_CAP;
-                    out.faults.set(Fault::AngleLimit);
+                let f = extension_fraction(-1.0, angle[j], limits.cap_from[j], limits.cap_half[j]);
+                if f < 1.0 {
+                    let c = hold + (limit - hold) * f;
+                    cap = Some(c);
+                    if t < -c {
+                        t = -c;
+                        bits |= safety_bits::EXTENSION_CAP;
+                        out.faults.set(Fault::AngleLimit);
+                    }
                 }
             }
             let limited = clamp_or(t, -limit, limit, 0.0);
@@ -223,10 +231,22 @@ impl Envelope {
             }
             let step = limits.rate_step[j];
             let last = self.last[j];
-            let rated = clamp_or(limited, last - step, last + step, last);
+            let mut rated = clamp_or(limited, last - step, last + step, last);
             if rated != limited {
                 bits |= safety_bits::RATE_LIMITED;
                 out.faults.set(Fault::RateLimited);
+            }
+            // H-EXT-1: the rate limit never holds an extension torque beyond the cap. A joint
+            // straightening fast (a knee at 3.8 rad/s crosses the cap's rising half in 20 ms,
+            // where the cap falls by 1.3 N m a tick against a rate step of 1) would otherwise
+            // reach full extension still pushed by the torque of a tick before; dropping that
+            // torque to the cap at once only lowers an extension torque (monitor M2).
+            if let Some(c) = cap
+                && rated < -c
+            {
+                rated = -c;
+                bits |= safety_bits::EXTENSION_CAP;
+                out.faults.set(Fault::AngleLimit);
             }
             self.last[j] = rated;
             out.torque[j] = rated;
@@ -316,6 +336,50 @@ mod tests {
         assert!((extension_fade(&c, 1, -24.0, 0.075) + 12.0).abs() < 1e-4);
         assert_eq!(extension_fade(&c, 1, -24.0, 0.5), -24.0);
         assert_eq!(extension_fade(&c, 1, 24.0, 0.0), 24.0);
+    }
+
+    /// H-EXT-1 with the rate limit on: a knee straightening at 3.8 rad/s under a −30 N m
+    /// request (the QEMU proof's stairs) reaches the cap's holding half with the torque of the
+    /// ticks before; the rate limit must not hold it there. Every output stays within the cap
+    /// at its angle, and at 0.05 rad (the monitor's M2 zone) it is the holding limit.
+    #[test]
+    fn the_rate_limit_never_holds_an_extension_torque_beyond_the_cap() {
+        let mut e = Envelope::default();
+        let c = SafetyConfig::default();
+        let (hold, limit) = (c.holding_limit[1], c.torque_limit[1]);
+        let band = c.extension_band[1];
+        let cap_at = |a: f32| {
+            let f = ((a - (c.full_extension[1] + band / 2.0)) / (band / 2.0)).clamp(0.0, 1.0);
+            hold + (limit - hold) * f
+        };
+        // Build up the extension torque away from the band.
+        for _ in 0..100 {
+            e.apply(
+                &c,
+                &[0.0, -30.0, 0.0, 0.0],
+                &[0.5, 0.5, 0.5, 0.5],
+                &[false; 4],
+            );
+        }
+        let mut knee = 0.3f32;
+        let mut reached_hold = false;
+        while knee > 0.05 {
+            knee -= 3.8e-3;
+            let out = e.apply(
+                &c,
+                &[0.0, -30.0, 0.0, 0.0],
+                &[0.5, knee, 0.5, 0.5],
+                &[false; 4],
+            );
+            assert!(
+                out.torque[1] >= -cap_at(knee) - 1e-4,
+                "{} N m at {knee} rad, cap {}",
+                out.torque[1],
+                cap_at(knee)
+            );
+            reached_hold |= out.torque[1] == -hold;
+        }
+        assert!(reached_hold);
     }
 
     #[test]

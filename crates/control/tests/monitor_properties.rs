@@ -131,9 +131,14 @@ fn run(
         };
         for j in 0..JOINTS {
             let t = out.torque[j];
+            // The one faster change the envelope makes: an extension torque dropping to the
+            // extension cap inside the joint's band (H-EXT-1).
+            let in_band =
+                frame.angle[j] <= config.safety.full_extension[j] + config.safety.extension_band[j];
+            let cap_drop = in_band && last[j] < t && t <= 0.0;
             if !(t.is_finite()
                 && t.abs() <= limit[j] + 1e-4
-                && (t - last[j]).abs() <= step[j] + 1e-4)
+                && ((t - last[j]).abs() <= step[j] + 1e-4 || cap_drop))
             {
                 return Err(format!("tick {k}: torque {:?} after {last:?}", out.torque));
             }
