@@ -3,7 +3,7 @@
 //! `stale_tick` never panic and every commanded torque is finite, inside its torque limit and
 //! inside the rate limit relative to the previous tick.
 
-use exo_control::frames::{JOINTS, SensorFrame};
+use exo_control::frames::{JOINTS, SensorFrame, safety_bits};
 use exo_control::{Config, Controller, DT};
 use proptest::prelude::*;
 
@@ -79,14 +79,19 @@ fn event() -> impl Strategy<Value = Event> {
     ]
 }
 
-fn check(config: &Config, last: &mut [f32; JOINTS], torque: &[f32; JOINTS]) {
+/// Finite, within the torque limit, within the rate limit, except the one faster change the
+/// envelope makes: an extension torque dropping to the extension cap (H-EXT-1), which it
+/// marks with the `EXTENSION_CAP` bit.
+fn check(c: &Controller, config: &Config, last: &mut [f32; JOINTS], torque: &[f32; JOINTS]) {
+    let bits = c.diagnostics().safety;
     for j in 0..JOINTS {
         let t = torque[j];
         assert!(t.is_finite(), "joint {j}: {t}");
         assert!(t.abs() <= config.safety.torque_limit[j], "joint {j}: {t}");
         let step = config.safety.rate_limit[j] * DT;
+        let cap_drop = bits[j] & safety_bits::EXTENSION_CAP != 0 && last[j] < t && t <= 0.0;
         assert!(
-            (t - last[j]).abs() <= step * (1.0 + 1e-4),
+            (t - last[j]).abs() <= step * (1.0 + 1e-4) || cap_drop,
             "joint {j}: {} → {t}",
             last[j]
         );
@@ -103,23 +108,23 @@ fn run(config: &Config, events: &[Event]) {
             Event::Next(f) => {
                 seq = seq.wrapping_add(1);
                 let out = c.step(&SensorFrame { seq, ..*f });
-                check(config, &mut last, &out.torque);
+                check(&c, config, &mut last, &out.torque);
             }
             Event::Raw(f) => {
                 seq = f.seq;
                 let out = c.step(f);
-                check(config, &mut last, &out.torque);
+                check(&c, config, &mut last, &out.torque);
             }
             Event::Hold(f, n) => {
                 for _ in 0..*n {
                     seq = seq.wrapping_add(1);
                     let out = c.step(&SensorFrame { seq, ..*f });
-                    check(config, &mut last, &out.torque);
+                    check(&c, config, &mut last, &out.torque);
                 }
             }
             Event::Missing => {
                 let out = c.stale_tick();
-                check(config, &mut last, &out.torque);
+                check(&c, config, &mut last, &out.torque);
             }
         }
         let d = c.diagnostics();
