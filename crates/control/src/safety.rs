@@ -238,7 +238,7 @@ impl Envelope {
             }
             // H-EXT-1: the rate limit never holds an extension torque beyond the cap. A joint
             // straightening fast (a knee at 3.8 rad/s crosses the cap's rising half in 20 ms,
-            // where the cap falls by 1.3 N m a tick against a rate step of 1) would otherwise
+            // where the cap falls by 1.8 N m a tick against a rate step of 1) would otherwise
             // reach full extension still pushed by the torque of a tick before; dropping that
             // torque to the cap at once only lowers an extension torque (monitor M2).
             if let Some(c) = cap
