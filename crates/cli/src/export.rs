@@ -299,7 +299,7 @@ pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode> {
         Table::new("events", &args.out, args.format),
     ];
     let mut failed: Option<anyhow::Error> = None;
-    let summary = exo_log::stream(&args.log, &mut |m| {
+    let summary = exo_log::stream(&args.log, exo_log::Channels::ALL, &mut |m| {
         if failed.is_some() {
             return;
         }

@@ -185,7 +185,7 @@ fn load(path: &Path, from: Option<u64>, to: Option<u64>) -> anyhow::Result<Figur
     let mut f = Figures::default();
     let inside = |k: u64| from.is_none_or(|a| k >= a) && to.is_none_or(|b| k <= b);
     let mut have_truth_angle = false;
-    let summary = exo_log::stream(path, &mut |m| match m {
+    let summary = exo_log::stream(path, exo_log::Channels::ALL, &mut |m| match m {
         Message::Sensor(s) if inside(s.tick) => {
             f.span = Some(
                 f.span

@@ -41,7 +41,9 @@ pub use meta::{
 };
 pub use profile::LogProfile;
 pub use proto::{Cell, DecodeError, ToCells};
-pub use reader::{LogContents, Message, StreamSummary, read, read_bytes, stream, stream_from};
+pub use reader::{
+    Channels, LogContents, Message, StreamSummary, read, read_bytes, stream, stream_from,
+};
 pub use writer::{
     CHUNK_SIZE, ChannelCounts, LogOptions, LogStats, LogWriter, MessageTap, QUEUE_CAPACITY,
 };

@@ -123,6 +123,72 @@ impl LogContents {
     }
 }
 
+/// Which of exo's channels a read decodes: messages on the others are skipped undecoded (a
+/// pass over an hour's log that needs the truth frames alone need not decode the other
+/// channels' four million messages). Combine with `|`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Channels(u8);
+
+impl Channels {
+    /// `/sensor`.
+    pub const SENSOR: Self = Self(1);
+    /// `/torque`.
+    pub const TORQUE: Self = Self(1 << 1);
+    /// `/diagnostics`.
+    pub const DIAGNOSTICS: Self = Self(1 << 2);
+    /// `/truth`.
+    pub const TRUTH: Self = Self(1 << 3);
+    /// `/events`.
+    pub const EVENTS: Self = Self(1 << 4);
+    /// `/input`.
+    pub const INPUTS: Self = Self(1 << 5);
+    /// `/robot_description`.
+    pub const ROBOT_DESCRIPTION: Self = Self(1 << 6);
+    /// Every exo channel.
+    pub const ALL: Self = Self(0x7f);
+    /// None: only the metadata and the summary of what was read.
+    pub const NONE: Self = Self(0);
+
+    /// These and `other` (`|`, usable in a `const`).
+    pub const fn union(self, other: Self) -> Self {
+        Self(self.0 | other.0)
+    }
+
+    /// Whether every channel of `other` is one of these.
+    pub fn contains(self, other: Self) -> bool {
+        self.0 & other.0 == other.0
+    }
+
+    /// Whether messages of `kind` are decoded (the viewer's and other tools' channels are
+    /// counted, never decoded).
+    fn decodes(self, kind: Kind) -> bool {
+        let bit = match kind {
+            Kind::Sensor => Self::SENSOR,
+            Kind::Torque => Self::TORQUE,
+            Kind::Diagnostics => Self::DIAGNOSTICS,
+            Kind::Truth => Self::TRUTH,
+            Kind::Event => Self::EVENTS,
+            Kind::Input => Self::INPUTS,
+            Kind::RobotDescription => Self::ROBOT_DESCRIPTION,
+            Kind::Viewer | Kind::Other => return true,
+        };
+        self.contains(bit)
+    }
+}
+
+impl std::ops::BitOr for Channels {
+    type Output = Self;
+    fn bitor(self, other: Self) -> Self {
+        self.union(other)
+    }
+}
+
+impl std::ops::BitOrAssign for Channels {
+    fn bitor_assign(&mut self, other: Self) {
+        self.0 |= other.0;
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Kind {
     Sensor,
@@ -138,6 +204,7 @@ enum Kind {
 
 struct State<'f> {
     out: StreamSummary,
+    channels_wanted: Channels,
     sink: &'f mut dyn FnMut(Message),
     schemas: HashMap<u16, (String, String)>,
     channels: HashMap<u16, (Kind, String)>,
@@ -153,7 +220,7 @@ struct State<'f> {
 /// memory does not grow with the file.
 pub fn read(path: &Path) -> Result<LogContents, LogError> {
     let mut out = LogContents::default();
-    let s = stream(path, &mut |m| out.push(m))?;
+    let s = stream(path, Channels::ALL, &mut |m| out.push(m))?;
     Ok(with_summary(out, s))
 }
 
@@ -165,6 +232,7 @@ pub fn read_bytes(buf: &[u8]) -> Result<LogContents, LogError> {
     let s = stream_from(
         std::io::Cursor::new(buf),
         Some(buf.len() as u64),
+        Channels::ALL,
         &mut |m| out.push(m),
     )?;
     Ok(with_summary(out, s))
@@ -180,11 +248,16 @@ fn with_summary(mut out: LogContents, s: StreamSummary) -> LogContents {
     out
 }
 
-/// Reads a log file record by record, handing each decoded message to `sink` in file order,
-/// and returns the metadata and what could not be read. Memory stays flat with the file's
+/// Reads a log file record by record, handing each decoded message of `channels` to `sink` in
+/// file order, and returns the metadata and what could not be read (damage is found in every
+/// channel, decoded or not; an undecodable message only on a channel that is decoded). Memory stays flat with the file's
 /// length: one chunk (≈ 1 MiB) is held at a time. The magic is checked before anything else,
 /// so a file that is not MCAP (`/dev/zero`, a text file) is refused after 8 bytes.
-pub fn stream(path: &Path, sink: &mut dyn FnMut(Message)) -> Result<StreamSummary, LogError> {
+pub fn stream(
+    path: &Path,
+    channels: Channels,
+    sink: &mut dyn FnMut(Message),
+) -> Result<StreamSummary, LogError> {
     let file = std::fs::File::open(path).map_err(|source| LogError::Io {
         path: path.to_path_buf(),
         source,
@@ -195,7 +268,8 @@ pub fn stream(path: &Path, sink: &mut dyn FnMut(Message)) -> Result<StreamSummar
         .ok()
         .filter(|m| m.is_file())
         .map(|m| m.len());
-    stream_from(std::io::BufReader::with_capacity(1 << 16, file), len, sink).map_err(|e| match e {
+    let r = std::io::BufReader::with_capacity(1 << 16, file);
+    stream_from(r, len, channels, sink).map_err(|e| match e {
         LogError::Unreadable { reason } => LogError::Unreadable {
             reason: format!("{}: {reason}", path.display()),
         },
@@ -221,6 +295,7 @@ fn read_full(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
 pub fn stream_from(
     mut r: impl Read,
     len: Option<u64>,
+    channels: Channels,
     sink: &mut dyn FnMut(Message),
 ) -> Result<StreamSummary, LogError> {
     let io = |e: std::io::Error| unreadable(&format!("cannot read the file: {e}"));
@@ -236,6 +311,7 @@ pub fn stream_from(
     }
     let mut st = State {
         out: StreamSummary::default(),
+        channels_wanted: channels,
         sink,
         schemas: HashMap::new(),
         channels: HashMap::new(),
@@ -493,6 +569,9 @@ fn handle(st: &mut State<'_>, record: Record<'_>) {
                 st.undecodable += 1;
                 return;
             };
+            if !st.channels_wanted.decodes(*kind) {
+                return;
+            }
             let decoded = match kind {
                 Kind::Viewer => {
                     st.out.viewer_messages += 1;

@@ -5,7 +5,9 @@ use exo_frames::{
     DiagnosticsFrame, Fault, FaultFlags, IntoBytes, Leg, Phase, SensorFrame, TorqueFrame,
     TruthFrame,
 };
-use exo_log::{Event, LogContents, LogError, LogWriter, RunMetadata, read, read_bytes};
+use exo_log::{
+    Channels, Event, LogContents, LogError, LogWriter, Message, RunMetadata, read, read_bytes,
+};
 use std::path::{Path, PathBuf};
 
 fn tmp(name: &str) -> PathBuf {
@@ -147,6 +149,34 @@ fn every_channel_round_trips_bit_exact() {
     m.extra.sort();
     assert_eq!(log.metadata, Some(m));
     assert_eq!(log.other_messages, 0);
+}
+
+#[test]
+fn a_stream_of_some_channels_hands_over_exactly_those() {
+    let path = tmp("some_channels.mcap");
+    let w = write_random(&path, 500);
+    let mut truths = Vec::new();
+    let mut torques = Vec::new();
+    let mut others = 0;
+    let summary = exo_log::stream(
+        &path,
+        Channels::TRUTH | Channels::TORQUE,
+        &mut |m| match m {
+            Message::Truth(f) => truths.push(f),
+            Message::Torque(f) => torques.push(f),
+            _ => others += 1,
+        },
+    )
+    .unwrap();
+    assert_eq!(bits(&truths), bits(&w.truths));
+    assert_eq!(bits(&torques), bits(&w.torques));
+    assert_eq!(others, 0);
+    // The metadata and the file's state come whatever is decoded.
+    assert!(summary.metadata.is_some());
+    assert_eq!(summary.truncated, None);
+    let none = exo_log::stream(&path, Channels::NONE, &mut |_| others += 1).unwrap();
+    assert_eq!(others, 0);
+    assert_eq!(none.metadata, summary.metadata);
 }
 
 #[test]

@@ -11,6 +11,9 @@
 //! 7. **physics**: the body steps by 1 ms (`crate::body`);
 //! 8. **log**: the tick goes to every [`TickSink`] (the MCAP log and any other consumer).
 //!
+//! Stages 5 and 6 depend only on the state at the tick's start, so the loop computes them after
+//! sending the sensor frame and before waiting for the torque frame: the wait overlaps them.
+//!
 //! As fast as possible (the default) the wait for frame `k` lasts up to the peer timeout, so
 //! the run is deterministic: same seed, same log. With `realtime` the loop is paced at 1 kHz
 //! wall clock and the wait ends at the tick's deadline: a frame that is not there in time is a
@@ -235,16 +238,58 @@ impl World {
     }
 }
 
+/// What the wearer and the stabiliser do in a tick: stages 5 and 6, which depend only on the
+/// state at the tick's start, never on the controller's torque.
+#[derive(Clone, Copy, Debug)]
+struct WearerTick {
+    out: WearerOutput,
+    force: [f32; 2],
+    pitch_torque: f32,
+}
+
 impl World {
-    /// Stages 4–7 of tick `k` from the state `st` at its start: the actuator applies the
-    /// controller's torque (and the schedule's), the wearer plans and drives its muscles, the
-    /// stabiliser acts, the body steps. Returns what really happened.
-    fn physics_tick(
+    /// Stages 5–6 of tick `k` from the state `st` at its start: the wearer plans and drives its
+    /// muscles, the stabiliser acts. The lockstep computes them while the controller works on
+    /// the tick's sensor frame (a person's muscles do not wait for the exoskeleton's answer
+    /// either), so the loop's wait for the torque frame overlaps work it has to do anyway.
+    fn wearer_tick(&mut self, k: u64, t: f32, st: &BodyState) -> WearerTick {
+        let now = Tick {
+            tick: k,
+            t,
+            state: st,
+            body: &self.body,
+        };
+        // 5. Wearer.
+        self.schedule.strength(&now, self.wearer.strength_mut());
+        let (plan, trunk) = self
+            .motion
+            .plan(&self.kinematics, t, Some((st.pelvis, st.pitch)));
+        let ctx = MotorContext {
+            t,
+            kinematics: &self.kinematics,
+            carried_weight: self.carried,
+        };
+        let out = self.wearer.step(&ctx, &plan, st);
+        // 6. Stabiliser.
+        let mut stabiliser = self.stabiliser;
+        self.schedule.stabiliser(&now, &mut stabiliser);
+        let (force, pitch_torque) = stabiliser.force(&trunk, st, self.weight);
+        WearerTick {
+            out,
+            force,
+            pitch_torque,
+        }
+    }
+
+    /// Stages 4 and 7 of tick `k`: the actuator applies the controller's torque (and the
+    /// schedule's), the body steps under it and the wearer's `w`. Returns what really happened.
+    fn body_tick(
         &mut self,
         k: u64,
         t: f32,
         st: &BodyState,
         controller: [f32; JOINTS],
+        w: &WearerTick,
     ) -> TruthFrame {
         let now = Tick {
             tick: k,
@@ -262,35 +307,28 @@ impl World {
             };
         }
         self.schedule.actuator(&now, &mut actuator);
-        // 5. Wearer.
-        self.schedule.strength(&now, self.wearer.strength_mut());
-        let (plan, trunk) = self
-            .motion
-            .plan(&self.kinematics, t, Some((st.pelvis, st.pitch)));
-        let ctx = MotorContext {
-            t,
-            kinematics: &self.kinematics,
-            carried_weight: self.carried,
-        };
-        let out = self.wearer.step(&ctx, &plan, st);
-        // 6. Stabiliser.
-        let mut stabiliser = self.stabiliser;
-        self.schedule.stabiliser(&now, &mut stabiliser);
-        let (force, pitch_torque) = stabiliser.force(&trunk, st, self.weight);
         // 7. Physics.
         let mut loads = Loads {
             actuator,
-            pelvis_force: force,
-            pelvis_torque: pitch_torque,
+            pelvis_force: w.force,
+            pelvis_torque: w.pitch_torque,
             ..Loads::default()
         };
         for j in 0..WJ {
-            loads.joint[j] = out.muscle[j] + out.passive[j];
+            loads.joint[j] = w.out.muscle[j] + w.out.passive[j];
         }
         self.schedule.loads(&now, &mut loads);
         let exo_passive = self.sensors.exo_passive(st);
         self.body.step(&loads);
-        truth_frame(k, st, &out, &actuator, &exo_passive, force, pitch_torque)
+        truth_frame(
+            k,
+            st,
+            &w.out,
+            &actuator,
+            &exo_passive,
+            w.force,
+            w.pitch_torque,
+        )
     }
 }
 
@@ -342,7 +380,8 @@ impl Headless {
         let (k, t) = (self.k, self.k as f32 * DT);
         let _ = self.world.schedule.advance(k, t);
         let st = self.world.body.state();
-        let truth = self.world.physics_tick(k, t, &st, [0.0; JOINTS]);
+        let wearer = self.world.wearer_tick(k, t, &st);
+        let truth = self.world.body_tick(k, t, &st, [0.0; JOINTS], &wearer);
         self.k += 1;
         truth
     }
@@ -603,7 +642,15 @@ fn lockstep(
         } else {
             Instant::now() + opts.peer_timeout
         };
+        // 5.–6. Wearer and stabiliser, while the controller steps.
+        let wearer = w.wearer_tick(k, t, &st);
         let mut answer = link.receive(k, last_sent, &earlier, deadline)?;
+        let now = Tick {
+            tick: k,
+            t,
+            state: &st,
+            body: &w.body,
+        };
         w.schedule.incoming(&now, &mut answer.torque);
         summary.late_frames += answer.late;
         events.append(&mut answer.events);
@@ -623,13 +670,13 @@ fn lockstep(
                 reason: "no torque frame by the tick's deadline".into(),
             });
         }
-        // 4.–7. Actuator (the drive), wearer, stabiliser, physics.
+        // 4. and 7. Actuator (the drive), physics.
         let controller = if applies {
             drive.command(answer.torque.as_ref(), &config.safety, summary)
         } else {
             [0.0; JOINTS]
         };
-        let truth = w.physics_tick(k, t, &st, controller);
+        let truth = w.body_tick(k, t, &st, controller, &wearer);
         last_actuator = truth.applied_torque;
         // 8. Log.
         if fill_disk {

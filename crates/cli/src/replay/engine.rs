@@ -179,11 +179,17 @@ fn change(driver: &mut TickDriver, c: &ParameterChange) -> ChangeOutcome {
     }
 }
 
+/// The channels a replay reads: the others are not decoded.
+const REPLAYED: exo_log::Channels = exo_log::Channels::SENSOR
+    .union(exo_log::Channels::TORQUE)
+    .union(exo_log::Channels::INPUTS)
+    .union(exo_log::Channels::EVENTS);
+
 /// Reads what a replay needs of a log, streaming: metadata, `/sensor`, `/input`, `/torque`
 /// (the other channels, most of a log's bytes, are not kept).
 pub fn read(path: &std::path::Path) -> Result<LogContents, exo_log::LogError> {
     let mut log = LogContents::default();
-    let summary = exo_log::stream(path, &mut |m| match m {
+    let summary = exo_log::stream(path, REPLAYED, &mut |m| match m {
         exo_log::Message::Sensor(f) => log.sensors.push(f),
         exo_log::Message::Torque(f) => log.torques.push(f),
         exo_log::Message::Input(i) => log.inputs.push(i),

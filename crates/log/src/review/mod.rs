@@ -14,7 +14,7 @@ mod report;
 pub use compare::{ActivationDelta, Comparison, Delta, Differences, compare};
 
 use crate::error::LogError;
-use crate::reader::{LogContents, Message, StreamSummary};
+use crate::reader::{Channels, LogContents, Message, StreamSummary};
 use crate::writer::ChannelCounts;
 use exo_frames::{Joint, Phase};
 use metrics::{OmegaSummary, Swing};
@@ -211,20 +211,39 @@ struct InMemory<'a>(&'a LogContents);
 impl Passes for InMemory<'_> {
     type Error = std::convert::Infallible;
 
-    fn pass(&mut self, sink: &mut dyn FnMut(&Message)) -> Result<StreamSummary, Self::Error> {
+    fn pass(
+        &mut self,
+        channels: Channels,
+        sink: &mut dyn FnMut(&Message),
+    ) -> Result<StreamSummary, Self::Error> {
         let log = self.0;
+        let wants = |c: Channels| channels.contains(c);
         // Channel by channel: every pass is indifferent to how channels interleave.
-        log.sensors.iter().for_each(|f| sink(&Message::Sensor(*f)));
-        log.torques.iter().for_each(|f| sink(&Message::Torque(*f)));
-        log.diagnostics
-            .iter()
-            .for_each(|f| sink(&Message::Diagnostics(*f)));
-        log.truths.iter().for_each(|f| sink(&Message::Truth(*f)));
-        log.events
-            .iter()
-            .for_each(|e| sink(&Message::Event(e.clone())));
-        log.inputs.iter().for_each(|i| sink(&Message::Input(*i)));
-        if let Some(u) = &log.robot_description {
+        if wants(Channels::SENSOR) {
+            log.sensors.iter().for_each(|f| sink(&Message::Sensor(*f)));
+        }
+        if wants(Channels::TORQUE) {
+            log.torques.iter().for_each(|f| sink(&Message::Torque(*f)));
+        }
+        if wants(Channels::DIAGNOSTICS) {
+            log.diagnostics
+                .iter()
+                .for_each(|f| sink(&Message::Diagnostics(*f)));
+        }
+        if wants(Channels::TRUTH) {
+            log.truths.iter().for_each(|f| sink(&Message::Truth(*f)));
+        }
+        if wants(Channels::EVENTS) {
+            log.events
+                .iter()
+                .for_each(|e| sink(&Message::Event(e.clone())));
+        }
+        if wants(Channels::INPUTS) {
+            log.inputs.iter().for_each(|i| sink(&Message::Input(*i)));
+        }
+        if let Some(u) = &log.robot_description
+            && wants(Channels::ROBOT_DESCRIPTION)
+        {
             sink(&Message::RobotDescription(u.clone()));
         }
         Ok(StreamSummary {
@@ -243,15 +262,19 @@ struct OnDisk<'a>(&'a Path);
 impl Passes for OnDisk<'_> {
     type Error = LogError;
 
-    fn pass(&mut self, sink: &mut dyn FnMut(&Message)) -> Result<StreamSummary, LogError> {
-        crate::stream(self.0, &mut |m| sink(&m))
+    fn pass(
+        &mut self,
+        channels: Channels,
+        sink: &mut dyn FnMut(&Message),
+    ) -> Result<StreamSummary, LogError> {
+        crate::stream(self.0, channels, &mut |m| sink(&m))
     }
 }
 
 fn review_passes<P: Passes>(log: &mut P) -> Result<Review, P::Error> {
     let mut notes = Vec::new();
     let mut census = Census::default();
-    let summary = log.pass(&mut |m| census.take(m))?;
+    let summary = log.pass(Channels::ALL, &mut |m| census.take(m))?;
     let first_tick = census.first_tick();
     let last_tick = census.last_tick();
     let ticks = match (first_tick, last_tick) {
@@ -269,12 +292,12 @@ fn review_passes<P: Passes>(log: &mut P) -> Result<Review, P::Error> {
     }
     let mut series = SeriesPass::new(plan);
     if plan.len > 0 {
-        log.pass(&mut |m| series.take(m))?;
+        log.pass(plan.series_channels(), &mut |m| series.take(m))?;
     }
     series.notes(&mut notes);
     let mut swing = series.swing_pass();
     if swing.needed() {
-        log.pass(&mut |m| swing.take(m))?;
+        log.pass(plan.swing_channels(), &mut |m| swing.take(m))?;
     }
 
     let effort = series.effort();

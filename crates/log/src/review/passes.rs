@@ -17,7 +17,7 @@ use super::{
 };
 use crate::derive_events;
 use crate::event::Event;
-use crate::reader::{Message, StreamSummary};
+use crate::reader::{Channels, Message, StreamSummary};
 use crate::writer::ChannelCounts;
 use exo_frames::{JOINTS, LEGS, Leg, TorqueFrame};
 use std::collections::{BTreeMap, VecDeque};
@@ -26,8 +26,13 @@ use std::collections::{BTreeMap, VecDeque};
 pub(crate) trait Passes {
     /// What can go wrong reading it.
     type Error;
-    /// Hands every readable message to `sink`, in file order, and says what else was found.
-    fn pass(&mut self, sink: &mut dyn FnMut(&Message)) -> Result<StreamSummary, Self::Error>;
+    /// Hands every readable message of `channels` to `sink`, in file order, and says what else
+    /// was found.
+    fn pass(
+        &mut self,
+        channels: Channels,
+        sink: &mut dyn FnMut(&Message),
+    ) -> Result<StreamSummary, Self::Error>;
 }
 
 /// The ticks seen on one channel, as inclusive spans `start → end` (in any order of arrival).
@@ -336,6 +341,15 @@ pub(crate) enum Channel {
 }
 
 impl Channel {
+    /// The reader's channel of this series.
+    fn read(self) -> Channels {
+        match self {
+            Channel::Truth => Channels::TRUTH,
+            Channel::Sensor => Channels::SENSOR,
+            Channel::Diagnostics => Channels::DIAGNOSTICS,
+        }
+    }
+
     fn name(self) -> String {
         match self {
             Channel::Truth => "truth",
@@ -368,6 +382,27 @@ impl Plan {
             velocity: self.velocity.map(Channel::name),
             muscle_torque: self.muscle.then(|| Channel::Truth.name()),
         }
+    }
+
+    /// The channels pass 2 reads: the series' sources, the truth for the muscle torque and
+    /// the torque frames for the phases the activation levels are split by.
+    pub(crate) fn series_channels(&self) -> Channels {
+        let mut c = Channels::NONE;
+        for ch in [self.angle, self.velocity].into_iter().flatten() {
+            c |= ch.read();
+        }
+        if self.muscle {
+            c |= Channels::TRUTH;
+            if self.phases {
+                c |= Channels::TORQUE;
+            }
+        }
+        c
+    }
+
+    /// The channel pass 3 reads: the angle series' source.
+    pub(crate) fn swing_channels(&self) -> Channels {
+        self.angle.map_or(Channels::NONE, Channel::read)
     }
 
     pub(crate) fn has_angle(&self) -> bool {
