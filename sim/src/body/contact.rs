@@ -133,11 +133,6 @@ impl ContactMaterial {
         bristle_damping: 300.0,
     };
 
-    /// The compression under a static normal force `force` N, m (`(F / k)^(2/3)`).
-    pub fn compression(&self, force: f32) -> f32 {
-        (force.max(0.0) / self.stiffness).powf(2.0 / 3.0)
-    }
-
     /// Buttocks and thighs on a firm seat: 300 N compresses it by ≈ 13 mm.
     pub const SEAT: ContactMaterial = ContactMaterial {
         stiffness: 200_000.0,
@@ -146,6 +141,11 @@ impl ContactMaterial {
         bristle_stiffness: 20_000.0,
         bristle_damping: 400.0,
     };
+
+    /// The compression under a static normal force `force` N, m (`(F / k)^(2/3)`).
+    pub fn compression(&self, force: f32) -> f32 {
+        (force.max(0.0) / self.stiffness).powf(2.0 / 3.0)
+    }
 }
 
 /// The tangential spring's state of one site: where it is anchored while it sticks.

@@ -5,9 +5,10 @@
 pub mod motion;
 pub mod subject;
 
+use crate::body::contact::ContactMaterial;
 use crate::body::kinematics::Kinematics;
 use crate::body::urdf::Robot;
-use crate::body::{ANKLE, Block, BodySpec, ExoMount, Terrain, URDF, WJ};
+use crate::body::{ANKLE, Block, BodySpec, ExoMount, G, Terrain, URDF, WJ};
 use crate::run::schedule::{BenchDrive, HoldFoot, Timed};
 use crate::run::stabiliser::Stabiliser;
 use crate::wearer::WearerSpec;
@@ -443,8 +444,8 @@ fn walk_support(k: &Kinematics, _: &ScenarioOptions) -> Scenario {
         heel_ahead: 0.12,
         start: 2.0,
         // The feet carry what the frame does not.
-        sole_compression: crate::body::contact::ContactMaterial::FOOT
-            .compression((1.0 - frame_share) * k.total_mass() * crate::body::G),
+        sole_compression: ContactMaterial::FOOT
+            .compression((1.0 - frame_share) * k.total_mass() * G),
         ..Walk::normal(k)
     };
     let mut s = base("walk-support", Task::WalkSupport, k, Motion::Walk(w), 20.0);

@@ -117,6 +117,12 @@ impl Walk {
         }
     }
 
+    /// How deep a sole carrying `load` of the carried weight (0–1) is planned into the floor,
+    /// m: the pad's compression goes as the load to the power 2/3 (Hunt–Crossley).
+    fn sole_depth(&self, load: f32) -> f32 {
+        self.sole_compression * load.powf(2.0 / 3.0)
+    }
+
     fn pelvis_x(&self, t: f32) -> f32 {
         self.speed * (t - self.start)
     }
@@ -174,7 +180,7 @@ impl Walk {
             } else {
                 1.0
             };
-            let depth = self.sole_compression * load.powf(2.0 / 3.0);
+            let depth = self.sole_depth(load);
             let foot = self.stance_foot(k, self.heel_x(strike), p, depth);
             let cop = d.heel[0] + (d.toe[0] - d.heel[0]) * smooth(p, 0.0, self.stance - ds);
             (foot, load, cop)
@@ -642,7 +648,7 @@ mod tests {
                     (pose.heel[1] - k.dims.heel_radius).min(pose.toe[1] - k.dims.toe_radius);
                 if plan.load[leg] > 0.0 {
                     // In the floor by the pad's compression under the planned load.
-                    let depth = w.sole_compression * plan.load[leg].powf(2.0 / 3.0);
+                    let depth = w.sole_depth(plan.load[leg]);
                     assert!(
                         (lowest + depth).abs() < 2e-3,
                         "t {t} leg {leg}: sole at {lowest}, planned {}",
