@@ -1,7 +1,7 @@
-//! The unassisted walk (the default 0.9 m/s walk) against normative gait (docs/validation.md):
-//! every figure of `exo review --normative` is printed; each one that meets its band is
-//! pinned to it. The others are reported in docs/simulator.md with their causes, not pinned
-//! (issue 10: a figure outside its band is never widened to pass).
+//! The unassisted walk (the default 0.9 m/s walk) and sit-to-stand against normative figures
+//! (docs/validation.md): every figure of `exo review --normative` is printed; each one that
+//! meets its band is pinned to it. The others are reported in docs/simulator.md with their
+//! causes, not pinned (issue 10: a figure outside its band is never widened to pass).
 
 use exo_tests::run;
 
@@ -41,4 +41,25 @@ fn the_unassisted_walk_against_normative_gait() {
     // heel pad's measured hysteresis).
     let losses = f.get("contact_losses").and_then(|fig| fig.value);
     assert_eq!(losses, Some(0.0), "brief losses of contact per stance");
+}
+
+#[test]
+fn the_unassisted_sit_to_stand_against_normative_figures() {
+    let sts = run(CONTROLLER, "gait-sts", "sit-to-stand", false, 6.0, 0);
+    sts.result.as_ref().expect("the rise runs");
+    let f = exo_log::normative::figures(&sts.log, Some(1.5)).expect("figures");
+    println!("{f}");
+    // Inside their bands since the wearer draws its feet back before rising and its pelvis
+    // follows its legs (measured 2026-12-24: 0.984 N m/kg, 3.7 % BW; with vertical shanks the
+    // knee's peak was 0.475 and the hips did the work).
+    for key in ["knee.extensor_peak", "stabiliser.mean_force"] {
+        let fig = f.get(key).expect("figure");
+        assert_eq!(
+            fig.within(),
+            Some(true),
+            "{key} = {:?} left its band {:?}",
+            fig.value,
+            fig.band
+        );
+    }
 }

@@ -15,7 +15,9 @@ use crate::wearer::WearerSpec;
 use anyhow::{Result, anyhow};
 use exo_control::Config;
 use exo_frames::{Leg, Task};
-use motion::{KneeMotion, LANDING, Motion, STAIR_START, Seated, SitToStand, Stairs, Walk};
+use motion::{
+    KneeMotion, LANDING, Motion, SEATED_SHANK_LEAN, STAIR_START, Seated, SitToStand, Stairs, Walk,
+};
 pub use motion::{StairSpec, TrunkReference};
 use std::f32::consts::FRAC_PI_2;
 
@@ -357,24 +359,27 @@ fn walk(k: &Kinematics, o: &ScenarioOptions) -> Scenario {
 }
 
 fn chair(k: &Kinematics) -> (f32, Block) {
-    // Thighs horizontal, shanks vertical, feet flat on the floor.
-    let hip = k.dims.shank + k.dims.ankle_height + 0.004;
+    // Thighs horizontal, shanks leaning forward, feet flat on the floor.
+    let shank_lean = SEATED_SHANK_LEAN;
+    let d = &k.dims;
+    let hip = d.shank * shank_lean.cos() + d.ankle_height + 0.004;
     let top = hip - 0.052;
+    // The seat is a solid block: its front edge stays 3 cm behind the heels, as a chair's
+    // front leaves room for feet drawn back under it.
+    let heel = d.thigh - d.shank * shank_lean.sin() + d.heel[0] - d.heel_radius;
+    let (back, front) = (-0.32, (heel - 0.03).min(0.28));
     (
         hip,
         Block {
-            center: [-0.02, top * 0.5],
-            half: [0.3, top * 0.5],
+            center: [0.5 * (back + front), top * 0.5],
+            half: [0.5 * (front - back), top * 0.5],
         },
     )
 }
 
 fn sit_to_stand_like(name: &str, k: &Kinematics, sit_back: bool, duration: f32) -> Scenario {
     let (hip, seat) = chair(k);
-    let motion = Motion::SitToStand(SitToStand {
-        seated_z: hip,
-        sit_back,
-    });
+    let motion = Motion::SitToStand(SitToStand::new(k, hip, sit_back));
     let mut s = base(name, Task::StandUp, k, motion, duration);
     s.body.terrain.blocks.push(seat);
     s

@@ -297,9 +297,39 @@ pub struct SitToStand {
     pub seated_z: f32,
     /// Abort the rise halfway and sit back.
     pub sit_back: bool,
+    /// How far the shanks lean forward from vertical while seated, rad: the feet drawn back
+    /// under the knees; they come upright as the wearer rises.
+    pub shank_lean: f32,
+    /// The standing body's forward lean about the ankles, rad, which puts its centre of mass
+    /// over the planned centre of pressure.
+    pub stand_lean: f32,
 }
 
+/// Where a standing wearer's centre of pressure is planned, m ahead of the ankle: in quiet
+/// standing the centre of mass and pressure lie ≈ 5 cm ahead of the ankles (Winter 1995,
+/// *Gait & Posture* 3:193).
+const STANDING_COP: f32 = 0.05;
+
+/// How far a seated wearer's shanks lean forward before rising, rad (17°): people draw their
+/// feet back under the chair, and the ankle is dorsiflexed ≈ 15–20° at seat-off, which puts the
+/// knee ahead of the feet and gives the knee extensors their share of the rise (with vertical
+/// shanks the knee extensor peak was 0.47 N m/kg, against 0.8–1.3 in people, and the hips did
+/// the work).
+pub const SEATED_SHANK_LEAN: f32 = 0.3;
+
 impl SitToStand {
+    /// The rise from a chair whose seat puts the hips at `seated_z` (see
+    /// [`SEATED_SHANK_LEAN`]), ending in quiet standing leant forward so that the centre of
+    /// mass is over [`STANDING_COP`].
+    pub fn new(k: &Kinematics, seated_z: f32, sit_back: bool) -> Self {
+        Self {
+            seated_z,
+            sit_back,
+            shank_lean: SEATED_SHANK_LEAN,
+            stand_lean: STANDING_COP / k.dims.standing_hip_height(),
+        }
+    }
+
     /// Rise progress 0 (seated) to 1 (standing) at time `t`.
     fn rise(&self, t: f32) -> f32 {
         if self.sit_back {
@@ -311,8 +341,8 @@ impl SitToStand {
         }
     }
 
-    /// The plan at `t`.
-    pub fn plan(&self, k: &Kinematics, t: f32) -> (Plan, TrunkReference) {
+    /// The trunk pitch and the hip, knee and ankle angles at `t` (both legs alike).
+    fn posture(&self, k: &Kinematics, t: f32) -> [f32; 4] {
         let lean = smooth(t, 0.8, 1.6);
         let rise = self.rise(t);
         let settle = if self.sit_back {
@@ -320,9 +350,22 @@ impl SitToStand {
         } else {
             1.0 - rise
         };
-        let pitch = 0.55 * lean * settle;
-        let knee = FRAC_PI_2 * (1.0 - rise);
-        let hip = knee + pitch;
+        let body = self.stand_lean * rise;
+        let pitch = 0.55 * lean * settle + body;
+        // Segment rotations (positive: leaning forward): the thigh from horizontal to the
+        // body's lean, the shank from its seated lean to the body's.
+        let thigh = -FRAC_PI_2 * (1.0 - rise) + body;
+        let shank = self.shank_lean * (1.0 - rise) + body;
+        let hip = pitch - thigh;
+        let knee = shank - thigh;
+        [pitch, hip, knee, k.ankle_for(pitch, hip, knee, 0.0)]
+    }
+
+    /// The plan at `t`.
+    pub fn plan(&self, k: &Kinematics, t: f32) -> (Plan, TrunkReference) {
+        let lean = smooth(t, 0.8, 1.6);
+        let rise = self.rise(t);
+        let [pitch, hip, knee, ankle] = self.posture(k, t);
         let mut plan = Plan::default();
         // On the seat the feet carry the legs and a little; at seat-off (a fifth of the rise)
         // they carry everything.
@@ -330,21 +373,22 @@ impl SitToStand {
         for leg in 0..LEGS {
             plan.angle[2 * leg] = hip;
             plan.angle[2 * leg + 1] = knee;
-            plan.angle[ANKLE[leg]] = k.ankle_for(pitch, hip, knee, 0.0);
+            plan.angle[ANKLE[leg]] = ankle;
             plan.load[leg] = 0.5 * feet;
-            plan.cop[leg] = 0.05;
+            plan.cop[leg] = STANDING_COP;
         }
-        // The pelvis moves from above the seat to above the feet (under the knees when seated,
-        // a thigh's length ahead), the centre of mass over the middle of the feet.
-        let x_end = k.dims.thigh + 0.03;
-        let x = x_end * smooth(t, 0.9, 2.6) * if self.sit_back { settle } else { 1.0 };
-        let z = self.seated_z + (k.dims.standing_hip_height() - self.seated_z) * rise;
+        // The pelvis is where these angles put it over the feet, which stay where they were
+        // set when seated (pelvis at `(0, seated_z)`): the stabiliser's reference agrees with
+        // the legs', so it never pulls the pelvis off the path the legs take.
+        let [p0, h0, k0, a0] = self.posture(k, 0.0);
+        let foot = k.leg([0.0, self.seated_z], p0, h0, k0, a0).ankle;
+        let from_pelvis = k.leg([0.0, 0.0], pitch, hip, knee, ankle).ankle;
         (
             plan,
             TrunkReference {
-                x,
+                x: foot[0] - from_pelvis[0],
                 vx: 0.0,
-                z,
+                z: foot[1] - from_pelvis[1],
                 pitch,
             },
         )
