@@ -250,9 +250,10 @@ fn with_summary(mut out: LogContents, s: StreamSummary) -> LogContents {
 
 /// Reads a log file record by record, handing each decoded message of `channels` to `sink` in
 /// file order, and returns the metadata and what could not be read (damage is found in every
-/// channel, decoded or not; an undecodable message only on a channel that is decoded). Memory stays flat with the file's
-/// length: one chunk (≈ 1 MiB) is held at a time. The magic is checked before anything else,
-/// so a file that is not MCAP (`/dev/zero`, a text file) is refused after 8 bytes.
+/// channel, decoded or not; an undecodable message only on a channel that is decoded). Memory
+/// stays flat with the file's length: one chunk (≈ 1 MiB) is held at a time. The magic is
+/// checked before anything else, so a file that is not MCAP (`/dev/zero`, a text file) is
+/// refused after 8 bytes.
 pub fn stream(
     path: &Path,
     channels: Channels,
