@@ -3,9 +3,24 @@
 //! meets its band is pinned to it. The others are reported in docs/simulator.md with their
 //! causes, not pinned (issue 10: a figure outside its band is never widened to pass).
 
+use exo_log::normative::Normative;
 use exo_tests::run;
 
 const CONTROLLER: &str = env!("CARGO_BIN_EXE_exo-tests-controller");
+
+/// Each of `keys` is a figure of `f` inside its normative band.
+fn assert_within_bands(f: &Normative, keys: &[&str]) {
+    for key in keys {
+        let fig = f.get(key).expect("figure");
+        assert_eq!(
+            fig.within(),
+            Some(true),
+            "{key} = {:?} left its band {:?}",
+            fig.value,
+            fig.band
+        );
+    }
+}
 
 #[test]
 fn the_unassisted_walk_against_normative_gait() {
@@ -20,22 +35,16 @@ fn the_unassisted_walk_against_normative_gait() {
     );
     // The figures inside their bands today (measured 2026-12-24: 0.896, 0.297 and 1.35 N m/kg,
     // 109 steps/min, 4.3 % BW).
-    for key in [
-        "hip.flexor_peak",
-        "knee.mean_abs_moment",
-        "ankle.plantarflexor_peak",
-        "cadence",
-        "stabiliser.mean_force",
-    ] {
-        let fig = f.get(key).expect("figure");
-        assert_eq!(
-            fig.within(),
-            Some(true),
-            "{key} = {:?} left its band {:?}",
-            fig.value,
-            fig.band
-        );
-    }
+    assert_within_bands(
+        &f,
+        &[
+            "hip.flexor_peak",
+            "knee.mean_abs_moment",
+            "ankle.plantarflexor_peak",
+            "cadence",
+            "stabiliser.mean_force",
+        ],
+    );
     // A person's foot does not chatter: no brief loss of contact in any stance (the explicit
     // forefoot contact did, about ten times per push-off, before its dissipation was set to the
     // heel pad's measured hysteresis).
@@ -52,14 +61,5 @@ fn the_unassisted_sit_to_stand_against_normative_figures() {
     // Inside their bands since the wearer draws its feet back before rising and its pelvis
     // follows its legs (measured 2026-12-24: 0.984 N m/kg, 3.7 % BW; with vertical shanks the
     // knee's peak was 0.475 and the hips did the work).
-    for key in ["knee.extensor_peak", "stabiliser.mean_force"] {
-        let fig = f.get(key).expect("figure");
-        assert_eq!(
-            fig.within(),
-            Some(true),
-            "{key} = {:?} left its band {:?}",
-            fig.value,
-            fig.band
-        );
-    }
+    assert_within_bands(&f, &["knee.extensor_peak", "stabiliser.mean_force"]);
 }
