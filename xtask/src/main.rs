@@ -3,12 +3,13 @@
 //! - `cargo xtask fw build [--board qemu|stm32|all]`: builds the images (release), and writes
 //!   ELF, `.bin` and `.hex` to `target/fw/<board>/`.
 //! - `cargo xtask fw clippy`: clippy `-D warnings` on the firmware, for both boards.
-//! - `cargo xtask fw size`: flash, static RAM and maximum stack of both images; exits non-zero
+//! - `cargo xtask fw size`: flash and static RAM of the three images; exits non-zero
 //!   when a budget is exceeded.
 //! - `cargo xtask qemu`: the QEMU proof: a replay script of walking, standing up, stairs,
 //!   safety-envelope faults, compensation and injected overruns runs on the QEMU image and on
 //!   the host build of exo-control; every torque and diagnostics frame must match bit for bit.
-//!   Also reports the instruction count of `step` per tick and task.
+//!   Also reports the instruction count of `step` per tick and task, and checks the stack
+//!   budgets on the same run.
 //! - `cargo xtask pil [SCENARIO] [--duration S] [--seed N]`: processor-in-the-loop: the same
 //!   simulated run (default 10 s of walking) with the host controller process and with the
 //!   image under QEMU must give bit-identical torque and diagnostics frames.

@@ -272,6 +272,7 @@ pub fn prove(profile: Option<&Path>) -> Result<()> {
     table.push_str(&cost::jitter_line(&on_time, per_count));
     print!("{table}");
     std::fs::write(out.join("cost.txt"), &table)?;
+    crate::size::check_stack(&run)?;
     if let Some(all) = stats.last() {
         cost::check_budget(all)?;
         println!(

@@ -1,4 +1,10 @@
-//! `cargo xtask fw size`: flash, static RAM and stack of both images, against the budgets.
+//! `cargo xtask fw size`: flash and static RAM of the three images, against the budgets; and
+//! the stack budgets, which `cargo xtask qemu` checks on its own run of the image.
+//!
+//! Flash and static RAM are read from the ELF. The stack is measured by running the image (stack
+//! painting), and the proof's run is that very image over that very script, so the stack is
+//! checked there: a second full run of the script under QEMU only to read two numbers took
+//! almost six minutes of CI on a 2-core machine.
 
 use crate::firmware::{self, Board};
 use crate::{image, paths, proof_script, qemu};
@@ -24,7 +30,38 @@ pub const STACK_BUDGET: u64 = 16 * 1024;
 /// Stack budget of the boot (issue 12: ≤ 4 KiB; the profile is a constant, not decoded), bytes.
 pub const BOOT_STACK_BUDGET: u64 = 4 * 1024;
 
-/// Builds both images, measures, prints the report; an error if a budget is exceeded.
+/// Prints figures against their budgets and remembers which are over.
+#[derive(Default)]
+struct Report {
+    over: Vec<String>,
+}
+
+impl Report {
+    fn check(&mut self, what: &str, value: u64, budget: u64) {
+        let kib = |b: u64| b as f64 / 1024.0;
+        let ok = value <= budget;
+        println!(
+            "  {what:<40} {value:>8} B {:>7.1} KiB   budget {:>6.1} KiB  {}",
+            kib(value),
+            kib(budget),
+            if ok { "ok" } else { "OVER" }
+        );
+        if !ok {
+            self.over.push(what.to_owned());
+        }
+    }
+
+    /// An error naming every figure over its budget.
+    fn finish(self) -> Result<()> {
+        if !self.over.is_empty() {
+            bail!("over budget: {}", self.over.join(", "));
+        }
+        Ok(())
+    }
+}
+
+/// Builds the three images, measures flash and static RAM, prints the report; an error if a
+/// budget is exceeded.
 pub fn run(profile: Option<&Path>) -> Result<()> {
     let stm32 = firmware::build_board(Board::Stm32, profile)?;
     let stm32_sizes = image::sizes(&std::fs::read(&stm32.elf)?)?;
@@ -38,29 +75,13 @@ pub fn run(profile: Option<&Path>) -> Result<()> {
     let qemu_sizes = image::sizes(&std::fs::read(&qemu_img.elf)?)?;
     let replay =
         std::fs::metadata(&files.replay)?.len() + std::fs::metadata(&files.injections)?.len();
-    let run = qemu::run_image(&qemu_img.elf, &out.join("size-run"))?;
-    let stack = u64::from(run.stack_bytes);
-    let boot_stack = u64::from(run.boot_stack_bytes);
 
-    let kib = |b: u64| b as f64 / 1024.0;
-    let mut over = Vec::new();
-    let mut check = |what: String, value: u64, budget: u64| {
-        let ok = value <= budget;
-        println!(
-            "  {what:<40} {value:>8} B {:>7.1} KiB   budget {:>6.1} KiB  {}",
-            kib(value),
-            kib(budget),
-            if ok { "ok" } else { "OVER" }
-        );
-        if !ok {
-            over.push(what);
-        }
-    };
+    let mut report = Report::default();
     println!("firmware size report");
     println!("stm32 (STM32F407, profile {}):", stm32.profile.display());
-    check("flash".into(), stm32_sizes.flash, STM32_FLASH_BUDGET);
-    check(
-        "static RAM (.data+.bss+.uninit)".into(),
+    report.check("flash", stm32_sizes.flash, STM32_FLASH_BUDGET);
+    report.check(
+        "static RAM (.data+.bss+.uninit)",
         stm32_sizes.static_ram,
         STATIC_RAM_BUDGET,
     );
@@ -68,20 +89,20 @@ pub fn run(profile: Option<&Path>) -> Result<()> {
         "stm32-usb (STM32F407 with USB CDC telemetry, profile {}):",
         usb.profile.display()
     );
-    check("flash".into(), usb_sizes.flash, FLASH_BUDGET);
+    report.check("flash", usb_sizes.flash, FLASH_BUDGET);
     println!(
         "  {:<40} {:>8} B (the USB stack, the link and its queues)",
         "USB telemetry adds to flash",
         usb_sizes.flash.saturating_sub(stm32_sizes.flash)
     );
-    check(
-        "static RAM (.data+.bss+.uninit)".into(),
+    report.check(
+        "static RAM (.data+.bss+.uninit)",
         usb_sizes.static_ram,
         STATIC_RAM_BUDGET,
     );
     println!("qemu (mps2-an386, profile {}):", qemu_img.profile.display());
-    check(
-        format!("flash without the {replay} B replay"),
+    report.check(
+        &format!("flash without the {replay} B replay"),
         qemu_sizes.flash.saturating_sub(replay),
         QEMU_FLASH_BUDGET,
     );
@@ -89,23 +110,29 @@ pub fn run(profile: Option<&Path>) -> Result<()> {
         "  {:<40} {:>8} B",
         "flash with the replay", qemu_sizes.flash
     );
-    check(
-        "static RAM (.data+.bss+.uninit)".into(),
+    report.check(
+        "static RAM (.data+.bss+.uninit)",
         qemu_sizes.static_ram,
         STATIC_RAM_BUDGET,
     );
-    check(
-        "max stack running (painted, QEMU run)".into(),
-        stack,
+    println!("  (the stack is measured and checked by `cargo xtask qemu`, on the proof's run)");
+    report.finish()
+}
+
+/// Checks the stack high-water marks of a run of the QEMU image (stack painting) against the
+/// budgets; an error if one is exceeded.
+pub fn check_stack(run: &qemu::QemuRun) -> Result<()> {
+    let mut report = Report::default();
+    println!("stack of the QEMU image (painted, this run):");
+    report.check(
+        "max stack running",
+        u64::from(run.stack_bytes),
         STACK_BUDGET,
     );
-    check(
-        "max stack at boot (painted, QEMU run)".into(),
-        boot_stack,
+    report.check(
+        "max stack at boot",
+        u64::from(run.boot_stack_bytes),
         BOOT_STACK_BUDGET,
     );
-    if !over.is_empty() {
-        bail!("over budget: {}", over.join(", "));
-    }
-    Ok(())
+    report.finish()
 }
