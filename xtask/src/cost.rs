@@ -32,8 +32,9 @@ pub const MEDIAN_BUDGET: u64 = 3_680;
 /// inertia low-pass, 5,560 with the per-config constants, 5,680 on main at `c87b924`, 5,120
 /// without the latched monitor's replaced pass, 5,000 with the XOR change test, 4,920 with one
 /// dispatch on the sequence, 4,720 with the joints' compensation inlined, 4,600 with its values stored in the
-/// diagnostics directly, 4,800 with the monitor no longer latched in the proof, as above).
-pub const MAX_BUDGET: u64 = 4_840;
+/// diagnostics directly, 4,800 with the monitor no longer latched in the proof, as above, 4,760
+/// with the extension cap's shortcut past the band's edge).
+pub const MAX_BUDGET: u64 = 4_800;
 
 /// Instructions in the longer calibration loop minus the shorter one.
 const CALIBRATION_INSTRUCTIONS: u32 = 20_000;

@@ -209,7 +209,14 @@ impl Envelope {
             let limit = config.torque_limit[j];
             // The extension cap at this angle, where the joint is inside its band.
             let mut cap = None;
-            if !safe[j] {
+            // Beyond the band's edge (`angle − cap_from ≥ cap_half` with a positive half band)
+            // the fraction below is at least 1 and there is no cap: the usual case, decided
+            // by one subtraction and compare instead of a division and its clamp. Every angle
+            // it does not decide (inside the band, NaN, a zero band) takes the full
+            // computation, so the cap is the same bit for bit.
+            let beyond =
+                limits.cap_half[j] > 0.0 && angle[j] - limits.cap_from[j] >= limits.cap_half[j];
+            if !safe[j] && !beyond {
                 let hold = limits.hold[j];
                 // The cap is the holding limit over the first half of the band, then rises
                 // to the torque limit at the band's edge.
@@ -380,6 +387,51 @@ mod tests {
             reached_hold |= out.torque[1] == -hold;
         }
         assert!(reached_hold);
+    }
+
+    /// The shortcut past the band's edge decides exactly what the full computation decides:
+    /// for the angles a few thousand ulps either side of the edge, the capped torque is the
+    /// cap of `extension_fraction` (or none where that fraction is 1), bit for bit.
+    #[test]
+    fn the_cap_at_the_band_edge_is_the_full_computation() {
+        let mut c = SafetyConfig::default();
+        c.rate_limit = [1e6; JOINTS];
+        let limits = EnvelopeLimits::new(&c);
+        let (hold, limit) = (limits.hold[1], c.torque_limit[1]);
+        let edge = limits.cap_from[1] + limits.cap_half[1];
+        let mut a = edge;
+        for _ in 0..3000 {
+            a = a.next_down();
+        }
+        let (mut capped, mut free) = (0, 0);
+        for _ in 0..6000 {
+            let f = extension_fraction(-1.0, a, limits.cap_from[1], limits.cap_half[1]);
+            let expect = if f < 1.0 {
+                capped += 1;
+                -(hold + (limit - hold) * f)
+            } else {
+                free += 1;
+                -limit
+            };
+            let out = Envelope::default().apply(
+                &c,
+                &[0.0, -1e3, 0.0, 0.0],
+                &[0.5, a, 0.5, 0.5],
+                &[false; 4],
+            );
+            assert_eq!(out.torque[1].to_bits(), expect.to_bits(), "at {a} rad");
+            a = a.next_up();
+        }
+        assert!(capped > 0 && free > 0, "{capped} capped, {free} free");
+        // A zero band caps at full extension itself (the shortcut needs a positive band).
+        c.extension_band = [0.0; JOINTS];
+        let out = Envelope::default().apply(
+            &c,
+            &[0.0, -1e3, 0.0, 0.0],
+            &[0.5, 0.0, 0.5, 0.5],
+            &[false; 4],
+        );
+        assert_eq!(out.torque[1], -hold);
     }
 
     #[test]
