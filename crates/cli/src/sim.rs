@@ -485,6 +485,9 @@ fn summary_text(s: &Summary, opts: &Options, log: &Path) -> String {
         if !s.pacing.is_empty() {
             let _ = writeln!(t, "  pacing: {}", s.pacing.join(", "));
         }
+        if let Some(cpu) = &s.cpu {
+            let _ = writeln!(t, "  realtime: {}", cpu.describe());
+        }
     }
     if let Some(l) = &s.log {
         let _ = writeln!(

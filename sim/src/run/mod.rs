@@ -21,6 +21,7 @@
 //! detected within the peer timeout (a dead one at once, from its exit status), the log is
 //! finalised, and the run ends with an error.
 
+pub mod cpu_account;
 pub mod faults;
 pub mod link;
 pub mod pacing;
@@ -98,6 +99,9 @@ pub struct Summary {
     pub jitter_us: Option<[f64; 3]>,
     /// Realtime: how the pacing was set up (timer slack, pinning, scheduler), and fallbacks.
     pub pacing: Vec<String>,
+    /// Realtime: where the time of the late ticks went, and the run's steal and run-queue
+    /// waits.
+    pub cpu: Option<cpu_account::CpuAccount>,
     /// The log.
     pub log: Option<LogStats>,
     /// Torque frames the drive did not get in time (or got older than the one it applied):
@@ -531,6 +535,8 @@ struct Pacer {
     start: Instant,
     realtime: bool,
     jitter: Vec<f64>,
+    /// Realtime: the loop thread's and the controller's CPU accounts.
+    watch: Option<cpu_account::CpuWatch>,
 }
 
 impl Pacer {
@@ -540,8 +546,12 @@ impl Pacer {
             pacing::wait_until(deadline);
             let late = Instant::now().saturating_duration_since(deadline);
             self.jitter.push(late.as_secs_f64() * 1e6);
-            if late > Duration::from_micros(1000) {
+            let missed = late > Duration::from_micros(1000);
+            if missed {
                 summary.deadline_misses += 1;
+            }
+            if let Some(w) = self.watch.as_mut() {
+                w.tick(late, missed);
             }
         }
         deadline
@@ -574,6 +584,9 @@ fn lockstep(
         start: Instant::now(),
         realtime: opts.realtime,
         jitter: Vec::new(),
+        watch: opts
+            .realtime
+            .then(|| cpu_account::CpuWatch::start(link.pid())),
     };
     let mut last_actuator = [0.0f32; JOINTS];
     // Reused every tick: the loop allocates only when an event or a transport effect adds.
@@ -713,6 +726,7 @@ fn lockstep(
     } else {
         0.0
     };
+    summary.cpu = pacer.watch.take().map(cpu_account::CpuWatch::finish);
     if !pacer.jitter.is_empty() {
         let j = &mut pacer.jitter;
         j.sort_by(|a, b| a.total_cmp(b));

@@ -1,0 +1,295 @@
+//! Where the time went when a real-time tick started late (`--realtime`), from what Linux
+//! accounts: a thread's CPU time and its wait on the run queue (`/proc/…/schedstat`, nanoseconds),
+//! and the CPU time the hypervisor took from the virtual machine (`steal` in `/proc/stat`).
+//!
+//! A tick that starts more than a period late (a deadline miss) had its interval since the
+//! previous tick's start taken by one of three things:
+//!
+//! - **its own work**: the loop thread ran for most of the lateness (the previous tick's step
+//!   ran long);
+//! - **the guest's scheduler**: the thread was runnable but waited on the run queue (another
+//!   thread of this machine had the CPU);
+//! - **neither**: the thread neither ran nor waited in the guest's view, so its virtual CPU was
+//!   not running at all: the host took it (steal; with `CONFIG_PARAVIRT_TIME_ACCOUNTING`, as
+//!   on KVM guests, stolen time is charged to no task).
+//!
+//! Each miss is given the first cause that accounts for at least half its lateness, else
+//! "neither". Only Linux has these files; elsewhere the accounts are empty and say so.
+
+use std::fs::File;
+use std::io::{Read, Seek, SeekFrom};
+use std::time::Duration;
+
+/// One reading of a thread's scheduler statistics.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SchedStat {
+    /// CPU time the thread has run, ns.
+    pub ran_ns: u64,
+    /// Time it has waited on a run queue while runnable, ns.
+    pub queued_ns: u64,
+}
+
+/// Parses a `schedstat` line: `ran_ns queued_ns timeslices`.
+pub fn parse_schedstat(text: &str) -> Option<SchedStat> {
+    let mut f = text.split_whitespace().map(str::parse::<u64>);
+    Some(SchedStat {
+        ran_ns: f.next()?.ok()?,
+        queued_ns: f.next()?.ok()?,
+    })
+}
+
+/// The machine's total steal time from `/proc/stat`'s first line (`cpu user nice system idle
+/// iowait irq softirq steal …`, in `user_hz` units), ns.
+pub fn parse_steal(stat: &str, user_hz: u64) -> Option<u64> {
+    let line = stat.lines().next()?;
+    let mut f = line.split_whitespace();
+    if f.next()? != "cpu" || user_hz == 0 {
+        return None;
+    }
+    let steal: u64 = f.nth(7)?.parse().ok()?;
+    Some(steal.saturating_mul(1_000_000_000 / user_hz))
+}
+
+/// The machine's total steal time now, ns (`None` where `/proc/stat` has none).
+pub fn steal_ns() -> Option<u64> {
+    // SAFETY: sysconf only reads a configuration value.
+    let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+    parse_steal(
+        &std::fs::read_to_string("/proc/stat").ok()?,
+        u64::try_from(hz).ok()?,
+    )
+}
+
+/// A thread's `schedstat` file, kept open and read again from its start each time.
+#[derive(Debug)]
+pub struct ThreadClock {
+    file: File,
+    text: String,
+}
+
+impl ThreadClock {
+    /// The calling thread's.
+    pub fn this_thread() -> Option<Self> {
+        Self::open("/proc/thread-self/schedstat")
+    }
+
+    /// The main thread of process `pid` (the controller process steps on its main thread).
+    pub fn process(pid: u32) -> Option<Self> {
+        Self::open(&format!("/proc/{pid}/task/{pid}/schedstat"))
+    }
+
+    fn open(path: &str) -> Option<Self> {
+        let mut c = Self {
+            file: File::open(path).ok()?,
+            text: String::with_capacity(64),
+        };
+        c.read().map(|_| c)
+    }
+
+    /// The statistics now (`None` if the file cannot be read, e.g. the process has ended).
+    pub fn read(&mut self) -> Option<SchedStat> {
+        self.text.clear();
+        self.file.seek(SeekFrom::Start(0)).ok()?;
+        self.file.read_to_string(&mut self.text).ok()?;
+        parse_schedstat(&self.text)
+    }
+}
+
+/// What took a late tick's time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cause {
+    /// The thread itself ran.
+    OwnWork,
+    /// The thread waited on the guest's run queue.
+    GuestScheduler,
+    /// Neither: the virtual CPU was not running (the host's steal).
+    Neither,
+}
+
+/// The cause of a tick that started `late` after its deadline, from the thread's statistics at
+/// the previous tick's start (`before`) and at this one's (`after`).
+pub fn cause(late: Duration, before: SchedStat, after: SchedStat) -> Cause {
+    let half = late.as_nanos() as u64 / 2;
+    if after.ran_ns.saturating_sub(before.ran_ns) >= half {
+        Cause::OwnWork
+    } else if after.queued_ns.saturating_sub(before.queued_ns) >= half {
+        Cause::GuestScheduler
+    } else {
+        Cause::Neither
+    }
+}
+
+/// Deadline misses by cause.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MissCauses {
+    /// The loop's own work ran long.
+    pub own_work: u64,
+    /// The loop waited on the guest's run queue.
+    pub guest_scheduler: u64,
+    /// Neither: the host took the virtual CPU.
+    pub neither: u64,
+}
+
+impl MissCauses {
+    /// Counts one miss.
+    pub fn add(&mut self, c: Cause) {
+        match c {
+            Cause::OwnWork => self.own_work += 1,
+            Cause::GuestScheduler => self.guest_scheduler += 1,
+            Cause::Neither => self.neither += 1,
+        }
+    }
+}
+
+/// A real-time run's account, for its report.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CpuAccount {
+    /// Deadline misses by cause (`None`: the loop thread's statistics were unreadable).
+    pub misses: Option<MissCauses>,
+    /// Steal time of the whole machine (all its CPUs) over the run, ms.
+    pub steal_ms: Option<f64>,
+    /// The loop thread's run-queue wait over the run, ms.
+    pub loop_queued_ms: Option<f64>,
+    /// The controller process's run-queue wait over the run, ms.
+    pub controller_queued_ms: Option<f64>,
+}
+
+impl CpuAccount {
+    /// One line for the run's report.
+    pub fn describe(&self) -> String {
+        let ms = |v: Option<f64>| v.map_or_else(|| "unknown".to_owned(), |v| format!("{v:.0} ms"));
+        let misses = self.misses.map_or_else(
+            || "causes unknown".to_owned(),
+            |m| {
+                format!(
+                    "{} the loop's own work, {} the guest's run queue, {} neither (the host)",
+                    m.own_work, m.guest_scheduler, m.neither
+                )
+            },
+        );
+        format!(
+            "misses by cause: {misses}; steal over the run {} (all CPUs); run-queue waits: \
+             loop {}, controller {}",
+            ms(self.steal_ms),
+            ms(self.loop_queued_ms),
+            ms(self.controller_queued_ms)
+        )
+    }
+}
+
+/// Watches the loop thread through a real-time run and the controller process's totals.
+#[derive(Debug)]
+pub struct CpuWatch {
+    loop_clock: Option<ThreadClock>,
+    controller: Option<ThreadClock>,
+    loop_start: Option<SchedStat>,
+    controller_start: Option<SchedStat>,
+    steal_start: Option<u64>,
+    last: Option<SchedStat>,
+    misses: MissCauses,
+}
+
+impl CpuWatch {
+    /// Starts watching the calling (loop) thread and, if given, the controller process.
+    pub fn start(controller_pid: Option<u32>) -> Self {
+        let mut loop_clock = ThreadClock::this_thread();
+        let mut controller = controller_pid.and_then(ThreadClock::process);
+        let loop_start = loop_clock.as_mut().and_then(ThreadClock::read);
+        Self {
+            controller_start: controller.as_mut().and_then(ThreadClock::read),
+            loop_clock,
+            controller,
+            last: loop_start,
+            loop_start,
+            steal_start: steal_ns(),
+            misses: MissCauses::default(),
+        }
+    }
+
+    /// At a tick's start, `late` after its deadline; `missed` if that is a deadline miss.
+    pub fn tick(&mut self, late: Duration, missed: bool) {
+        let Some(clock) = self.loop_clock.as_mut() else {
+            return;
+        };
+        let now = clock.read();
+        if missed && let (Some(before), Some(after)) = (self.last, now) {
+            self.misses.add(cause(late, before, after));
+        }
+        self.last = now;
+    }
+
+    /// The account at the run's end.
+    pub fn finish(mut self) -> CpuAccount {
+        let ms = |a: u64, b: u64| a.saturating_sub(b) as f64 / 1e6;
+        let queued = |c: &mut Option<ThreadClock>, start: Option<SchedStat>| {
+            let end = c.as_mut().and_then(ThreadClock::read)?;
+            Some(ms(end.queued_ns, start?.queued_ns))
+        };
+        CpuAccount {
+            misses: self.loop_clock.is_some().then_some(self.misses),
+            steal_ms: steal_ns().zip(self.steal_start).map(|(e, s)| ms(e, s)),
+            loop_queued_ms: queued(&mut self.loop_clock, self.loop_start),
+            controller_queued_ms: queued(&mut self.controller, self.controller_start),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schedstat_and_proc_stat_lines_parse() {
+        assert_eq!(
+            parse_schedstat("1208585 1650335 4\n"),
+            Some(SchedStat {
+                ran_ns: 1_208_585,
+                queued_ns: 1_650_335
+            })
+        );
+        assert_eq!(parse_schedstat("12 x 4"), None);
+        assert_eq!(parse_schedstat(""), None);
+        let stat = "cpu  82475 0 70623 205787 1075 0 267 19119 0 0\ncpu0 1 2 3 4 5 6 7 8 9 10\n";
+        assert_eq!(parse_steal(stat, 100), Some(191_190_000_000));
+        assert_eq!(parse_steal("cpu0 1 2 3 4 5 6 7 8\n", 100), None);
+        assert_eq!(parse_steal("cpu 1 2 3\n", 100), None);
+        assert_eq!(parse_steal(stat, 0), None);
+    }
+
+    #[test]
+    fn a_late_tick_is_given_the_cause_that_accounts_for_half_its_lateness() {
+        let at = |ran_ns, queued_ns| SchedStat { ran_ns, queued_ns };
+        let late = Duration::from_micros(2000);
+        let before = at(10_000_000, 5_000_000);
+        assert_eq!(
+            cause(late, before, at(11_500_000, 5_000_000)),
+            Cause::OwnWork
+        );
+        assert_eq!(
+            cause(late, before, at(10_060_000, 6_900_000)),
+            Cause::GuestScheduler
+        );
+        assert_eq!(
+            cause(late, before, at(10_060_000, 5_100_000)),
+            Cause::Neither
+        );
+        // Counters that went backwards (a reused pid) count as nothing.
+        assert_eq!(cause(late, before, at(0, 0)), Cause::Neither);
+    }
+
+    /// On Linux the calling thread's clock reads, and its CPU time grows with work done.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn this_threads_clock_counts_its_work() {
+        let mut c = ThreadClock::this_thread().expect("/proc/thread-self/schedstat");
+        let a = c.read().expect("read");
+        let mut x = 0u64;
+        for i in 0..20_000_000u64 {
+            x = x.wrapping_add(std::hint::black_box(i));
+        }
+        std::hint::black_box(x);
+        let b = c.read().expect("read again");
+        assert!(b.ran_ns > a.ran_ns, "{a:?} -> {b:?}");
+        assert!(steal_ns().is_some(), "/proc/stat has a steal column");
+    }
+}
