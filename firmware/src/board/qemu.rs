@@ -40,8 +40,20 @@ use exo_link::{Decoder, Message, MessageType};
 use exo_runtime::Acquired;
 use exo_runtime::replay_script::{FrameCursor, Injection, InjectionCursor};
 
-/// The replayed sensor sequence (whole frames: `build.rs` checks the length).
-static REPLAY: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/replay.bin"));
+/// Bytes placed at the alignment of the frames they hold.
+#[repr(C, align(8))]
+struct FrameAligned<B: ?Sized>(B);
+
+/// The replayed sensor sequence (whole frames: `build.rs` checks the length), 8-byte aligned
+/// as a [`SensorFrame`] is, so that reading one (88 bytes, a multiple of 8) is a word copy:
+/// `include_bytes!` alone gives byte alignment, and the unaligned copy took ≈ 380
+/// instructions a tick, a tenth of the whole tick without telemetry, which a board reading its
+/// sensors never pays.
+static REPLAY: &[u8] = {
+    static BYTES: &FrameAligned<[u8]> =
+        &FrameAligned(*include_bytes!(concat!(env!("OUT_DIR"), "/replay.bin")));
+    &BYTES.0
+};
 /// The faults to inject, in `exo_runtime::replay_script`'s format (`build.rs` checks it).
 static INJECTIONS: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/injections.bin"));
 
