@@ -119,6 +119,37 @@ pub fn cause(late: Duration, before: SchedStat, after: SchedStat) -> Cause {
     }
 }
 
+impl Cause {
+    /// What took the time, in words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Cause::OwnWork => "the loop's own work",
+            Cause::GuestScheduler => "the guest's run queue (another thread had the CPU)",
+            Cause::Neither => "neither the loop nor the guest's run queue: the host (steal)",
+        }
+    }
+}
+
+/// A tick that started more than a period after its deadline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DeadlineMiss {
+    /// How late it started.
+    pub late: Duration,
+    /// What took the time (`None`: the thread's statistics were unreadable).
+    pub cause: Option<Cause>,
+}
+
+impl DeadlineMiss {
+    /// One line for the log's events.
+    pub fn describe(&self) -> String {
+        format!(
+            "deadline miss: the tick started {} µs late; its time went to {}",
+            self.late.as_micros(),
+            self.cause.map_or("an unknown cause", Cause::describe)
+        )
+    }
+}
+
 /// Deadline misses by cause.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct MissCauses {
@@ -206,16 +237,19 @@ impl CpuWatch {
         }
     }
 
-    /// At a tick's start, `late` after its deadline; `missed` if that is a deadline miss.
-    pub fn tick(&mut self, late: Duration, missed: bool) {
-        let Some(clock) = self.loop_clock.as_mut() else {
-            return;
-        };
+    /// At a tick's start, `late` after its deadline; `missed` if that is a deadline miss, whose
+    /// cause it returns.
+    pub fn tick(&mut self, late: Duration, missed: bool) -> Option<Cause> {
+        let clock = self.loop_clock.as_mut()?;
         let now = clock.read();
+        let mut found = None;
         if missed && let (Some(before), Some(after)) = (self.last, now) {
-            self.misses.add(cause(late, before, after));
+            let c = cause(late, before, after);
+            self.misses.add(c);
+            found = Some(c);
         }
         self.last = now;
+        found
     }
 
     /// The account at the run's end.

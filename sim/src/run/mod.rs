@@ -540,21 +540,29 @@ struct Pacer {
 }
 
 impl Pacer {
-    fn wait(&mut self, k: u64, summary: &mut Summary) -> Instant {
+    /// Waits for tick `k`'s start (realtime) and returns it, with the miss if it started more
+    /// than a period late.
+    fn wait(
+        &mut self,
+        k: u64,
+        summary: &mut Summary,
+    ) -> (Instant, Option<cpu_account::DeadlineMiss>) {
         let deadline = self.start + Duration::from_micros(1000 * k);
-        if self.realtime {
-            pacing::wait_until(deadline);
-            let late = Instant::now().saturating_duration_since(deadline);
-            self.jitter.push(late.as_secs_f64() * 1e6);
-            let missed = late > Duration::from_micros(1000);
-            if missed {
-                summary.deadline_misses += 1;
-            }
-            if let Some(w) = self.watch.as_mut() {
-                w.tick(late, missed);
-            }
+        if !self.realtime {
+            return (deadline, None);
         }
-        deadline
+        pacing::wait_until(deadline);
+        let late = Instant::now().saturating_duration_since(deadline);
+        self.jitter.push(late.as_secs_f64() * 1e6);
+        let missed = late > Duration::from_micros(1000);
+        if missed {
+            summary.deadline_misses += 1;
+        }
+        let cause = self.watch.as_mut().and_then(|w| w.tick(late, missed));
+        (
+            deadline,
+            missed.then_some(cpu_account::DeadlineMiss { late, cause }),
+        )
     }
 }
 
@@ -602,7 +610,7 @@ fn lockstep(
     let mut audit = params::ParamAudit::new(config);
     for k in 0..ticks {
         let t = k as f32 * DT;
-        let tick_start = pacer.wait(k, summary);
+        let (tick_start, missed) = pacer.wait(k, summary);
         if let Err(e) = crate::signals::check() {
             bail!("{e} at tick {k}");
         }
@@ -610,6 +618,12 @@ fn lockstep(
             bail!("interrupted at tick {k}");
         }
         events.clear();
+        if let Some(miss) = missed {
+            events.push(Event::Message {
+                tick: k,
+                text: miss.describe(),
+            });
+        }
         // 1. Schedule.
         for tr in w.schedule.advance(k, t) {
             events.push(Event::Message {
@@ -849,6 +863,46 @@ impl SentFrames {
             // Older than a second: cannot happen while the controller keeps up; logged as
             // a stale tick, and replay then shows the difference.
             None => exo_log::ControllerInput::StaleTick,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tick that starts 5 ms after its deadline is a counted miss, charged to a cause (on
+    /// Linux, where the thread's clock reads) and described for the log; an on-time tick is not.
+    #[test]
+    fn a_late_tick_is_a_counted_and_described_deadline_miss() {
+        let mut summary = Summary::default();
+        let mut pacer = Pacer {
+            start: Instant::now() - Duration::from_millis(5),
+            realtime: true,
+            jitter: Vec::new(),
+            watch: Some(cpu_account::CpuWatch::start(None)),
+        };
+        let (_, miss) = pacer.wait(0, &mut summary);
+        let miss = miss.expect("5 ms late is a miss");
+        assert_eq!(summary.deadline_misses, 1);
+        assert!(miss.late >= Duration::from_millis(5), "{miss:?}");
+        if cfg!(target_os = "linux") {
+            assert!(miss.cause.is_some(), "{miss:?}");
+        }
+        assert!(
+            miss.describe()
+                .starts_with("deadline miss: the tick started ")
+        );
+        // Tick 10 is 5 ms ahead: waited for, on time.
+        let (_, on_time) = pacer.wait(10, &mut summary);
+        assert_eq!(on_time, None);
+        assert_eq!(summary.deadline_misses, 1);
+        let account = pacer.watch.take().map(cpu_account::CpuWatch::finish);
+        let misses = account
+            .and_then(|a| a.misses)
+            .map(|m| m.own_work + m.guest_scheduler + m.neither);
+        if cfg!(target_os = "linux") {
+            assert_eq!(misses, Some(1));
         }
     }
 }
