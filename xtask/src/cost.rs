@@ -33,7 +33,8 @@ pub const MEDIAN_BUDGET: u64 = 3_680;
 /// without the latched monitor's replaced pass, 5,000 with the XOR change test, 4,920 with one
 /// dispatch on the sequence, 4,720 with the joints' compensation inlined, 4,600 with its values stored in the
 /// diagnostics directly, 4,800 with the monitor no longer latched in the proof, as above, 4,760
-/// with the extension cap's shortcut past the band's edge).
+/// after the extension cap's shortcut past the band's edge: 16 instructions a tick by an exact
+/// count, the rest the SysTick count's phase).
 pub const MAX_BUDGET: u64 = 4_800;
 
 /// Instructions in the longer calibration loop minus the shorter one.
