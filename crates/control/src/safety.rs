@@ -394,8 +394,10 @@ mod tests {
     /// cap of `extension_fraction` (or none where that fraction is 1), bit for bit.
     #[test]
     fn the_cap_at_the_band_edge_is_the_full_computation() {
-        let mut c = SafetyConfig::default();
-        c.rate_limit = [1e6; JOINTS];
+        let mut c = SafetyConfig {
+            rate_limit: [1e6; JOINTS],
+            ..SafetyConfig::default()
+        };
         let limits = EnvelopeLimits::new(&c);
         let (hold, limit) = (limits.hold[1], c.torque_limit[1]);
         let edge = limits.cap_from[1] + limits.cap_half[1];
