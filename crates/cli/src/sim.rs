@@ -488,6 +488,14 @@ fn summary_text(s: &Summary, opts: &Options, log: &Path) -> String {
         if let Some(cpu) = &s.cpu {
             let _ = writeln!(t, "  realtime: {}", cpu.describe());
         }
+        let _ = writeln!(
+            t,
+            "  realtime: lockstep misses at ticks that started late {}, the controller's or \
+             the transport's {}",
+            s.late_start_lockstep_misses,
+            s.lockstep_misses
+                .saturating_sub(s.late_start_lockstep_misses)
+        );
     }
     if let Some(l) = &s.log {
         let _ = writeln!(

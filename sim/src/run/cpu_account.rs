@@ -2,19 +2,23 @@
 //! accounts: a thread's CPU time and its wait on the run queue (`/proc/…/schedstat`, nanoseconds),
 //! and the CPU time the hypervisor took from the virtual machine (`steal` in `/proc/stat`).
 //!
-//! A tick that starts more than a period late (a deadline miss) had its interval since the
-//! previous tick's start taken by one of three things:
+//! A tick that starts more than a period late (a deadline miss) is late by what the ticks
+//! before it left over plus a new delay, the part of its lateness above the previous tick's.
+//! The loop does not skip ticks, so after a stall of a few milliseconds the next ticks start
+//! late too while it catches up, each less late than the one before: those misses are
+//! **inherited** and take the cause of the miss that began the stall. A new delay was taken,
+//! in the interval since the previous tick's start, by one of three things:
 //!
-//! - **its own work**: the loop thread ran for most of the lateness (the previous tick's step
-//!   ran long);
-//! - **the guest's scheduler**: the thread was runnable but waited on the run queue (another
-//!   thread of this machine had the CPU);
-//! - **neither**: the thread neither ran nor waited in the guest's view, so its virtual CPU was
-//!   not running at all: the host took it (steal; with `CONFIG_PARAVIRT_TIME_ACCOUNTING`, as
-//!   on KVM guests, stolen time is charged to no task).
+//! - **its own work**: the loop thread ran for at least half the delay (the previous tick's
+//!   step ran long);
+//! - **the guest's scheduler**: the thread was runnable but waited on the run queue for at least
+//!   half of it (another thread of this machine had the CPU);
+//! - **neither**: the thread neither ran nor waited in the guest's view, so it was not running
+//!   or runnable in this machine at all: on a virtual machine the host took the virtual CPU
+//!   (steal; with `CONFIG_PARAVIRT_TIME_ACCOUNTING`, as on KVM guests, stolen time is charged to
+//!   no task), or the process was stopped (`SIGSTOP`).
 //!
-//! Each miss is given the first cause that accounts for at least half its lateness, else
-//! "neither". Only Linux has these files; elsewhere the accounts are empty and say so.
+//! Only Linux has these files; elsewhere the accounts are empty and say so.
 
 use std::fs::File;
 use std::io::{Read, Seek, SeekFrom};
@@ -106,10 +110,10 @@ pub enum Cause {
     Neither,
 }
 
-/// The cause of a tick that started `late` after its deadline, from the thread's statistics at
-/// the previous tick's start (`before`) and at this one's (`after`).
-pub fn cause(late: Duration, before: SchedStat, after: SchedStat) -> Cause {
-    let half = late.as_nanos() as u64 / 2;
+/// The cause of a new delay `delay` in a tick's start, from the thread's statistics at the
+/// previous tick's start (`before`) and at this one's (`after`).
+pub fn cause(delay: Duration, before: SchedStat, after: SchedStat) -> Cause {
+    let half = delay.as_nanos() as u64 / 2;
     if after.ran_ns.saturating_sub(before.ran_ns) >= half {
         Cause::OwnWork
     } else if after.queued_ns.saturating_sub(before.queued_ns) >= half {
@@ -125,7 +129,9 @@ impl Cause {
         match self {
             Cause::OwnWork => "the loop's own work",
             Cause::GuestScheduler => "the guest's run queue (another thread had the CPU)",
-            Cause::Neither => "neither the loop nor the guest's run queue: the host (steal)",
+            Cause::Neither => {
+                "neither the loop nor the guest's run queue: the host (steal) or a stopped process"
+            }
         }
     }
 }
@@ -157,7 +163,7 @@ pub struct MissCauses {
     pub own_work: u64,
     /// The loop waited on the guest's run queue.
     pub guest_scheduler: u64,
-    /// Neither: the host took the virtual CPU.
+    /// Neither: the host took the virtual CPU, or the process was stopped.
     pub neither: u64,
 }
 
@@ -193,7 +199,8 @@ impl CpuAccount {
             || "causes unknown".to_owned(),
             |m| {
                 format!(
-                    "{} the loop's own work, {} the guest's run queue, {} neither (the host)",
+                    "{} the loop's own work, {} the guest's run queue, {} neither (the host's \
+                     steal, or the process stopped)",
                     m.own_work, m.guest_scheduler, m.neither
                 )
             },
@@ -217,6 +224,9 @@ pub struct CpuWatch {
     controller_start: Option<SchedStat>,
     steal_start: Option<u64>,
     last: Option<SchedStat>,
+    /// The previous tick's lateness, and its miss's cause if it was one.
+    last_late: Duration,
+    last_cause: Option<Cause>,
     misses: MissCauses,
 }
 
@@ -233,22 +243,31 @@ impl CpuWatch {
             last: loop_start,
             loop_start,
             steal_start: steal_ns(),
+            last_late: Duration::ZERO,
+            last_cause: None,
             misses: MissCauses::default(),
         }
     }
 
     /// At a tick's start, `late` after its deadline; `missed` if that is a deadline miss, whose
-    /// cause it returns.
+    /// cause it returns: an inherited miss (its new delay less than half its lateness, after a
+    /// miss) takes the previous miss's cause, any other the cause of its new delay.
     pub fn tick(&mut self, late: Duration, missed: bool) -> Option<Cause> {
         let clock = self.loop_clock.as_mut()?;
         let now = clock.read();
-        let mut found = None;
-        if missed && let (Some(before), Some(after)) = (self.last, now) {
-            let c = cause(late, before, after);
+        let delay = late.saturating_sub(self.last_late);
+        let found = match (missed, self.last_cause, self.last, now) {
+            (false, ..) => None,
+            (true, Some(earlier), ..) if delay < late / 2 => Some(earlier),
+            (true, _, Some(before), Some(after)) => Some(cause(delay, before, after)),
+            (true, ..) => None,
+        };
+        if let Some(c) = found {
             self.misses.add(c);
-            found = Some(c);
         }
         self.last = now;
+        self.last_late = late;
+        self.last_cause = found;
         found
     }
 
@@ -291,7 +310,7 @@ mod tests {
     }
 
     #[test]
-    fn a_late_tick_is_given_the_cause_that_accounts_for_half_its_lateness() {
+    fn a_new_delay_is_given_the_cause_that_accounts_for_half_of_it() {
         let at = |ran_ns, queued_ns| SchedStat { ran_ns, queued_ns };
         let late = Duration::from_micros(2000);
         let before = at(10_000_000, 5_000_000);
@@ -309,6 +328,31 @@ mod tests {
         );
         // Counters that went backwards (a reused pid) count as nothing.
         assert_eq!(cause(late, before, at(0, 0)), Cause::Neither);
+    }
+
+    /// After a stall the ticks that catch up inherit its cause; a fresh delay is judged anew.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn misses_while_catching_up_inherit_the_stalls_cause() {
+        let mut w = CpuWatch::start(None);
+        let ms = Duration::from_millis;
+        // The first miss: 3 ms of new delay in which this thread did not run: neither.
+        let first = w.tick(ms(3), true);
+        assert_eq!(first, Some(Cause::Neither));
+        // Catching up: 2 ms and 1.1 ms late, no new delay: the same cause.
+        assert_eq!(w.tick(ms(2), true), first);
+        assert_eq!(w.tick(Duration::from_micros(1100), true), first);
+        // On time again, then a fresh 4 ms stall while this thread works: its own work.
+        assert_eq!(w.tick(Duration::ZERO, false), None);
+        // Work until this thread has run 4 ms (by its own clock, whatever the load).
+        let mut clock = ThreadClock::this_thread().expect("schedstat");
+        let t0 = clock.read().expect("read").ran_ns;
+        while clock.read().map_or(0, |s| s.ran_ns) < t0 + 4_000_000 {
+            std::hint::spin_loop();
+        }
+        assert_eq!(w.tick(ms(4), true), Some(Cause::OwnWork));
+        let m = w.finish().misses.expect("Linux");
+        assert_eq!((m.own_work, m.guest_scheduler, m.neither), (1, 0, 3));
     }
 
     /// On Linux the calling thread's clock reads, and its CPU time grows with work done.

@@ -95,6 +95,11 @@ pub struct Summary {
     pub late_frames: u64,
     /// Realtime: ticks that started after their deadline.
     pub deadline_misses: u64,
+    /// Realtime: lockstep misses at ticks that started after their deadline: the time for
+    /// the controller's answer had passed before the tick began (the loop polls for it once),
+    /// so nearly every deadline miss is one of these. The other lockstep misses are the
+    /// controller's or the transport's.
+    pub late_start_lockstep_misses: u64,
     /// Realtime: tick start jitter, µs (median, 99th percentile, max).
     pub jitter_us: Option<[f64; 3]>,
     /// Realtime: how the pacing was set up (timer slack, pinning, scheduler), and fallbacks.
@@ -690,11 +695,22 @@ fn lockstep(
         (summary.params_applied, summary.params_refused) = (audit.applied, audit.refused);
         if answer.torque.is_none() {
             summary.lockstep_misses += 1;
+            let reason = match &missed {
+                Some(m) => {
+                    summary.late_start_lockstep_misses += 1;
+                    format!(
+                        "no torque frame by the tick's deadline, which had passed when the tick \
+                         started ({} µs late)",
+                        m.late.as_micros()
+                    )
+                }
+                None => "no torque frame by the tick's deadline".into(),
+            };
             events.push(Event::LockstepMiss {
                 tick: k,
                 expected_seq: k,
                 got_seq: None,
-                reason: "no torque frame by the tick's deadline".into(),
+                reason,
             });
         }
         // 4. and 7. Actuator (the drive), physics.
