@@ -18,6 +18,11 @@
 //!   (steal; with `CONFIG_PARAVIRT_TIME_ACCOUNTING`, as on KVM guests, stolen time is charged to
 //!   no task), or the process was stopped (`SIGSTOP`).
 //!
+//! A lockstep miss at a tick that started on time is the controller's (or the transport's): the
+//! controller process's main thread is read at each tick start and again at the miss, and the
+//! window between is charged by the same rule: its own work (it ran, yet no answer came),
+//! the guest's run queue, or neither (it slept through the window, or its vCPU was the host's).
+//!
 //! Only Linux has these files; elsewhere the accounts are empty and say so.
 
 use std::fs::File;
@@ -127,10 +132,11 @@ impl Cause {
     /// What took the time, in words.
     pub fn describe(self) -> &'static str {
         match self {
-            Cause::OwnWork => "the loop's own work",
+            Cause::OwnWork => "its own work",
             Cause::GuestScheduler => "the guest's run queue (another thread had the CPU)",
             Cause::Neither => {
-                "neither the loop nor the guest's run queue: the host (steal) or a stopped process"
+                "neither its own work nor the guest's run queue (the host's steal, a stopped \
+                 process, or sleep)"
             }
         }
     }
@@ -149,7 +155,7 @@ impl DeadlineMiss {
     /// One line for the log's events.
     pub fn describe(&self) -> String {
         format!(
-            "deadline miss: the tick started {} µs late; its time went to {}",
+"deadline miss: the tick started {} µs late; the loop's time went to {}",
             self.late.as_micros(),
             self.cause.map_or("an unknown cause", Cause::describe)
         )
@@ -183,6 +189,9 @@ impl MissCauses {
 pub struct CpuAccount {
     /// Deadline misses by cause (`None`: the loop thread's statistics were unreadable).
     pub misses: Option<MissCauses>,
+    /// The controller's lockstep misses (at ticks that started on time) by the cause of the
+    /// controller's window (`None`: its statistics were unreadable).
+    pub controller_misses: Option<MissCauses>,
     /// Steal time of the whole machine (all its CPUs) over the run, ms.
     pub steal_ms: Option<f64>,
     /// The loop thread's run-queue wait over the run, ms.
@@ -195,19 +204,23 @@ impl CpuAccount {
     /// One line for the run's report.
     pub fn describe(&self) -> String {
         let ms = |v: Option<f64>| v.map_or_else(|| "unknown".to_owned(), |v| format!("{v:.0} ms"));
-        let misses = self.misses.map_or_else(
-            || "causes unknown".to_owned(),
-            |m| {
-                format!(
-                    "{} the loop's own work, {} the guest's run queue, {} neither (the host's \
-                     steal, or the process stopped)",
-                    m.own_work, m.guest_scheduler, m.neither
-                )
-            },
-        );
+        let by_cause = |m: Option<MissCauses>| {
+            m.map_or_else(
+                || "causes unknown".to_owned(),
+                |m| {
+                    format!(
+                        "{} own work, {} the guest's run queue, {} neither",
+                        m.own_work, m.guest_scheduler, m.neither
+                    )
+                },
+            )
+        };
         format!(
-            "misses by cause: {misses}; steal over the run {} (all CPUs); run-queue waits: \
-             loop {}, controller {}",
+            "deadline misses by cause: {} (neither: the host's steal, or the process stopped); \
+             the controller's lockstep misses by cause: {} (neither: asleep, or the host's \
+             steal); steal over the run {} (all CPUs); run-queue waits: loop {}, controller {}",
+            by_cause(self.misses),
+            by_cause(self.controller_misses),
             ms(self.steal_ms),
             ms(self.loop_queued_ms),
             ms(self.controller_queued_ms)
@@ -228,6 +241,9 @@ pub struct CpuWatch {
     last_late: Duration,
     last_cause: Option<Cause>,
     misses: MissCauses,
+    /// The controller's statistics at this tick's start.
+    controller_last: Option<SchedStat>,
+    controller_misses: MissCauses,
 }
 
 impl CpuWatch {
@@ -236,8 +252,11 @@ impl CpuWatch {
         let mut loop_clock = ThreadClock::this_thread();
         let mut controller = controller_pid.and_then(ThreadClock::process);
         let loop_start = loop_clock.as_mut().and_then(ThreadClock::read);
+        let controller_start = controller.as_mut().and_then(ThreadClock::read);
         Self {
-            controller_start: controller.as_mut().and_then(ThreadClock::read),
+            controller_start,
+            controller_last: controller_start,
+            controller_misses: MissCauses::default(),
             loop_clock,
             controller,
             last: loop_start,
@@ -268,7 +287,17 @@ impl CpuWatch {
         self.last = now;
         self.last_late = late;
         self.last_cause = found;
+        self.controller_last = self.controller.as_mut().and_then(ThreadClock::read);
         found
+    }
+
+    /// A lockstep miss at a tick that started on time, `window` after the tick's start (when the
+    /// answer was due): the cause of the controller's window, counted and returned.
+    pub fn controller_miss(&mut self, window: Duration) -> Option<Cause> {
+        let now = self.controller.as_mut().and_then(ThreadClock::read)?;
+        let c = cause(window, self.controller_last?, now);
+        self.controller_misses.add(c);
+        Some(c)
     }
 
     /// The account at the run's end.
@@ -280,6 +309,7 @@ impl CpuWatch {
         };
         CpuAccount {
             misses: self.loop_clock.is_some().then_some(self.misses),
+            controller_misses: self.controller.is_some().then_some(self.controller_misses),
             steal_ms: steal_ns().zip(self.steal_start).map(|(e, s)| ms(e, s)),
             loop_queued_ms: queued(&mut self.loop_clock, self.loop_start),
             controller_queued_ms: queued(&mut self.controller, self.controller_start),
@@ -353,6 +383,22 @@ mod tests {
         assert_eq!(w.tick(ms(4), true), Some(Cause::OwnWork));
         let m = w.finish().misses.expect("Linux");
         assert_eq!((m.own_work, m.guest_scheduler, m.neither), (1, 0, 3));
+    }
+
+    /// A controller asleep through its window (here this process's main thread, which waits for
+    /// the test threads) is charged to neither, and counted.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_controller_asleep_through_its_window_is_neither() {
+        let mut w = CpuWatch::start(Some(std::process::id()));
+        assert_eq!(w.tick(Duration::ZERO, false), None);
+        std::thread::sleep(Duration::from_millis(2));
+        assert_eq!(
+            w.controller_miss(Duration::from_millis(2)),
+            Some(Cause::Neither)
+        );
+        let m = w.finish().controller_misses.expect("the main thread reads");
+        assert_eq!((m.own_work, m.guest_scheduler, m.neither), (0, 0, 1));
     }
 
     /// On Linux the calling thread's clock reads, and its CPU time grows with work done.
