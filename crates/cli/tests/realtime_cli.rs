@@ -98,7 +98,9 @@ fn a_stopped_loop_gives_deadline_misses_that_are_counted_explained_and_logged() 
         .collect();
     assert_eq!(logged.len() as u64, misses, "{logged:?}");
     assert!(
-        logged.iter().any(|d| d.contains("the loop's time went to neither")),
+        logged
+            .iter()
+            .any(|d| d.contains("the loop's time went to neither")),
         "{logged:?}"
     );
     let _ = std::fs::remove_dir_all(&dir);

@@ -155,7 +155,7 @@ impl DeadlineMiss {
     /// One line for the log's events.
     pub fn describe(&self) -> String {
         format!(
-"deadline miss: the tick started {} µs late; the loop's time went to {}",
+            "deadline miss: the tick started {} µs late; the loop's time went to {}",
             self.late.as_micros(),
             self.cause.map_or("an unknown cause", Cause::describe)
         )
@@ -216,9 +216,9 @@ impl CpuAccount {
             )
         };
         format!(
-            "deadline misses by cause: {} (neither: the host's steal, or the process stopped); \
-             the controller's lockstep misses by cause: {} (neither: asleep, or the host's \
-             steal); steal over the run {} (all CPUs); run-queue waits: loop {}, controller {}",
+            "deadline misses by cause: {} (the host's steal, or the process stopped); the \
+             controller's lockstep misses by cause: {} (asleep, or the host's steal); steal over \
+             the run {} (all CPUs); run-queue waits: loop {}, controller {}",
             by_cause(self.misses),
             by_cause(self.controller_misses),
             ms(self.steal_ms),

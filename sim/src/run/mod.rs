@@ -704,11 +704,9 @@ fn lockstep(
                         m.late.as_micros()
                     )
                 }
-                None => match pacer
-                    .watch
-                    .as_mut()
-                    .and_then(|w| w.controller_miss(Instant::now().saturating_duration_since(tick_start)))
-                {
+                None => match pacer.watch.as_mut().and_then(|w| {
+                    w.controller_miss(Instant::now().saturating_duration_since(tick_start))
+                }) {
                     Some(c) => format!(
                         "no torque frame by the tick's deadline; the controller's time went to {}",
                         c.describe()
