@@ -228,7 +228,8 @@ impl CpuAccount {
     }
 }
 
-/// Watches the loop thread through a real-time run and the controller process's totals.
+/// Watches the loop thread and the controller process's main thread through a real-time run
+/// (one `schedstat` read of each a tick, ≈ 3 µs apiece).
 #[derive(Debug)]
 pub struct CpuWatch {
     loop_clock: Option<ThreadClock>,
