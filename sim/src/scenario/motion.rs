@@ -297,12 +297,12 @@ pub struct SitToStand {
     pub seated_z: f32,
     /// Abort the rise halfway and sit back.
     pub sit_back: bool,
-    /// How far the shanks lean forward from vertical while seated, rad: the feet drawn back
-    /// under the knees; they come upright as the wearer rises.
-    pub shank_lean: f32,
     /// The standing body's forward lean about the ankles, rad, which puts its centre of mass
     /// over the planned centre of pressure.
     pub stand_lean: f32,
+    /// Where the feet stay (the ankle, from the seated posture with the pelvis at
+    /// `(0, seated_z)`), m.
+    pub ankle: [f32; 2],
 }
 
 /// Where a standing wearer's centre of pressure is planned, m ahead of the ankle: in quiet
@@ -322,12 +322,15 @@ impl SitToStand {
     /// [`SEATED_SHANK_LEAN`]), ending in quiet standing leant forward so that the centre of
     /// mass is over [`STANDING_COP`].
     pub fn new(k: &Kinematics, seated_z: f32, sit_back: bool) -> Self {
-        Self {
+        let mut s = Self {
             seated_z,
             sit_back,
-            shank_lean: SEATED_SHANK_LEAN,
             stand_lean: STANDING_COP / k.dims.standing_hip_height(),
-        }
+            ankle: [0.0; 2],
+        };
+        let [pitch, hip, knee, ankle] = s.posture(k, 0.0);
+        s.ankle = k.leg([0.0, seated_z], pitch, hip, knee, ankle).ankle;
+        s
     }
 
     /// Rise progress 0 (seated) to 1 (standing) at time `t`.
@@ -355,7 +358,7 @@ impl SitToStand {
         // Segment rotations (positive: leaning forward): the thigh from horizontal to the
         // body's lean, the shank from its seated lean to the body's.
         let thigh = -FRAC_PI_2 * (1.0 - rise) + body;
-        let shank = self.shank_lean * (1.0 - rise) + body;
+        let shank = SEATED_SHANK_LEAN * (1.0 - rise) + body;
         let hip = pitch - thigh;
         let knee = shank - thigh;
         [pitch, hip, knee, k.ankle_for(pitch, hip, knee, 0.0)]
@@ -378,10 +381,9 @@ impl SitToStand {
             plan.cop[leg] = STANDING_COP;
         }
         // The pelvis is where these angles put it over the feet, which stay where they were
-        // set when seated (pelvis at `(0, seated_z)`): the stabiliser's reference agrees with
-        // the legs', so it never pulls the pelvis off the path the legs take.
-        let [p0, h0, k0, a0] = self.posture(k, 0.0);
-        let foot = k.leg([0.0, self.seated_z], p0, h0, k0, a0).ankle;
+        // set when seated (`ankle`): the stabiliser's reference agrees with the legs', so it
+        // never pulls the pelvis off the path the legs take.
+        let foot = self.ankle;
         let from_pelvis = k.leg([0.0, 0.0], pitch, hip, knee, ankle).ankle;
         (
             plan,
