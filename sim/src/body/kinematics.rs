@@ -8,10 +8,11 @@
 //! pitch `p`; the hip axis is −y (flexion positive), the knee's +y, the ankle's −y (dorsiflexion
 //! positive), so the thigh is at `p − h`, the shank at `p − h + k`, the foot at `p − h + k − a`.
 
-use super::physics::{ExoMount, Segment};
+use super::physics::{ARMATURE, ExoMount, Segment};
 use super::urdf::{Dims, Robot, URDF, pose, v3};
 use anyhow::Result;
 use exo_frames::{LEGS, Leg};
+use rapier3d::math::Vector;
 
 /// Rotates a local `(x, z)` by `r` about +y.
 pub fn rotate(r: f32, p: [f32; 2]) -> [f32; 2] {
@@ -23,13 +24,34 @@ fn add(a: [f32; 2], b: [f32; 2]) -> [f32; 2] {
     [a[0] + b[0], a[1] + b[1]]
 }
 
-/// Mass and centre of mass (segment frame) of one segment, exoskeleton links included.
+/// Mass, centre of mass (segment frame) and sagittal moment of inertia of one segment,
+/// exoskeleton links included.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SegmentMass {
     /// Mass, kg.
     pub mass: f32,
     /// Centre of mass in the segment frame, m.
     pub com: [f32; 2],
+    /// Moment of inertia about the y axis through the centre of mass, kg m².
+    pub inertia: f32,
+}
+
+/// The yy element of a URDF inertia tensor turned by `rotation` (`R I Rᵀ`), kg m².
+fn inertia_about_y(t: &urdf_rs::Inertia, rotation: rapier3d::math::Rotation) -> f32 {
+    let i = [
+        [t.ixx, t.ixy, t.ixz],
+        [t.ixy, t.iyy, t.iyz],
+        [t.ixz, t.iyz, t.izz],
+    ];
+    // Row y of R is Rᵀ's image of y.
+    let row = (rotation.inverse() * Vector::Y).to_array();
+    let mut yy = 0.0;
+    for (a, ra) in row.iter().enumerate() {
+        for (b, rb) in row.iter().enumerate() {
+            yy += ra * i[a][b] as f32 * rb;
+        }
+    }
+    yy
 }
 
 /// A leg's pose in the world.
@@ -62,6 +84,9 @@ pub struct Kinematics {
     pub shank: SegmentMass,
     /// Foot.
     pub foot: SegmentMass,
+    /// Reflected rotor inertia the wearer's hip and knee move with the exoskeleton on them,
+    /// kg m² ([`ARMATURE`]; none with the exoskeleton off, none at a knee whose cuff is undone).
+    pub armature: [f32; 2],
 }
 
 impl Kinematics {
@@ -70,6 +95,8 @@ impl Kinematics {
         let dims = Dims::from_robot(robot)?;
         let seg = |name: &str| -> Result<SegmentMass> {
             let (mut m, mut mx, mut mz) = (0.0f32, 0.0f32, 0.0f32);
+            // Each link's mass at its centre, and its own inertia about y in the segment frame.
+            let mut parts: Vec<(f32, [f32; 2], f32)> = Vec::new();
             for link in &robot.urdf.links {
                 if Robot::is_exo(&link.name) && exo == ExoMount::Removed {
                     continue;
@@ -90,19 +117,37 @@ impl Kinematics {
                 m += lm;
                 mx += lm * c.x;
                 mz += lm * c.z;
+                let rotation = (p * pose(&link.inertial.origin)).rotation;
+                parts.push((
+                    lm,
+                    [c.x, c.z],
+                    inertia_about_y(&link.inertial.inertia, rotation),
+                ));
             }
+            let com = if m > 0.0 { [mx / m, mz / m] } else { [0.0; 2] };
+            // Parallel axes: each link's own inertia plus its mass at its distance from the
+            // segment's centre of mass.
+            let inertia = parts
+                .iter()
+                .map(|(lm, c, i)| i + lm * ((c[0] - com[0]).powi(2) + (c[1] - com[1]).powi(2)))
+                .sum();
             Ok(SegmentMass {
                 mass: m,
-                com: if m > 0.0 { [mx / m, mz / m] } else { [0.0; 2] },
+                com,
+                inertia,
             })
         };
-        let _ = pose; // (link poses come through body_of)
         Ok(Self {
             dims,
             pelvis: seg(&robot.root)?,
             thigh: seg("left_thigh")?,
             shank: seg("left_shank")?,
             foot: seg("left_foot")?,
+            armature: match exo {
+                ExoMount::Worn => [ARMATURE[0], ARMATURE[1]],
+                ExoMount::KneesDetached => [ARMATURE[0], 0.0],
+                ExoMount::Removed => [0.0; 2],
+            },
         })
     }
 

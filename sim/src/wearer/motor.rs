@@ -8,10 +8,14 @@
 //! - `τ_static`: the internal model's static joint moments of the planned posture, from the
 //!   segments' weights and the planned ground reaction (each foot's planned share of the body
 //!   weight at its planned centre of pressure): a quasi-static inverse dynamics.
-//! - `τ_inertial`: the swing leg's planned angular acceleration times the inertia of the segments
-//!   the joint moves.
+//! - `τ_inertial`: the swinging leg's inverse dynamics ([`inertial_moments`]): the moments that
+//!   give its thigh, shank and foot the planned angular velocities and accelerations, the
+//!   segments' coupling and centripetal terms included, in proportion to how unloaded the leg
+//!   is planned. A per-joint `I θ̈` (this model's first form) left the swing hip 0.3 rad behind
+//!   its plan in mid-swing and the leg overshooting forward at the planned heel strike, which
+//!   landed 0.14 s late (docs/simulator.md, "Swing dynamics").
 //! - `K`, `B`: the joint impedance, physiological rather than servo-like: the stiffness grows in
-//!   proportion to the joint's load, `K = K0 + κ |τ_static|`, and the damping keeps a constant
+//!   proportion to the joint's load, `K = K0 + κ |τ_static + τ_inertial|`, and the damping keeps a constant
 //!   ratio `B = 2 ζ √(K I)` (Hunter & Kearney 1982: ankle stiffness rises in proportion to the
 //!   mean torque from rest to maximal contraction while the damping ratio stays nearly
 //!   constant). Relaxed joints have `K = 0`: only their passive tissue and tone.
@@ -48,8 +52,8 @@ pub struct Impedance {
     pub k_load: [f32; WJ],
     /// Damping ratio.
     pub zeta: f32,
-    /// Inertia each joint moves (its distal segments), kg m², for the damping and the swing
-    /// feedforward.
+    /// Inertia each joint moves (its distal segments), kg m², for the damping ratio (the swing
+    /// feedforward takes the segments' own inertias from the URDF).
     pub inertia: [f32; WJ],
     /// Baseline co-contraction of an active joint (0–1).
     pub tone: f32,
@@ -136,6 +140,72 @@ pub fn static_moments(k: &Kinematics, leg: &LegPose, load: f32, cop: [f32; 2]) -
     [hip, knee, ankle]
 }
 
+/// The joint moments (positive in each joint's positive direction) that give a leg's thigh,
+/// shank and foot the angular velocities and accelerations of joint rates `velocity` and
+/// `accel` (hip, knee, ankle; rad/s, rad/s²) about a hip that holds still: the inertial part of
+/// a swinging leg's inverse dynamics (Newton–Euler, distal to proximal, the coupling between
+/// segments and their centripetal terms included), with the exoskeleton's reflected rotor
+/// inertia [`Kinematics::armature`]. Gravity and the ground are [`static_moments`]'s.
+pub fn inertial_moments(
+    k: &Kinematics,
+    leg: &LegPose,
+    velocity: [f32; 3],
+    accel: [f32; 3],
+) -> [f32; 3] {
+    // Segment rotation rates about +y: the thigh turns at −ḣ, the shank at −ḣ + k̇, the foot
+    // at that − ȧ (kinematics.rs's signs, the trunk held still).
+    let omega = [
+        -velocity[0],
+        -velocity[0] + velocity[1],
+        -velocity[0] + velocity[1] - velocity[2],
+    ];
+    let alpha = [
+        -accel[0],
+        -accel[0] + accel[1],
+        -accel[0] + accel[1] - accel[2],
+    ];
+    // Acceleration of a point `v` from a segment's origin that accelerates at `a0`: a rotation
+    // r maps v to (v_z, −v_x) per radian, and its square to −v.
+    let point = |a0: [f32; 2], v: [f32; 2], i: usize| {
+        [
+            a0[0] + alpha[i] * v[1] - omega[i] * omega[i] * v[0],
+            a0[1] - alpha[i] * v[0] - omega[i] * omega[i] * v[1],
+        ]
+    };
+    let sub = |a: [f32; 2], b: [f32; 2]| [a[0] - b[0], a[1] - b[1]];
+    let origins = [leg.hip, leg.knee, leg.ankle];
+    let segments = [
+        Segment::Thigh(Leg::Left),
+        Segment::Shank(Leg::Left),
+        Segment::Foot(Leg::Left),
+    ];
+    let mut joint_accel = [0.0f32, 0.0]; // the hip holds still
+    // Each segment's centre of mass, its acceleration, and its inertial moment I α.
+    let mut parts = [([0.0f32; 2], [0.0f32; 2], 0.0f32); 3];
+    for i in 0..3 {
+        let c = k.com(segments[i], origins[i], leg.rotation[i]);
+        let m = k.mass(segments[i]);
+        let a = point(joint_accel, sub(c, origins[i]), i);
+        parts[i] = (c, [m.mass * a[0], m.mass * a[1]], m.inertia * alpha[i]);
+        if i < 2 {
+            joint_accel = point(joint_accel, sub(origins[i + 1], origins[i]), i);
+        }
+    }
+    // The moment about joint J that the distal segments' motion takes: Σ I α + (c − J) × m a.
+    let needed = |j: usize| -> f32 {
+        parts[j..]
+            .iter()
+            .map(|(c, ma, ia)| ia + moment(origins[j], *c, *ma))
+            .sum()
+    };
+    // Joint axis signs along y as in `static_moments`: hip −1, knee +1, ankle −1.
+    [
+        -needed(0) + k.armature[0] * accel[0],
+        needed(1) + k.armature[1] * accel[1],
+        -needed(2),
+    ]
+}
+
 impl MotorControl for Tracking {
     fn drive(&mut self, ctx: &MotorContext<'_>, plan: &Plan, state: &BodyState) -> Drive {
         let imp = &self.impedance;
@@ -168,12 +238,19 @@ impl MotorControl for Tracking {
             let cop = [pose.ankle[0] + cop[0], pose.ankle[1] + cop[1]];
             let load = plan.load[leg].clamp(0.0, 1.0) * ctx.carried_weight;
             let m = static_moments(k, &pose, load, cop);
-            let swing = plan.load[leg] < 0.05;
+            // The swinging leg's inverse dynamics, in proportion to how unloaded the leg is
+            // planned: whole in swing, none on a leg that carries the body (whose hip moves
+            // with it, not still as `inertial_moments` takes it).
+            let unloaded = 1.0 - plan.load[leg].clamp(0.0, 1.0);
+            let rate = |j: usize| accel[j].clamp(-200.0, 200.0);
+            let dynamic = inertial_moments(
+                k,
+                &pose,
+                [plan.velocity[h], plan.velocity[kn], plan.velocity[a]],
+                [rate(h), rate(kn), rate(a)],
+            );
             for (i, j) in [h, kn, a].into_iter().enumerate() {
-                d.feedforward[j] = m[i];
-                if swing {
-                    d.feedforward[j] += imp.inertia[j] * accel[j].clamp(-200.0, 200.0);
-                }
+                d.feedforward[j] = m[i] + unloaded * dynamic[i];
             }
         }
         for j in 0..WJ {
@@ -293,6 +370,103 @@ impl MotorControl for Race {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::body::kinematics::SegmentMass;
+
+    /// The swinging leg's kinetic energy in f64, from its own forward kinematics: the test's
+    /// independent model of the leg (a hip that holds still, the trunk upright).
+    fn kinetic_energy(k: &Kinematics, q: [f64; 3], qd: [f64; 3]) -> f64 {
+        let rot = |r: f64, p: [f64; 2]| {
+            let (s, c) = r.sin_cos();
+            [p[0] * c + p[1] * s, -p[0] * s + p[1] * c]
+        };
+        let com = |q: [f64; 3]| {
+            let r = [-q[0], -q[0] + q[1], -q[0] + q[1] - q[2]];
+            let knee = rot(r[0], [0.0, -f64::from(k.dims.thigh)]);
+            let ankle = rot(r[1], [0.0, -f64::from(k.dims.shank)]);
+            let ankle = [knee[0] + ankle[0], knee[1] + ankle[1]];
+            let c = |s: SegmentMass| [f64::from(s.com[0]), f64::from(s.com[1])];
+            let at = |o: [f64; 2], r: f64, s: SegmentMass| {
+                let v = rot(r, c(s));
+                [o[0] + v[0], o[1] + v[1]]
+            };
+            [
+                at([0.0; 2], r[0], k.thigh),
+                at(knee, r[1], k.shank),
+                at(ankle, r[2], k.foot),
+            ]
+        };
+        let eps = 1e-6;
+        let ahead = com(std::array::from_fn(|i| q[i] + eps * qd[i]));
+        let behind = com(std::array::from_fn(|i| q[i] - eps * qd[i]));
+        let omega = [-qd[0], -qd[0] + qd[1], -qd[0] + qd[1] - qd[2]];
+        let segments = [k.thigh, k.shank, k.foot];
+        let mut t = 0.0;
+        for i in 0..3 {
+            let v = [
+                (ahead[i][0] - behind[i][0]) / (2.0 * eps),
+                (ahead[i][1] - behind[i][1]) / (2.0 * eps),
+            ];
+            let m = &segments[i];
+            t += 0.5 * f64::from(m.mass) * (v[0] * v[0] + v[1] * v[1])
+                + 0.5 * f64::from(m.inertia) * omega[i] * omega[i];
+        }
+        // The rotors turn with the hip and knee.
+        t + 0.5 * f64::from(k.armature[0]) * qd[0] * qd[0]
+            + 0.5 * f64::from(k.armature[1]) * qd[1] * qd[1]
+    }
+
+    #[test]
+    fn the_swing_dynamics_are_lagranges_equations_of_the_leg() {
+        // Q = d/dt ∂T/∂q̇ − ∂T/∂q, by finite differences of the energy along q(t) = q + q̇ t +
+        // ½ q̈ t²: a derivation independent of the Newton–Euler recursion.
+        let k = Kinematics::shipped().unwrap();
+        let cases = [
+            ([0.3, 0.6, 0.1], [2.5, -4.0, 1.0], [30.0, -60.0, 20.0]),
+            ([-0.2, 0.1, -0.2], [-1.0, 6.0, -3.0], [-15.0, 90.0, 40.0]),
+            ([0.6, 1.2, 0.3], [0.0, 0.0, 0.0], [10.0, 10.0, -10.0]),
+            ([0.1, 0.4, 0.0], [3.0, 5.0, 2.0], [0.0, 0.0, 0.0]),
+        ];
+        for (q, qd, qdd) in cases {
+            let leg = k.leg([0.0, 0.9], 0.0, q[0] as f32, q[1] as f32, q[2] as f32);
+            let got = inertial_moments(
+                &k,
+                &leg,
+                qd.map(|x: f64| x as f32),
+                qdd.map(|x: f64| x as f32),
+            );
+            let h = 1e-4;
+            let path = |t: f64| -> ([f64; 3], [f64; 3]) {
+                (
+                    std::array::from_fn(|i| q[i] + qd[i] * t + 0.5 * qdd[i] * t * t),
+                    std::array::from_fn(|i| qd[i] + qdd[i] * t),
+                )
+            };
+            let d_dqd = |q: [f64; 3], qd: [f64; 3], i: usize| {
+                let mut up = qd;
+                let mut down = qd;
+                up[i] += h;
+                down[i] -= h;
+                (kinetic_energy(&k, q, up) - kinetic_energy(&k, q, down)) / (2.0 * h)
+            };
+            for i in 0..3 {
+                let (q1, qd1) = path(h);
+                let (q0, qd0) = path(-h);
+                let dt_term = (d_dqd(q1, qd1, i) - d_dqd(q0, qd0, i)) / (2.0 * h);
+                let mut up = q;
+                let mut down = q;
+                up[i] += h;
+                down[i] -= h;
+                let dq_term =
+                    (kinetic_energy(&k, up, qd) - kinetic_energy(&k, down, qd)) / (2.0 * h);
+                let want = dt_term - dq_term;
+                assert!(
+                    (f64::from(got[i]) - want).abs() < 0.01 * want.abs().max(1.0),
+                    "joint {i} at q {q:?}, q̇ {qd:?}, q̈ {qdd:?}: {} N m, Lagrange {want}",
+                    got[i]
+                );
+            }
+        }
+    }
 
     #[test]
     fn a_standing_leg_needs_plantarflexor_and_a_hanging_leg_only_holds_its_weight() {
