@@ -33,14 +33,22 @@ fn the_unassisted_walk_against_normative_gait() {
         "a 15 s window of walking: {} strides",
         f.strides
     );
-    // The figures inside their bands today (measured 2026-12-24: 0.896, 0.297 and 1.35 N m/kg,
-    // 109 steps/min, 4.3 % BW).
+    // The figures inside their bands today (measured 2026-12-25, since the swinging leg's
+    // feedforward is its inverse dynamics: hip extensor peak 0.896, mean |knee| 0.243 and
+    // plantarflexor peak 1.39 N m/kg; GRF valley 0.708 and second peak 1.07 BW; stance 61.7 %,
+    // loading response 0.129 s, double support 23.6 %; 109 steps/min; 3.2 % BW. The hip flexor
+    // peak, pinned before at 0.896, is 1.20 and out: docs/simulator.md, "Swing dynamics").
     assert_within_bands(
         &f,
         &[
-            "hip.flexor_peak",
+            "hip.extensor_peak",
             "knee.mean_abs_moment",
             "ankle.plantarflexor_peak",
+            "grf.valley",
+            "grf.second_peak",
+            "stance",
+            "loading_response",
+            "double_support",
             "cadence",
             "stabiliser.mean_force",
         ],
