@@ -1,6 +1,6 @@
-//! The unassisted walk (the default 0.9 m/s walk) and sit-to-stand against normative figures
-//! (docs/validation.md): every figure of `exo review --normative` is printed; each one that
-//! meets its band is pinned to it. The others are reported in docs/simulator.md with their
+//! The unassisted walk (the default 0.9 m/s walk), sit-to-stand and stair climb against
+//! normative figures (docs/validation.md): every figure of `exo review --normative` is printed;
+//! each one that meets its band is pinned to it. The others are reported in docs/simulator.md with their
 //! causes, not pinned (issue 10: a figure outside its band is never widened to pass).
 
 use exo_log::normative::Normative;
@@ -70,4 +70,16 @@ fn the_unassisted_sit_to_stand_against_normative_figures() {
     // follows its legs (measured 2026-12-24: 0.984 N m/kg, 3.7 % BW; with vertical shanks the
     // knee's peak was 0.475 and the hips did the work).
     assert_within_bands(&f, &["knee.extensor_peak", "stabiliser.mean_force"]);
+}
+
+#[test]
+fn the_unassisted_stair_climb_against_normative_figures() {
+    let stairs = run(CONTROLLER, "gait-stairs", "stairs", false, 10.0, 0);
+    stairs.result.as_ref().expect("the climb runs");
+    let f = exo_log::normative::figures(&stairs.log, Some(2.0)).expect("figures");
+    println!("{f}");
+    // Inside its band since the swinging leg's feedforward is its inverse dynamics (measured
+    // 2026-12-25: 1.22 N m/kg; 1.45 before). The cadence is not pinned: it counts the landings'
+    // re-lifts as steps (docs/simulator.md).
+    assert_within_bands(&f, &["knee.extensor_peak"]);
 }
