@@ -264,11 +264,13 @@ fn sit_to_stand_goes_through_phases_1_to_4_and_assist_lowers_each_assisted_muscl
 
 // Passed (every group −13…−65 %) until main's stairs sequence gained its lift windows and flat
 // landing (cbce281, tuned to 80 steps/min); with them the simulated climb (55 steps/min, a
-// kinematic plan) gets its right leg's phase-3 extensor activation raised (+16…+22 %) and the
-// hip flexors' in phase 1 unchanged. Kept as the per-joint check it should be, ignored until
+// kinematic plan) got its right leg's phase-3 extensor activation raised (+16…+22 %) and the
+// hip flexors' in phase 1 unchanged. Since the swinging leg's inverse dynamics (2026-12-25) the
+// assisted climb (seed 3) never reaches phase 2: each phase 1 ends idle (the right hip peaks at
+// 0.89 rad, under V_th = 0.9 rad). Kept as the per-joint check it should be, ignored until
 // issue 10's climb at a normative cadence: docs/simulator.md, "Known limits".
 #[test]
-#[ignore = "after main's stairs lift windows the right leg's phase-3 extensors rise; issue 10"]
+#[ignore = "the simulated climb does not reach the stairs sequence's phase 2 or 3; issue 10"]
 fn stairs_phase_sequence_follows_kawamoto_sankai_2005_and_assist_lowers_each_assisted_muscle_group()
 {
     let c = Config::default();

@@ -99,21 +99,27 @@ impl Walk {
     }
 
     /// A walk at `speed` m/s (clamped to 0.8–1.4), with cadence and step length from the walk
-    /// ratio: adults keep step length / cadence nearly constant from slow to fast walking, at
-    /// ≈ 0.0063 m per step/min for a 1.75 m adult (Sekiya et al. 1997; Perry & Burnfield 2010
-    /// give 1.37 m/s at 113 steps/min, a ratio of 0.0064). So `cadence = √(60 v / ratio)`:
-    /// 0.8 m/s at 87 steps/min (0.55 m steps), 1.2 at 107 (0.67 m), 1.4 at 115 (0.73 m). The
-    /// heel lands 40 % of a step ahead of the pelvis, as in the 0.9 m/s walk.
+    /// ratio: adults keep step length / cadence nearly constant from slow to fast walking
+    /// (Sekiya et al. 1997). The ratio is the 0.9 m/s walk's own, 0.495 m at 109 steps/min
+    /// (0.0045 m per step/min), not an adult's ≈ 0.0063 (Sekiya et al.; Perry & Burnfield 2010
+    /// give 1.37 m/s at 113 steps/min, 0.0064): this plan's legs do not reach such steps (the
+    /// 0.0063 plans ask for 1.009 (0.8 m/s) to 1.07 (1.2 m/s) of the leg's length, and walked
+    /// with those the wearer falls). So `cadence = √(60 v / ratio)`: 0.8 m/s at 103 steps/min
+    /// (0.47 m steps), 1.0 at 115 (0.52 m), 1.2 at 126 (0.57 m), 1.4 at 136 (0.62 m), and
+    /// 0.9 m/s is [`Walk::normal`]. The heel lands the same share of a step ahead of the pelvis
+    /// as in the 0.9 m/s walk.
     pub fn at_speed(k: &Kinematics, speed: f32) -> Self {
-        const WALK_RATIO: f32 = 0.0063;
+        let base = Self::normal(k);
+        let base_step = base.speed * base.period / 2.0;
+        let ratio = base_step / (120.0 / base.period);
         let speed = speed.clamp(0.8, 1.4);
-        let cadence = (60.0 * speed / WALK_RATIO).sqrt();
-        let step = WALK_RATIO * cadence;
+        let cadence = (60.0 * speed / ratio).sqrt();
+        let step = ratio * cadence;
         Self {
             period: 120.0 / cadence,
             speed,
-            heel_ahead: 0.4 * step,
-            ..Self::normal(k)
+            heel_ahead: base.heel_ahead / base_step * step,
+            ..base
         }
     }
 
@@ -672,6 +678,45 @@ impl Motion {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_walks_at_other_speeds_keep_the_validated_walks_ratio_and_stay_within_reach() {
+        let k = Kinematics::shipped().unwrap();
+        let base = Walk::normal(&k);
+        let at = Walk::at_speed(&k, base.speed);
+        assert!((at.period - base.period).abs() < 1e-4, "{at:?}");
+        assert!((at.heel_ahead - base.heel_ahead).abs() < 1e-4, "{at:?}");
+        let length = k.dims.thigh + k.dims.shank;
+        // From 1.2 m/s the plan reaches the inverse kinematics' limit (docs/simulator.md,
+        // `--speed`); up to 1.0 it stays within it.
+        for speed in [0.8, 1.0] {
+            let w = Walk::at_speed(&k, speed);
+            // Speed = cadence × step length.
+            let step = w.speed * w.period / 2.0;
+            assert!((step * 120.0 / w.period / 60.0 - speed).abs() < 1e-4);
+            // No leg is planned beyond its reach (`leg_ik` would clamp it, 1 mm short of the
+            // leg's length, and step the joint velocities, which the swing's inverse dynamics
+            // turns into torque spikes).
+            for i in 0..400 {
+                let t = 2.0 * w.period + w.period * i as f32 / 400.0;
+                let (plan, trunk) = w.plan(&k, t);
+                for leg in 0..LEGS {
+                    let pose = k.leg(
+                        [trunk.x, trunk.z],
+                        0.0,
+                        plan.angle[2 * leg],
+                        plan.angle[2 * leg + 1],
+                        plan.angle[ANKLE[leg]],
+                    );
+                    let reach = (pose.ankle[0] - trunk.x).hypot(pose.ankle[1] - trunk.z);
+                    assert!(
+                        reach < length - 1.2e-3,
+                        "{speed} m/s, t {t}: leg {leg} at {reach} of {length} m"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn in_double_support_both_feet_are_on_the_floor_and_the_loads_add_up() {
