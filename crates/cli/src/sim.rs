@@ -89,8 +89,9 @@ pub struct Args {
     /// it; 0.2 lets a push the wrong way show as a fall or a stumble).
     #[arg(long, default_value_t = 1.0)]
     pub stabiliser: f32,
-    /// Walking speed of `walk`, m/s (0.8–1.4; cadence and step length follow it). Default: the
-    /// validated 0.9 m/s walk.
+    /// Walking speed of `walk`, m/s (0.8–1.4; cadence and step length follow it at the 0.9 m/s
+    /// walk's walk ratio; from 1.2 m/s the plan is beyond the legs' reach and the wearer falls,
+    /// docs/simulator.md). Default: the validated 0.9 m/s walk.
     #[arg(long)]
     pub speed: Option<f32>,
     /// A silent controller is declared hung after this long, ms (at least 1; default 250, or

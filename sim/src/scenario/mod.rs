@@ -143,7 +143,7 @@ pub struct ScenarioOptions {
     pub stabiliser: f32,
     /// Walking speed of the `walk` scenario, m/s ([`WALK_SPEEDS`]; cadence and step length
     /// follow it, [`Walk::at_speed`]). `None`: the validated 0.9 m/s walk, [`Walk::normal`]
-    /// (the kinematic plan does not yet reach 1.2 m/s; docs/simulator.md, "Known limits").
+    /// (the kinematic plan does not reach 1.2 m/s; docs/simulator.md, `--speed`).
     pub speed: Option<f32>,
 }
 
