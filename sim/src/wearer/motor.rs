@@ -15,10 +15,10 @@
 //!   its plan in mid-swing and the leg overshooting forward at the planned heel strike, which
 //!   landed 0.14 s late (docs/simulator.md, "Swing dynamics").
 //! - `K`, `B`: the joint impedance, physiological rather than servo-like: the stiffness grows in
-//!   proportion to the joint's load, `K = K0 + κ |τ_static + τ_inertial|`, and the damping keeps a constant
-//!   ratio `B = 2 ζ √(K I)` (Hunter & Kearney 1982: ankle stiffness rises in proportion to the
-//!   mean torque from rest to maximal contraction while the damping ratio stays nearly
-//!   constant). Relaxed joints have `K = 0`: only their passive tissue and tone.
+//!   proportion to the joint's load, `K = K0 + κ |τ_static + τ_inertial|`, and the damping keeps
+//!   a constant ratio `B = 2 ζ √(K I)` (Hunter & Kearney 1982: ankle stiffness rises in
+//!   proportion to the mean torque from rest to maximal contraction while the damping ratio
+//!   stays nearly constant). Relaxed joints have `K = 0`: only their passive tissue and tone.
 //!
 //! So the exoskeleton can move the wearer: a torque the plan did not expect deflects a joint by
 //! about τ / K, and an assist in the direction of the motion lowers what the muscles must give.
