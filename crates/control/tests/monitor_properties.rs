@@ -135,10 +135,9 @@ fn run(
             // extension cap inside the joint's band (H-EXT-1).
             let in_band =
                 frame.angle[j] <= config.safety.full_extension[j] + config.safety.extension_band[j];
-            let cap_drop = in_band && last[j] < t && t <= 0.0;
             if !(t.is_finite()
                 && t.abs() <= limit[j] + 1e-4
-                && ((t - last[j]).abs() <= step[j] + 1e-4 || cap_drop))
+                && common::within_rate(last[j], t, step[j] + 1e-4, in_band))
             {
                 return Err(format!("tick {k}: torque {:?} after {last:?}", out.torque));
             }

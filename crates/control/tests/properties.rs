@@ -3,6 +3,8 @@
 //! `stale_tick` never panic and every commanded torque is finite, inside its torque limit and
 //! inside the rate limit relative to the previous tick.
 
+mod common;
+
 use exo_control::frames::{JOINTS, SensorFrame, safety_bits};
 use exo_control::{Config, Controller, DT};
 use proptest::prelude::*;
@@ -89,9 +91,9 @@ fn check(c: &Controller, config: &Config, last: &mut [f32; JOINTS], torque: &[f3
         assert!(t.is_finite(), "joint {j}: {t}");
         assert!(t.abs() <= config.safety.torque_limit[j], "joint {j}: {t}");
         let step = config.safety.rate_limit[j] * DT;
-        let cap_drop = bits[j] & safety_bits::EXTENSION_CAP != 0 && last[j] < t && t <= 0.0;
+        let capped = bits[j] & safety_bits::EXTENSION_CAP != 0;
         assert!(
-            (t - last[j]).abs() <= step * (1.0 + 1e-4) || cap_drop,
+            common::within_rate(last[j], t, step * (1.0 + 1e-4), capped),
             "joint {j}: {} → {t}",
             last[j]
         );

@@ -59,6 +59,14 @@ pub fn phase(out: &TorqueFrame, leg: Leg) -> Phase {
     Phase::from_code(out.phase[leg as usize]).expect("valid phase code")
 }
 
+/// The envelope's rate rule for one joint, torque `last` then `t`: a change of at most
+/// `allowed` (one tick's rate-limit step and the caller's rounding slack), or the one faster
+/// change the envelope makes, an extension torque dropping to the extension cap (H-EXT-1),
+/// where `capped` says how the caller knows the cap acts.
+pub fn within_rate(last: f32, t: f32, allowed: f32, capped: bool) -> bool {
+    (t - last).abs() <= allowed || (capped && last < t && t <= 0.0)
+}
+
 /// A frame with the given task, angles and FRF (heel, toe) per foot: the one synthetic frame
 /// builder, `exo_runtime::synthetic`.
 #[allow(unused_imports)] // not every test binary builds frames
