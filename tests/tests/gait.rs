@@ -22,12 +22,18 @@ fn assert_within_bands(f: &Normative, keys: &[&str]) {
     }
 }
 
+/// The figures of an unassisted run of `scenario` (seed 0) from `from` s, printed.
+fn unassisted_figures(name: &str, scenario: &str, duration: f32, from: f64) -> Normative {
+    let r = run(CONTROLLER, name, scenario, false, duration, 0);
+    r.result.as_ref().expect("the run completes");
+    let f = exo_log::normative::figures(&r.log, Some(from)).expect("figures");
+    println!("{f}");
+    f
+}
+
 #[test]
 fn the_unassisted_walk_against_normative_gait() {
-    let walk = run(CONTROLLER, "gait-walk", "walk", false, 20.0, 0);
-    walk.result.as_ref().expect("the walk runs");
-    let f = exo_log::normative::figures(&walk.log, Some(5.0)).expect("figures");
-    println!("{f}");
+    let f = unassisted_figures("gait-walk", "walk", 20.0, 5.0);
     assert!(
         f.strides >= 20,
         "a 15 s window of walking: {} strides",
@@ -62,22 +68,16 @@ fn the_unassisted_walk_against_normative_gait() {
 
 #[test]
 fn the_unassisted_sit_to_stand_against_normative_figures() {
-    let sts = run(CONTROLLER, "gait-sts", "sit-to-stand", false, 6.0, 0);
-    sts.result.as_ref().expect("the rise runs");
-    let f = exo_log::normative::figures(&sts.log, Some(1.5)).expect("figures");
-    println!("{f}");
+    let f = unassisted_figures("gait-sts", "sit-to-stand", 6.0, 1.5);
     // Inside their bands since the wearer draws its feet back before rising and its pelvis
-    // follows its legs (measured 2026-12-24: 0.984 N m/kg, 3.7 % BW; with vertical shanks the
-    // knee's peak was 0.475 and the hips did the work).
+    // follows its legs (measured 2026-12-25: 0.961 N m/kg, 3.9 % BW; 0.984 and 3.7 % before the
+    // swing dynamics; with vertical shanks the knee's peak was 0.475 and the hips did the work).
     assert_within_bands(&f, &["knee.extensor_peak", "stabiliser.mean_force"]);
 }
 
 #[test]
 fn the_unassisted_stair_climb_against_normative_figures() {
-    let stairs = run(CONTROLLER, "gait-stairs", "stairs", false, 10.0, 0);
-    stairs.result.as_ref().expect("the climb runs");
-    let f = exo_log::normative::figures(&stairs.log, Some(2.0)).expect("figures");
-    println!("{f}");
+    let f = unassisted_figures("gait-stairs", "stairs", 10.0, 2.0);
     // Inside its band since the swinging leg's feedforward is its inverse dynamics (measured
     // 2026-12-25: 1.22 N m/kg; 1.45 before). The cadence is not pinned: it counts the landings'
     // re-lifts as steps (docs/simulator.md).

@@ -162,6 +162,26 @@ impl DeadlineMiss {
     }
 }
 
+/// The reason a lockstep miss gives in the log: the tick started late (`late_start`), or it
+/// started on time and the controller process's time went to `controller` (when read).
+pub fn lockstep_miss_reason(
+    late_start: Option<&DeadlineMiss>,
+    controller: Option<Cause>,
+) -> String {
+    match (late_start, controller) {
+        (Some(m), _) => format!(
+            "no torque frame by the tick's deadline, which had passed when the tick started \
+             ({} µs late)",
+            m.late.as_micros()
+        ),
+        (None, Some(c)) => format!(
+            "no torque frame by the tick's deadline; the controller's time went to {}",
+            c.describe()
+        ),
+        (None, None) => "no torque frame by the tick's deadline".into(),
+    }
+}
+
 /// Deadline misses by cause.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct MissCauses {

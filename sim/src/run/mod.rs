@@ -695,25 +695,14 @@ fn lockstep(
         (summary.params_applied, summary.params_refused) = (audit.applied, audit.refused);
         if answer.torque.is_none() {
             summary.lockstep_misses += 1;
-            let reason = match &missed {
-                Some(m) => {
-                    summary.late_start_lockstep_misses += 1;
-                    format!(
-                        "no torque frame by the tick's deadline, which had passed when the tick \
-                         started ({} µs late)",
-                        m.late.as_micros()
-                    )
-                }
-                None => match pacer.watch.as_mut().and_then(|w| {
-                    w.controller_miss(Instant::now().saturating_duration_since(tick_start))
-                }) {
-                    Some(c) => format!(
-                        "no torque frame by the tick's deadline; the controller's time went to {}",
-                        c.describe()
-                    ),
-                    None => "no torque frame by the tick's deadline".into(),
-                },
+            let controller = if missed.is_some() {
+                summary.late_start_lockstep_misses += 1;
+                None
+            } else {
+                let window = Instant::now().saturating_duration_since(tick_start);
+                pacer.watch.as_mut().and_then(|w| w.controller_miss(window))
             };
+            let reason = cpu_account::lockstep_miss_reason(missed.as_ref(), controller);
             events.push(Event::LockstepMiss {
                 tick: k,
                 expected_seq: k,

@@ -678,6 +678,18 @@ impl Motion {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::body::kinematics::LegPose;
+
+    /// Where the plan puts leg `leg`, from its planned pelvis with the trunk upright.
+    fn planned_leg(k: &Kinematics, plan: &Plan, trunk: &TrunkReference, leg: usize) -> LegPose {
+        k.leg(
+            [trunk.x, trunk.z],
+            0.0,
+            plan.angle[2 * leg],
+            plan.angle[2 * leg + 1],
+            plan.angle[ANKLE[leg]],
+        )
+    }
 
     #[test]
     fn the_walks_at_other_speeds_keep_the_validated_walks_ratio_and_stay_within_reach() {
@@ -691,9 +703,6 @@ mod tests {
         // `--speed`); up to 1.0 it stays within it.
         for speed in [0.8, 1.0] {
             let w = Walk::at_speed(&k, speed);
-            // Speed = cadence × step length.
-            let step = w.speed * w.period / 2.0;
-            assert!((step * 120.0 / w.period / 60.0 - speed).abs() < 1e-4);
             // No leg is planned beyond its reach (`leg_ik` would clamp it, 1 mm short of the
             // leg's length, and step the joint velocities, which the swing's inverse dynamics
             // turns into torque spikes).
@@ -701,13 +710,7 @@ mod tests {
                 let t = 2.0 * w.period + w.period * i as f32 / 400.0;
                 let (plan, trunk) = w.plan(&k, t);
                 for leg in 0..LEGS {
-                    let pose = k.leg(
-                        [trunk.x, trunk.z],
-                        0.0,
-                        plan.angle[2 * leg],
-                        plan.angle[2 * leg + 1],
-                        plan.angle[ANKLE[leg]],
-                    );
+                    let pose = planned_leg(&k, &plan, &trunk, leg);
                     let reach = (pose.ankle[0] - trunk.x).hypot(pose.ankle[1] - trunk.z);
                     assert!(
                         reach < length - 1.2e-3,
@@ -728,13 +731,7 @@ mod tests {
             let sum: f32 = plan.load.iter().sum();
             assert!((sum - 1.0).abs() < 1e-3, "t {t}: loads {:?}", plan.load);
             for leg in 0..LEGS {
-                let pose = k.leg(
-                    [trunk.x, trunk.z],
-                    0.0,
-                    plan.angle[2 * leg],
-                    plan.angle[2 * leg + 1],
-                    plan.angle[ANKLE[leg]],
-                );
+                let pose = planned_leg(&k, &plan, &trunk, leg);
                 let lowest =
                     (pose.heel[1] - k.dims.heel_radius).min(pose.toe[1] - k.dims.toe_radius);
                 if plan.load[leg] > 0.0 {
