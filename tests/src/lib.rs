@@ -72,7 +72,9 @@ pub fn options(
 pub fn run_options(opts: &Options) -> Run {
     let path = opts.out.clone();
     let result = exo_sim::run::run(opts, |_, _| {});
-    let log = exo_log::read(&path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    // A run that failed may leave no log: say why it failed, not only that the log is missing.
+    let log = exo_log::read(&path)
+        .unwrap_or_else(|e| panic!("reading {}: {e}; the run: {result:?}", path.display()));
     Run { result, log, path }
 }
 
