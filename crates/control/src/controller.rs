@@ -188,7 +188,7 @@ impl Controller {
             };
             self.compensation.step_with(
                 &self.config.compensation,
-                &self.derived.impedance,
+                &self.derived.compensation,
                 &input,
                 &mut DiagnosticsSink {
                     d: &mut self.diagnostics,

@@ -5,8 +5,7 @@
 //! configuration in use. Each is computed with exactly the `f32` operations the tick used to
 //! perform on the configuration every tick, so every result is the same bit for bit.
 
-use crate::compensation::impedance::ImpedanceCoefficients;
-use crate::compensation::impedance_coefficients;
+use crate::compensation::{JointConstants, joint_constants};
 use crate::config::Config;
 use crate::safety::EnvelopeLimits;
 use exo_frames::JOINTS;
@@ -16,8 +15,9 @@ use exo_frames::JOINTS;
 pub struct Derived {
     /// The safety envelope's per-joint rate steps and extension caps.
     pub envelope: EnvelopeLimits,
-    /// Eq (10)'s coefficients per joint (Lee & Sankai 2005).
-    pub impedance: [ImpedanceCoefficients; JOINTS],
+    /// The compensation's per-joint constants: eq (10)'s coefficients (Lee & Sankai 2005),
+    /// which stages read the Kalman observer.
+    pub compensation: [JointConstants; JOINTS],
 }
 
 impl Derived {
@@ -25,7 +25,7 @@ impl Derived {
     pub fn new(config: &Config) -> Self {
         Self {
             envelope: EnvelopeLimits::new(&config.safety),
-            impedance: impedance_coefficients(&config.compensation),
+            compensation: joint_constants(&config.compensation),
         }
     }
 }

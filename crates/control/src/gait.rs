@@ -77,17 +77,35 @@ pub struct GaitSample {
     pub velocity: [f32; 2],
 }
 
-/// Catmull-Rom value and derivative (per unit of `t`) of a cyclic table at `u` samples.
-fn catmull_rom(table: &[f32; GAIT_SAMPLES], u: f32) -> (f32, f32) {
+/// `⌊x⌋`, exactly as `libm::floorf` for every finite `x` but the sign of a zero (and NaN and ±∞
+/// unchanged): in `f32` range every |x| ≥ 2²³ is an integer already, and below it the
+/// truncation to `i32` is exact, one less where it rounded a negative `x` up. A few
+/// instructions instead of a call into libm's bit manipulation.
+fn floor(x: f32) -> f32 {
+    if x.abs() < 8_388_608.0 {
+        let t = (x as i32) as f32;
+        if t > x { t - 1.0 } else { t }
+    } else {
+        x
+    }
+}
+
+/// Where `u` samples into the cyclic table falls: the sample `i` that starts its cubic segment
+/// and the position `t` ∈ [0, 1) along it. One segment serves both joints' tables.
+fn segment(u: f32) -> (usize, f32) {
     let n = GAIT_SAMPLES as f32;
     // Wrap into [0, n); a non-finite u (impossible from validated inputs) maps to 0.
-    let mut u = u - n * libm::floorf(u / n);
+    let mut u = u - n * floor(u / n);
     if !(u >= 0.0 && u < n) {
         u = 0.0;
     }
-    let base = libm::floorf(u);
-    let t = u - base;
-    let i = base as usize % GAIT_SAMPLES;
+    let base = floor(u);
+    (base as usize % GAIT_SAMPLES, u - base)
+}
+
+/// Catmull-Rom value and derivative (per unit of `t`) of a cyclic table on the segment from
+/// sample `i`, at `t` along it.
+fn catmull_rom(table: &[f32; GAIT_SAMPLES], (i, t): (usize, f32)) -> (f32, f32) {
     let at = |k: usize| table[(i + k + GAIT_SAMPLES - 1) % GAIT_SAMPLES];
     let (p0, p1, p2, p3) = (at(0), at(1), at(2), at(3));
     let a = 2.0 * p1;
@@ -105,8 +123,9 @@ impl GaitTable {
     pub fn at_cycle(&self, phase: f32, cycles_per_second: f32) -> GaitSample {
         let u = phase * GAIT_SAMPLES as f32;
         let scale = GAIT_SAMPLES as f32 * cycles_per_second;
-        let (h, dh) = catmull_rom(&self.hip, u);
-        let (k, dk) = catmull_rom(&self.knee, u);
+        let at = segment(u);
+        let (h, dh) = catmull_rom(&self.hip, at);
+        let (k, dk) = catmull_rom(&self.knee, at);
         GaitSample {
             angle: [h, k],
             velocity: [dh * scale, dk * scale],
@@ -132,6 +151,34 @@ impl GaitTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_is_libm_floorf() {
+        let mut x = -50.0f32;
+        while x < 50.0 {
+            // Either side of x (the neighbours of ±0 are the smallest subnormals).
+            for y in [x, x.next_up(), x.next_down()] {
+                assert_eq!(floor(y), libm::floorf(y), "{y}");
+            }
+            x += 0.125;
+        }
+        for y in [
+            8_388_607.5f32,
+            -8_388_607.5,
+            8_388_608.0,
+            -1e30,
+            1e30,
+            f32::MAX,
+            f32::MIN,
+            -0.5,
+            0.5,
+        ] {
+            assert_eq!(floor(y), libm::floorf(y), "{y}");
+        }
+        assert_eq!(floor(f32::INFINITY), f32::INFINITY);
+        assert_eq!(floor(f32::NEG_INFINITY), f32::NEG_INFINITY);
+        assert!(floor(f32::NAN).is_nan());
+    }
 
     #[test]
     fn interpolation_passes_through_the_samples() {

@@ -99,11 +99,24 @@ fn fade(torque: f32, angle: f32, min: f32, max: f32, band: f32) -> f32 {
         return 1.0;
     };
     if band > 0.0 {
-        clamp_or(room / band, 0.0, 1.0, 0.0)
+        at_most_one(room, band)
     } else if room > 0.0 {
         1.0
     } else {
         0.0
+    }
+}
+
+/// `clamp_or(num / den, 0, 1, 0)` for `den > 0`, with the usual case, `num ≥ den`, decided by
+/// one compare instead of a division and its clamp: a correctly rounded division is monotonic
+/// in its numerator, so `num / den ≥ den / den = 1` there and the clamp gives 1, exactly as the
+/// full computation (which every other `num`, NaN included, takes).
+#[inline(always)]
+fn at_most_one(num: f32, den: f32) -> f32 {
+    if num >= den {
+        1.0
+    } else {
+        clamp_or(num / den, 0.0, 1.0, 0.0)
     }
 }
 
@@ -114,7 +127,7 @@ fn extension_fraction(torque: f32, angle: f32, full: f32, band: f32) -> f32 {
     if torque >= 0.0 {
         1.0
     } else if band > 0.0 {
-        clamp_or((angle - full) / band, 0.0, 1.0, 0.0)
+        at_most_one(angle - full, band)
     } else if angle > full {
         1.0
     } else {
@@ -147,7 +160,7 @@ pub fn motion_gate(config: &SafetyConfig, assist: f32, velocity: f32) -> f32 {
     let against = if assist > 0.0 { -velocity } else { velocity };
     let span = config.opposing_fade_end - config.opposing_fade_start;
     let f = if span > 0.0 {
-        clamp_or((config.opposing_fade_end - against) / span, 0.0, 1.0, 0.0)
+        at_most_one(config.opposing_fade_end - against, span)
     } else if against < config.opposing_fade_end {
         1.0
     } else {
@@ -387,6 +400,43 @@ mod tests {
             reached_hold |= out.torque[1] == -hold;
         }
         assert!(reached_hold);
+    }
+
+    /// `at_most_one`'s compare decides exactly what the division and clamp decide.
+    #[test]
+    fn a_fraction_decided_by_its_compare_is_the_full_computation() {
+        // The 2 000 numerators nearest each denominator on both sides, and the odd ones.
+        for den in [0.05f32, 0.1, 0.3, 0.35, 1.0, 1e-6, 7.3] {
+            let mut num = den;
+            for _ in 0..1000 {
+                num = f32::from_bits(num.to_bits() - 1);
+            }
+            for _ in 0..2000 {
+                let full = clamp_or(num / den, 0.0, 1.0, 0.0);
+                assert_eq!(
+                    at_most_one(num, den).to_bits(),
+                    full.to_bits(),
+                    "{num} / {den}"
+                );
+                num = f32::from_bits(num.to_bits() + 1);
+            }
+            for num in [
+                f32::NAN,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+                0.0,
+                -0.0,
+                -den,
+                1e30,
+            ] {
+                let full = clamp_or(num / den, 0.0, 1.0, 0.0);
+                assert_eq!(
+                    at_most_one(num, den).to_bits(),
+                    full.to_bits(),
+                    "{num} / {den}"
+                );
+            }
+        }
     }
 
     /// The shortcut past the band's edge decides exactly what the full computation decides:

@@ -623,3 +623,52 @@ proptest! {
         }
     }
 }
+
+/// Where no stage of a joint reads the Kalman observer it is not run: the frame reports the
+/// measured angle and the velocity estimate instead, and a configuration that starts reading
+/// it primes it from the measurement, as after a gap, so its first estimate is the angle and
+/// velocity themselves (no transient from a stale state), after which it filters again.
+#[test]
+fn an_observer_no_stage_reads_is_not_run_and_primes_from_the_measurement_when_one_does() {
+    let mut cfg = CompensationConfig::default();
+    cfg.left_hip.impedance.enabled = true; // source: the smoothed differences
+    cfg.left_knee.admittance.enabled = true;
+    assert_eq!(rule(&cfg), Ok(()));
+    let mut comp = Compensation::new(&cfg);
+    let mut out = CompensationOutput::default();
+    let mut input = CompensationInput {
+        valid: [true; JOINTS],
+        enabled: [true; JOINTS],
+        ..CompensationInput::default()
+    };
+    let angle = |k: i32| [0.3, 0.8, 0.2, 0.6].map(|a| a + 0.2 * libm::sinf(k as f32 * 0.01));
+    for k in 0..300 {
+        input.angle = angle(k);
+        comp.step(&cfg, &input, &mut out);
+        for j in [0, 2, 3] {
+            assert_eq!(out.observer_angle[j], input.angle[j], "joint {j} tick {k}");
+            assert_eq!(
+                out.observer_velocity[j], out.velocity[j],
+                "joint {j} tick {k}"
+            );
+        }
+    }
+    // The admittance knee's observer runs: its estimate is its own.
+    assert_ne!(out.observer_angle[1], input.angle[1]);
+    // The hip's impedance switches to the observer's estimate.
+    cfg.left_hip.impedance.source = EstimateSource::Observer;
+    input.angle = angle(300);
+    comp.step(&cfg, &input, &mut out);
+    assert_eq!(
+        (out.observer_angle[0], out.observer_velocity[0]),
+        (input.angle[0], out.velocity[0]),
+        "primed from the measurement"
+    );
+    for k in 301..320 {
+        input.angle = angle(k);
+        comp.step(&cfg, &input, &mut out);
+    }
+    assert_ne!(out.observer_angle[0], input.angle[0], "filtering again");
+    assert!((out.observer_angle[0] - input.angle[0]).abs() < 1e-3);
+    assert!(out.impedance[0].is_finite() && out.impedance[0] != 0.0);
+}

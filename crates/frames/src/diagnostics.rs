@@ -58,9 +58,11 @@ pub struct DiagnosticsFrame {
     /// Acceleration after the inertia compensator's low-pass, rad/s² (0 on a joint whose
     /// inertia compensation is off in the config: its low-pass is not run).
     pub acceleration_filtered: [f32; JOINTS],
-    /// Kalman observer angle estimate, rad.
+    /// Kalman observer angle estimate, rad (the measured angle on a joint where no
+    /// compensation stage reads the observer: it is not run there).
     pub observer_angle: [f32; JOINTS],
-    /// Kalman observer velocity estimate, rad/s.
+    /// Kalman observer velocity estimate, rad/s (the velocity estimate where no stage reads
+    /// the observer).
     pub observer_velocity: [f32; JOINTS],
     /// Reference angle being tracked (gait table, hold value or admittance model), rad.
     pub reference_angle: [f32; JOINTS],

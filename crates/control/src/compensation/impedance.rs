@@ -91,5 +91,5 @@ pub fn torque_with(
     k.inertia * acceleration
         + k.viscous * velocity
         + k.gravity * super::sine::sin(phi)
-        + k.coulomb * libm::tanhf(velocity / k.coulomb_smoothing)
+        + k.coulomb * super::tanh::tanh(velocity / k.coulomb_smoothing)
 }

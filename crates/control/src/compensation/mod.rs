@@ -32,6 +32,7 @@ pub mod impedance;
 pub mod inertia;
 pub mod observer;
 pub mod sine;
+pub mod tanh;
 
 pub use config::{
     AdmittanceConfig, CompensationConfig, EstimateSource, EstimatorConfig, Hip,
@@ -82,9 +83,11 @@ pub struct CompensationOutput {
     /// Emulated inertia compensation torque added to the command directly, N m (0 when it acts
     /// through the admittance model).
     pub inertia: [f32; JOINTS],
-    /// Kalman observer angle, rad.
+    /// Kalman observer angle, rad (the measured angle where no stage reads the observer: it is
+    /// not run there).
     pub observer_angle: [f32; JOINTS],
-    /// Kalman observer velocity, rad/s.
+    /// Kalman observer velocity, rad/s (the velocity estimate where no stage reads the
+    /// observer).
     pub observer_velocity: [f32; JOINTS],
     /// Admittance-model reference angle, rad (the observer angle while admittance is off).
     pub reference_angle: [f32; JOINTS],
@@ -157,16 +160,16 @@ impl Compensation {
         input: &CompensationInput,
         out: &mut CompensationOutput,
     ) {
-        self.step_with(config, &impedance_coefficients(config), input, out);
+        self.step_with(config, &joint_constants(config), input, out);
     }
 
-    /// [`Self::step`] with the impedance coefficients computed beforehand (`impedance` must be
-    /// `impedance_coefficients(config)`: the controller keeps them in its
+    /// [`Self::step`] with the per-joint constants computed beforehand (`constants` must be
+    /// `joint_constants(config)`: the controller keeps them in its
     /// [`crate::derived::Derived`]).
     pub fn step_with<O: CompensationSink>(
         &mut self,
         config: &CompensationConfig,
-        impedance: &[ImpedanceCoefficients; JOINTS],
+        constants: &[JointConstants; JOINTS],
         input: &CompensationInput,
         out: &mut O,
     ) {
@@ -186,7 +189,7 @@ impl Compensation {
             let mut o = step_joint(
                 &config.estimator,
                 &c,
-                &impedance[j],
+                &constants[j],
                 state,
                 input,
                 j,
@@ -202,7 +205,7 @@ impl Compensation {
     }
 }
 
-/// What the tick reads of a joint's configuration besides its [`ImpedanceCoefficients`]: none
+/// What the tick reads of a joint's configuration besides its [`JointConstants`]: none
 /// of it depends on the joint's kind, so one body of [`step_joint`] serves every joint.
 struct JointRefs<'a> {
     observer: &'a ObserverConfig,
@@ -220,14 +223,37 @@ impl<K: JointKind> JointCompensationConfig<K> {
     }
 }
 
-/// The impedance coefficients of every joint, in joint order (computed once per configuration,
-/// in [`crate::derived::Derived::new`]).
-pub fn impedance_coefficients(config: &CompensationConfig) -> [ImpedanceCoefficients; JOINTS] {
+/// What a joint's tick needs of its configuration computed once per configuration (in
+/// [`crate::derived::Derived::new`]) instead of every tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointConstants {
+    /// Eq (10)'s coefficients (Lee & Sankai 2005).
+    pub impedance: ImpedanceCoefficients,
+    /// Whether a stage reads the Kalman observer: the admittance model always, impedance and
+    /// inertia compensation with the observer as their estimate. Elsewhere it is not run.
+    pub observed: bool,
+}
+
+impl JointConstants {
+    fn new<K: JointKind>(c: &JointCompensationConfig<K>) -> Self {
+        let reads =
+            |enabled: bool, source: EstimateSource| enabled && source == EstimateSource::Observer;
+        Self {
+            impedance: ImpedanceCoefficients::new(&c.impedance),
+            observed: c.admittance.enabled
+                || reads(c.inertia.enabled, c.inertia.source)
+                || reads(c.impedance.enabled, c.impedance.source),
+        }
+    }
+}
+
+/// The constants of every joint, in joint order.
+pub fn joint_constants(config: &CompensationConfig) -> [JointConstants; JOINTS] {
     [
-        ImpedanceCoefficients::new(&config.left_hip.impedance),
-        ImpedanceCoefficients::new(&config.left_knee.impedance),
-        ImpedanceCoefficients::new(&config.right_hip.impedance),
-        ImpedanceCoefficients::new(&config.right_knee.impedance),
+        JointConstants::new(&config.left_hip),
+        JointConstants::new(&config.left_knee),
+        JointConstants::new(&config.right_hip),
+        JointConstants::new(&config.right_knee),
     ]
 }
 
@@ -295,7 +321,7 @@ fn finite_or_zero(v: f32) -> f32 {
 fn step_joint(
     e: &EstimatorConfig,
     c: &JointRefs,
-    k: &ImpedanceCoefficients,
+    constants: &JointConstants,
     s: &mut JointState,
     input: &CompensationInput,
     j: usize,
@@ -338,15 +364,25 @@ fn step_joint(
         angle,
         measured_velocity,
     );
-    // 2. Kalman observer (Aguirre-Ollinger et al. 2010 Fig. 10)
-    let x = s.observer.step(
-        c.observer,
-        s.last_torque,
-        angle,
-        measured_velocity,
-        velocity,
-    );
-    let observer_acceleration = s.observer.acceleration();
+    // 2. Kalman observer (Aguirre-Ollinger et al. 2010 Fig. 10), where a stage reads it
+    //    (`JointConstants::observed`). Elsewhere it is not run (two of the four joints of a
+    //    profile with hip impedance and knee admittance) and rests unprimed, so a configuration
+    //    that starts reading it primes it from the measured angle and velocity, as after a gap;
+    //    the frame then reports the angle and the velocity estimate in its place.
+    let k = &constants.impedance;
+    let (x, observer_acceleration) = if constants.observed {
+        let x = s.observer.step(
+            c.observer,
+            s.last_torque,
+            angle,
+            measured_velocity,
+            velocity,
+        );
+        (x, s.observer.acceleration())
+    } else {
+        s.observer.skip();
+        ([angle, velocity], acceleration)
+    };
 
     let mut out = JointOutput {
         velocity,

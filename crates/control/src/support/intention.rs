@@ -94,45 +94,53 @@ impl Intention {
         let p = &config.walk_support;
         let d = config.debounce;
         let h = d.frf_hysteresis;
-        for t in self.ticks.iter_mut().chain(self.since_support.iter_mut()) {
-            *t = t.saturating_add(1);
+        for i in 0..LEGS {
+            self.ticks[i] = self.ticks[i].saturating_add(1);
+            self.since_support[i] = self.since_support[i].saturating_add(1);
         }
-        for leg in Leg::ALL {
-            let i = leg as usize;
-            let o = leg.other() as usize;
-            match self.phase[i] {
-                Phase::Swing => {
-                    if self.ticks[i] >= p.swing_ticks {
-                        self.enter(i, Phase::Landing);
-                    }
-                }
-                Phase::Landing => {
-                    if self.heel_on[i].update(contact(p, s, i, h), d.ticks) {
-                        self.enter(i, Phase::Support);
-                        self.since_support[i] = 0;
-                    }
-                }
-                Phase::Standing | Phase::Support => {
-                    let toe_off = self.toe_off[i].update(unloaded(p, s, i, h), d.ticks);
-                    let other_supports = matches!(self.phase[o], Phase::Standing | Phase::Support)
-                        && contact(p, s, o, h).active;
-                    if toe_off && other_supports {
-                        self.enter(i, Phase::Swing);
-                        if self.phase[o] == Phase::Standing {
-                            self.enter(o, Phase::Support);
-                            self.since_support[o] = 0;
-                        }
-                    }
-                }
-                _ => self.enter(i, Phase::Standing),
-            }
-        }
+        // One body per leg, inlined with its leg known (left first, as the loop was). `h`
+        // and `debounce`: the FRF hysteresis and the ticks a condition must hold.
+        self.step_leg(Leg::Left, p, s, h, d.ticks);
+        self.step_leg(Leg::Right, p, s, h, d.ticks);
         let both_support = self.phase.iter().all(|p| *p == Phase::Support);
         let waited = self.since_support.iter().any(|t| *t > p.t_wait_ticks);
         if both_support && waited {
             for i in 0..LEGS {
                 self.enter(i, Phase::Standing);
             }
+        }
+    }
+
+    /// The phase transitions of one leg.
+    #[inline(always)]
+    fn step_leg(&mut self, leg: Leg, p: &WalkSupportConfig, s: &SensorView, h: f32, debounce: u16) {
+        let i = leg as usize;
+        let o = leg.other() as usize;
+        match self.phase[i] {
+            Phase::Swing => {
+                if self.ticks[i] >= p.swing_ticks {
+                    self.enter(i, Phase::Landing);
+                }
+            }
+            Phase::Landing => {
+                if self.heel_on[i].update(contact(p, s, i, h), debounce) {
+                    self.enter(i, Phase::Support);
+                    self.since_support[i] = 0;
+                }
+            }
+            Phase::Standing | Phase::Support => {
+                let toe_off = self.toe_off[i].update(unloaded(p, s, i, h), debounce);
+                let other_supports = matches!(self.phase[o], Phase::Standing | Phase::Support)
+                    && contact(p, s, o, h).active;
+                if toe_off && other_supports {
+                    self.enter(i, Phase::Swing);
+                    if self.phase[o] == Phase::Standing {
+                        self.enter(o, Phase::Support);
+                        self.since_support[o] = 0;
+                    }
+                }
+            }
+            _ => self.enter(i, Phase::Standing),
         }
     }
 

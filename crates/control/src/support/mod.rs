@@ -44,9 +44,13 @@ impl Sequence for WalkSupport {
 
     fn step(&mut self, config: &Config, input: &SequenceInput) {
         self.intention.step(config, &input.view);
-        self.out = self
-            .tracking
-            .step(config, &self.intention, &input.view.angle, &input.velocity);
+        self.tracking.step(
+            config,
+            &self.intention,
+            &input.view.angle,
+            &input.velocity,
+            &mut self.out,
+        );
     }
 
     /// True when both legs stand.

@@ -82,81 +82,98 @@ impl Tracking {
         *self = Self::new(angle);
     }
 
-    /// One tick: eq (11)–(12) for both legs.
+    /// One tick: eq (11)–(12) for both legs, written into `out` (every field).
     pub fn step(
         &mut self,
         config: &Config,
         intention: &Intention,
         angle: &[f32; JOINTS],
         velocity: &[f32; JOINTS],
-    ) -> TrackingOutput {
-        let p = &config.walk_support;
-        let mut out = TrackingOutput::default();
-        for leg in Leg::ALL {
-            let phase = intention.phase(leg);
-            let t = intention.phase_ticks(leg);
-            let (target, target_velocity, gains): ([f32; 2], [f32; 2], &PdGains) = match phase {
-                Phase::Swing => {
-                    let s = config.gait.swing(t, p.swing_ticks);
-                    (s.angle, s.velocity, &p.swing_gains)
-                }
-                Phase::Landing => {
-                    let s = config.gait.swing(p.swing_ticks, p.swing_ticks);
-                    (s.angle, [0.0; 2], &p.landing_gains)
-                }
-                _ => {
-                    let posture = [
-                        p.support_posture[leg.hip() as usize],
-                        p.support_posture[leg.knee() as usize],
-                    ];
-                    (posture, [0.0; 2], &p.support_gains)
-                }
-            };
-            let joints = [leg.hip() as usize, leg.knee() as usize];
-            let state = &mut self.legs[leg as usize];
-            let c = [p.c[joints[0]], p.c[joints[1]]];
-            let entering = state.phase != phase;
-            if entering {
-                state.phase = phase;
-            }
-            let blend = p.blend_ticks.max(1) as f32;
-            // w = 1 − smoothstep(x) fades the entry reference out; h = T x (1 − x)² carries the
-            // entry velocity in (h(0) = 0, ḣ(0) = 1, h and ḣ zero at the end): a cubic Hermite
-            // blend, continuous in angle and velocity at both ends.
-            let (w, dw, h, dh) = if t < p.blend_ticks {
-                let x = t as f32 / blend;
-                let span = blend * DT;
-                (
-                    1.0 - x * x * (3.0 - 2.0 * x),
-                    -6.0 * x * (1.0 - x) / span,
-                    span * x * (1.0 - x) * (1.0 - x),
-                    (1.0 - x) * (1.0 - 3.0 * x),
-                )
-            } else {
-                (0.0, 0.0, 0.0, 0.0)
-            };
-            for k in 0..2 {
-                let j = joints[k];
-                let c_ref = c[k] * target[k];
-                if entering {
-                    // The new reference starts where, and as fast as, the previous one ended.
-                    state.start[k] = state.reference[k];
-                    state.start_velocity[k] = state.reference_velocity[k];
-                }
-                let gap = state.start[k] - c_ref;
-                let v0 = state.start_velocity[k];
-                let reference = c_ref + gap * w + v0 * h;
-                let reference_velocity = (1.0 - w) * c[k] * target_velocity[k] + gap * dw + v0 * dh;
-                state.reference[k] = reference;
-                state.reference_velocity[k] = reference_velocity;
-                out.reference_angle[j] = reference;
-                out.reference_velocity[j] = reference_velocity;
-                out.torque[j] = gains.k[j] * (reference - angle[j])
-                    + gains.k_hat[j] * (reference_velocity - velocity[j]);
-            }
-        }
+        out: &mut TrackingOutput,
+    ) {
+        // One body per leg, inlined with its leg known, so its joints' indices are constants.
+        self.step_leg(Leg::Left, config, intention, angle, velocity, out);
+        self.step_leg(Leg::Right, config, intention, angle, velocity, out);
         limit_standing_hip_flexion(config, intention, angle, &mut out.torque);
-        out
+    }
+
+    /// Eq (11) or (12) for one leg.
+    #[inline(always)]
+    fn step_leg(
+        &mut self,
+        leg: Leg,
+        config: &Config,
+        intention: &Intention,
+        angle: &[f32; JOINTS],
+        velocity: &[f32; JOINTS],
+        out: &mut TrackingOutput,
+    ) {
+        let p = &config.walk_support;
+        let phase = intention.phase(leg);
+        let t = intention.phase_ticks(leg);
+        let (target, target_velocity, gains): ([f32; 2], [f32; 2], &PdGains) = match phase {
+            Phase::Swing => {
+                let s = config.gait.swing(t, p.swing_ticks);
+                (s.angle, s.velocity, &p.swing_gains)
+            }
+            Phase::Landing => {
+                let s = config.gait.swing(p.swing_ticks, p.swing_ticks);
+                (s.angle, [0.0; 2], &p.landing_gains)
+            }
+            _ => {
+                let posture = [
+                    p.support_posture[leg.hip() as usize],
+                    p.support_posture[leg.knee() as usize],
+                ];
+                (posture, [0.0; 2], &p.support_gains)
+            }
+        };
+        let joints = [leg.hip() as usize, leg.knee() as usize];
+        let state = &mut self.legs[leg as usize];
+        if state.phase != phase {
+            // The new reference starts where, and as fast as, the previous one ended.
+            state.phase = phase;
+            state.start = state.reference;
+            state.start_velocity = state.reference_velocity;
+        }
+        // w = 1 − smoothstep(x) fades the entry reference out; h = T x (1 − x)² carries the
+        // entry velocity in (h(0) = 0, ḣ(0) = 1, h and ḣ zero at the end): a cubic Hermite
+        // blend, continuous in angle and velocity at both ends. After the blend time the
+        // reference is the phase's own (most ticks: no blend terms to compute).
+        let blend = (t < p.blend_ticks).then(|| {
+            let blend = p.blend_ticks as f32;
+            let x = t as f32 / blend;
+            let span = blend * DT;
+            (
+                1.0 - x * x * (3.0 - 2.0 * x),
+                -6.0 * x * (1.0 - x) / span,
+                span * x * (1.0 - x) * (1.0 - x),
+                (1.0 - x) * (1.0 - 3.0 * x),
+            )
+        });
+        for k in 0..2 {
+            let j = joints[k];
+            let c = p.c[j];
+            let c_ref = c * target[k];
+            let c_velocity = c * target_velocity[k];
+            let (reference, reference_velocity) = match blend {
+                Some((w, dw, h, dh)) => {
+                    let gap = state.start[k] - c_ref;
+                    let v0 = state.start_velocity[k];
+                    (
+                        c_ref + gap * w + v0 * h,
+                        (1.0 - w) * c_velocity + gap * dw + v0 * dh,
+                    )
+                }
+                None => (c_ref, c_velocity),
+            };
+            state.reference[k] = reference;
+            state.reference_velocity[k] = reference_velocity;
+            out.reference_angle[j] = reference;
+            out.reference_velocity[j] = reference_velocity;
+            out.torque[j] = gains.k[j] * (reference - angle[j])
+                + gains.k_hat[j] * (reference_velocity - velocity[j]);
+        }
     }
 }
 
