@@ -203,7 +203,7 @@ impl Controller {
             && requested != self.sequence.task()
         {
             if self.sequence.is_safe() {
-                self.sequence = Sequences::enter(requested, &self.config, &input);
+                self.sequence.switch(requested, &self.config, &input);
                 if requested == Task::Standby {
                     self.monitor.clear();
                 }

@@ -124,7 +124,20 @@ impl Sequences {
 
     /// Back to the safe phase of the same task.
     pub fn reset(&mut self, config: &Config, input: &SequenceInput) {
-        *self = Self::enter(self.task(), config, input);
+        self.switch(self.task(), config, input);
+    }
+
+    /// [`Self::enter`] in place: only the entered variant is built and stored, instead of a
+    /// whole enum built aside and copied over (a copy of the largest variant, done byte-wise
+    /// where its fields sit at odd offsets: ≈ 500 instructions on a task switch).
+    pub fn switch(&mut self, task: Task, config: &Config, input: &SequenceInput) {
+        match task {
+            Task::Standby => *self = Sequences::Standby(Standby::enter(config, input)),
+            Task::Walk => *self = Sequences::Walk(Walking::enter(config, input)),
+            Task::StandUp => *self = Sequences::StandUp(StandUp::enter(config, input)),
+            Task::Stairs => *self = Sequences::Stairs(Stairs::enter(config, input)),
+            Task::WalkSupport => *self = Sequences::WalkSupport(WalkSupport::enter(config, input)),
+        }
     }
 
     /// One tick.
