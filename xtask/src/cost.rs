@@ -24,8 +24,11 @@ use exo_frames::{Task, TorqueFrame};
 /// the diagnostics frame directly; 3,640 once the envelope's rate limit no longer holds an
 /// extension torque beyond its cap (H-EXT-1): the proof's monitor no longer latches M2 in the
 /// stairs, so stairs and walking support run their full tick, not the cheaper safe state),
-/// kept as a ratchet so no change makes it worse unnoticed: raise it only for a stated reason.
-pub const MEDIAN_BUDGET: u64 = 3_680;
+/// 3,520 after the third round (an `f32` tanh, the envelope's fractions decided by one compare,
+/// the Kalman observer only where read, walking support's PD and intention per leg: the mean
+/// over the proof fell from 3,759 to 3,544, the median by three counts), kept as a ratchet so no
+/// change makes it worse unnoticed: raise it only for a stated reason.
+pub const MEDIAN_BUDGET: u64 = 3_560;
 /// Budget of the most expensive controller call of the proof, instructions (issue 12's target:
 /// 3,500; 6,320 before this budget existed, 6,120 after the copy routines, 6,400 with the
 /// plausibility checks, 5,840 with the diagnostics written in place, 5,760 without the disabled
@@ -34,8 +37,10 @@ pub const MEDIAN_BUDGET: u64 = 3_680;
 /// dispatch on the sequence, 4,720 with the joints' compensation inlined, 4,600 with its values stored in the
 /// diagnostics directly, 4,800 with the monitor no longer latched in the proof, as above, 4,760
 /// after the extension cap's shortcut past the band's edge: 16 instructions a tick by an exact
-/// count, the rest the SysTick count's phase).
-pub const MAX_BUDGET: u64 = 4_800;
+/// count, the rest the SysTick count's phase; 4,520 after the third round, with a task switch
+/// that builds only the entered sequence: the switch into walking support, tick 25,600, is the
+/// maximum, walking support's own ticks reach 3,920).
+pub const MAX_BUDGET: u64 = 4_560;
 
 /// Instructions in the longer calibration loop minus the shorter one.
 const CALIBRATION_INSTRUCTIONS: u32 = 20_000;
