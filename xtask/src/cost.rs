@@ -37,10 +37,10 @@ pub const MEDIAN_BUDGET: u64 = 3_560;
 /// dispatch on the sequence, 4,720 with the joints' compensation inlined, 4,600 with its values stored in the
 /// diagnostics directly, 4,800 with the monitor no longer latched in the proof, as above, 4,760
 /// after the extension cap's shortcut past the band's edge: 16 instructions a tick by an exact
-/// count, the rest the SysTick count's phase; 4,520 after the third round, with a task switch
-/// that builds only the entered sequence: the switch into walking support, tick 25,600, is the
-/// maximum, walking support's own ticks reach 3,920).
-pub const MAX_BUDGET: u64 = 4_560;
+/// count, the rest the SysTick count's phase; 3,920 after the third round, with a task switch
+/// that builds only the entered sequence, walking support from a constant: the maximum is now
+/// walking support's own ticks, its entry costs 3,880).
+pub const MAX_BUDGET: u64 = 3_960;
 
 /// Instructions in the longer calibration loop minus the shorter one.
 const CALIBRATION_INSTRUCTIONS: u32 = 20_000;

@@ -136,7 +136,12 @@ impl Sequences {
             Task::Walk => *self = Sequences::Walk(Walking::enter(config, input)),
             Task::StandUp => *self = Sequences::StandUp(StandUp::enter(config, input)),
             Task::Stairs => *self = Sequences::Stairs(Stairs::enter(config, input)),
-            Task::WalkSupport => *self = Sequences::WalkSupport(WalkSupport::enter(config, input)),
+            Task::WalkSupport => {
+                *self = Sequences::WalkSupport(WalkSupport::STANDING);
+                if let Sequences::WalkSupport(w) = self {
+                    w.start_at(input);
+                }
+            }
         }
     }
 

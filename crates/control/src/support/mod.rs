@@ -21,6 +21,21 @@ pub struct WalkSupport {
 }
 
 impl WalkSupport {
+    /// Both legs standing, the reference at zero: [`Sequence::enter`] before its angles.
+    pub const STANDING: Self = Self {
+        intention: Intention::new(),
+        tracking: Tracking::IDLE,
+        out: TrackingOutput::ZERO,
+    };
+
+    /// The reference of a [`Self::STANDING`] support set to the measured angles: with it,
+    /// [`crate::sequence::Sequences::switch`] builds walking support in place, from a constant
+    /// and four stores, instead of building it aside and copying it in (which the compiler did
+    /// byte-wise for its fields at odd offsets: ≈ 460 instructions on the switch's tick).
+    pub fn start_at(&mut self, input: &SequenceInput) {
+        self.tracking.start_at(&input.view.angle);
+    }
+
     /// The intention estimator.
     pub fn intention(&self) -> &Intention {
         &self.intention
@@ -35,11 +50,9 @@ impl WalkSupport {
 impl Sequence for WalkSupport {
     /// Both legs standing; the reference starts at the measured angles.
     fn enter(_: &Config, input: &SequenceInput) -> Self {
-        Self {
-            intention: Intention::new(),
-            tracking: Tracking::new(&input.view.angle),
-            out: TrackingOutput::default(),
-        }
+        let mut s = Self::STANDING;
+        s.start_at(input);
+        s
     }
 
     fn step(&mut self, config: &Config, input: &SequenceInput) {

@@ -62,18 +62,40 @@ impl Default for Tracking {
     }
 }
 
+impl TrackingOutput {
+    /// No torque, a zero reference.
+    pub const ZERO: Self = Self {
+        torque: [0.0; JOINTS],
+        reference_angle: [0.0; JOINTS],
+        reference_velocity: [0.0; JOINTS],
+    };
+}
+
 impl Tracking {
-    /// A fresh reference starting at the measured `angle` (the next phase blends from it).
-    pub fn new(angle: &[f32; JOINTS]) -> Self {
-        let leg = |l: Leg| LegTracking {
+    /// Both legs idle at a zero reference: [`Self::new`] before its angles.
+    pub const IDLE: Self = {
+        let leg = LegTracking {
             phase: Phase::Idle,
             start: [0.0; 2],
             start_velocity: [0.0; 2],
             reference_velocity: [0.0; 2],
-            reference: [angle[l.hip() as usize], angle[l.knee() as usize]],
+            reference: [0.0; 2],
         };
-        Self {
-            legs: [leg(Leg::Left), leg(Leg::Right)],
+        Self { legs: [leg; LEGS] }
+    };
+
+    /// A fresh reference starting at the measured `angle` (the next phase blends from it).
+    pub fn new(angle: &[f32; JOINTS]) -> Self {
+        let mut t = Self::IDLE;
+        t.start_at(angle);
+        t
+    }
+
+    /// The reference of both (idle) legs set to the measured `angle`, in place.
+    pub fn start_at(&mut self, angle: &[f32; JOINTS]) {
+        for leg in Leg::ALL {
+            self.legs[leg as usize].reference =
+                [angle[leg.hip() as usize], angle[leg.knee() as usize]];
         }
     }
 
