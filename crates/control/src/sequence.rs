@@ -102,13 +102,9 @@ macro_rules! each {
 impl Sequences {
     /// The sequence of `task`, entered now.
     pub fn enter(task: Task, config: &Config, input: &SequenceInput) -> Self {
-        match task {
-            Task::Standby => Sequences::Standby(Standby::enter(config, input)),
-            Task::Walk => Sequences::Walk(Walking::enter(config, input)),
-            Task::StandUp => Sequences::StandUp(StandUp::enter(config, input)),
-            Task::Stairs => Sequences::Stairs(Stairs::enter(config, input)),
-            Task::WalkSupport => Sequences::WalkSupport(WalkSupport::enter(config, input)),
-        }
+        let mut s = Sequences::Standby(Standby);
+        s.switch(task, config, input);
+        s
     }
 
     /// The task this sequence runs.
@@ -127,9 +123,10 @@ impl Sequences {
         self.switch(self.task(), config, input);
     }
 
-    /// [`Self::enter`] in place: only the entered variant is built and stored, instead of a
-    /// whole enum built aside and copied over (a copy of the largest variant, done byte-wise
-    /// where its fields sit at odd offsets: ≈ 500 instructions on a task switch).
+    /// Enters `task`'s sequence in place (a task switch, a reset, and [`Self::enter`]): only
+    /// the entered variant is built and stored, instead of a whole enum built aside and copied
+    /// over (a copy of the largest variant, done byte-wise where its fields sit at odd
+    /// offsets: ≈ 500 instructions on a task switch).
     pub fn switch(&mut self, task: Task, config: &Config, input: &SequenceInput) {
         match task {
             Task::Standby => *self = Sequences::Standby(Standby::enter(config, input)),

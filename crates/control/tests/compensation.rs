@@ -317,11 +317,7 @@ fn lq_tracker_follows_the_admittance_model_on_the_design_plant() {
         x = plant_step(&o, x, u);
         // A cosine so the pure-inertia model's velocity has zero mean (a sine would drift).
         let tau = 0.2 * libm::cos(2.0 * core::f64::consts::PI * k as f64 / 1000.0);
-        let mut input = CompensationInput {
-            valid: [true; JOINTS],
-            enabled: [true; JOINTS],
-            ..CompensationInput::default()
-        };
+        let mut input = all_valid();
         input.angle[1] = x[0] as f32;
         input.interaction_torque[1] = tau as f32;
         comp.step(&cfg, &input, &mut out);
@@ -349,10 +345,8 @@ fn difference_estimator_recovers_ramp_velocity_and_passes_measured_velocity() {
     let mut out = CompensationOutput::default();
     for k in 0..400 {
         let mut input = CompensationInput {
-            valid: [true; JOINTS],
-            enabled: [true; JOINTS],
             velocity_measured: 1 << 2,
-            ..CompensationInput::default()
+            ..all_valid()
         };
         let t = k as f32 * 1e-3;
         input.angle[0] = 0.1 + 0.8 * t; // ramp, 0.8 rad/s
@@ -516,6 +510,15 @@ fn all_on() -> CompensationConfig {
     c
 }
 
+/// An input with every joint valid and enabled, the readings at zero.
+fn all_valid() -> CompensationInput {
+    CompensationInput {
+        valid: [true; JOINTS],
+        enabled: [true; JOINTS],
+        ..CompensationInput::default()
+    }
+}
+
 fn assert_finite(out: &CompensationOutput) {
     for f in [
         out.velocity,
@@ -540,11 +543,7 @@ fn invalid_or_disabled_joint_gives_zero_torque_terms() {
     assert_eq!(rule(&cfg), Ok(()));
     let mut comp = Compensation::new(&cfg);
     let mut out = CompensationOutput::default();
-    let mut input = CompensationInput {
-        valid: [true; JOINTS],
-        enabled: [true; JOINTS],
-        ..CompensationInput::default()
-    };
+    let mut input = all_valid();
     for k in 0..200 {
         input.angle = [0.3, 0.8, 0.2, 0.6].map(|a| a + 0.1 * libm::sinf(k as f32 * 0.02));
         input.interaction_torque = [1.0, -0.5, 0.2, 0.7];
@@ -636,11 +635,7 @@ fn an_observer_no_stage_reads_is_not_run_and_primes_from_the_measurement_when_on
     assert_eq!(rule(&cfg), Ok(()));
     let mut comp = Compensation::new(&cfg);
     let mut out = CompensationOutput::default();
-    let mut input = CompensationInput {
-        valid: [true; JOINTS],
-        enabled: [true; JOINTS],
-        ..CompensationInput::default()
-    };
+    let mut input = all_valid();
     let angle = |k: i32| [0.3, 0.8, 0.2, 0.6].map(|a| a + 0.2 * libm::sinf(k as f32 * 0.01));
     for k in 0..300 {
         input.angle = angle(k);

@@ -66,11 +66,12 @@ fn sin_far(x: f32) -> f32 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::sin;
 
-    /// Distance in units in the last place of the `f32` nearest the true value.
-    fn ulps(got: f32, exact: f64) -> f64 {
+    /// Distance in units in the last place of the `f32` nearest the true value (also the
+    /// measure of `tanh.rs`'s tests).
+    pub(in crate::compensation) fn ulps(got: f32, exact: f64) -> f64 {
         let nearest = exact as f32;
         let ulp = (f32::from_bits(nearest.abs().to_bits() + 1) - nearest.abs()) as f64;
         ((got as f64) - exact).abs() / ulp.max(f64::from(f32::MIN_POSITIVE))

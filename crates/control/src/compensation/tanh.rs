@@ -68,13 +68,7 @@ fn exp(y: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::tanh;
-
-    /// Distance in units in the last place of the `f32` nearest the true value.
-    fn ulps(got: f32, exact: f64) -> f64 {
-        let nearest = exact as f32;
-        let ulp = (f32::from_bits(nearest.abs().to_bits() + 1) - nearest.abs()) as f64;
-        ((got as f64) - exact).abs() / ulp.max(f64::from(f32::MIN_POSITIVE))
-    }
+    use crate::compensation::sine::tests::ulps;
 
     #[test]
     fn within_three_ulp_of_the_f64_tanh() {
