@@ -36,6 +36,18 @@ impl SensorLimits {
         frf_min: -5.0,
         frf_max: 2000.0,
     };
+
+    /// True if every limit is finite, which the controller's configuration checks
+    /// (`Config::validate`). A finite sum means every term is finite (an infinite or NaN term
+    /// makes it infinite or NaN), so one sum and one comparison decide it; a non-finite sum,
+    /// which an overflow of finite limits could also give, only costs the slower check below.
+    fn are_finite(&self) -> bool {
+        let mut sum = self.velocity_max + self.interaction_torque_max + self.frf_min + self.frf_max;
+        for j in 0..JOINTS {
+            sum += self.angle_min[j] + self.angle_max[j];
+        }
+        sum.is_finite()
+    }
 }
 
 impl Default for SensorLimits {
@@ -167,39 +179,58 @@ impl InvalidFields {
     }
 }
 
-fn within(x: f32, lo: f32, hi: f32) -> bool {
-    // NaN fails both comparisons, ±inf fails one: non-finite values are never within.
-    x >= lo && x <= hi && x.is_finite()
+/// `lo ≤ x ≤ hi` for a finite `x` only. With finite limits the two comparisons decide it
+/// alone (NaN fails both, ±∞ one); an infinite limit also needs `x`'s own finiteness
+/// (`CHECK_FINITE`).
+#[inline(always)]
+fn within<const CHECK_FINITE: bool>(x: f32, lo: f32, hi: f32) -> bool {
+    x >= lo && x <= hi && (!CHECK_FINITE || x.is_finite())
 }
 
 /// Lists every non-finite or out-of-range field of `frame` under `limits`.
 pub fn validate(frame: &SensorFrame, limits: &SensorLimits) -> InvalidFields {
+    if limits.are_finite() {
+        validate_with::<false>(frame, limits)
+    } else {
+        validate_with::<true>(frame, limits)
+    }
+}
+
+/// [`validate`]'s one body; `CHECK_FINITE` as in [`within`].
+#[inline(always)]
+fn validate_with<const CHECK_FINITE: bool>(
+    frame: &SensorFrame,
+    limits: &SensorLimits,
+) -> InvalidFields {
     let mut bad = InvalidFields::default();
     for j in Joint::ALL {
         let i = j as usize;
         bad.mark(
             FieldId::Angle(j),
-            within(frame.angle[i], limits.angle_min[i], limits.angle_max[i]),
+            within::<CHECK_FINITE>(frame.angle[i], limits.angle_min[i], limits.angle_max[i]),
         );
         if frame.velocity_is_measured(i) {
             let v = limits.velocity_max;
-            bad.mark(FieldId::Velocity(j), within(frame.velocity[i], -v, v));
+            bad.mark(
+                FieldId::Velocity(j),
+                within::<CHECK_FINITE>(frame.velocity[i], -v, v),
+            );
         }
         let t = limits.interaction_torque_max;
         bad.mark(
             FieldId::InteractionTorque(j),
-            within(frame.interaction_torque[i], -t, t),
+            within::<CHECK_FINITE>(frame.interaction_torque[i], -t, t),
         );
     }
     for l in Leg::ALL {
         let i = l as usize;
         bad.mark(
             FieldId::FrfHeel(l),
-            within(frame.frf_heel[i], limits.frf_min, limits.frf_max),
+            within::<CHECK_FINITE>(frame.frf_heel[i], limits.frf_min, limits.frf_max),
         );
         bad.mark(
             FieldId::FrfToe(l),
-            within(frame.frf_toe[i], limits.frf_min, limits.frf_max),
+            within::<CHECK_FINITE>(frame.frf_toe[i], limits.frf_min, limits.frf_max),
         );
     }
     bad.mark(FieldId::Task, Task::from_code(frame.task).is_some());
@@ -263,6 +294,76 @@ mod tests {
         assert!(bad.contains(FieldId::Velocity(Joint::RightHip)));
         f.velocity_measured = 1 << 6;
         assert!(validate(&f, &SensorLimits::DEFAULT).contains(FieldId::VelocityMask));
+    }
+
+    #[test]
+    fn infinite_limits_still_reject_infinite_readings() {
+        let open = SensorLimits {
+            angle_min: [f32::NEG_INFINITY; JOINTS],
+            angle_max: [f32::INFINITY; JOINTS],
+            velocity_max: f32::INFINITY,
+            interaction_torque_max: f32::INFINITY,
+            frf_min: f32::NEG_INFINITY,
+            frf_max: f32::INFINITY,
+        };
+        assert!(!open.are_finite() && SensorLimits::DEFAULT.are_finite());
+        let mut f = good();
+        f.velocity_measured = 0b1111;
+        assert!(validate(&f, &open).is_empty());
+        for x in [f32::INFINITY, f32::NEG_INFINITY, f32::NAN] {
+            let mut g = f;
+            g.angle[0] = x;
+            g.velocity[1] = x;
+            g.interaction_torque[2] = x;
+            g.frf_heel[0] = x;
+            g.frf_toe[1] = x;
+            let expected = FieldId::Angle(Joint::LeftHip).bit()
+                | FieldId::Velocity(Joint::LeftKnee).bit()
+                | FieldId::InteractionTorque(Joint::RightHip).bit()
+                | FieldId::FrfHeel(Leg::Left).bit()
+                | FieldId::FrfToe(Leg::Right).bit();
+            assert_eq!(validate(&g, &open).0, expected, "{x}");
+            assert_eq!(validate(&g, &SensorLimits::DEFAULT).0, expected, "{x}");
+        }
+    }
+
+    #[test]
+    fn the_fast_path_agrees_with_the_full_check() {
+        // Readings at, just inside and just outside every finite limit, and non-finite ones.
+        let l = SensorLimits::DEFAULT;
+        let limits = [
+            l.angle_min[0],
+            l.angle_max[1],
+            l.velocity_max,
+            -l.velocity_max,
+            l.interaction_torque_max,
+            -l.interaction_torque_max,
+            l.frf_min,
+            l.frf_max,
+            0.0,
+        ];
+        let near = limits.iter().flat_map(|&v| [v, v.next_up(), v.next_down()]);
+        let far = [
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            f32::MAX,
+            f32::MIN,
+        ];
+        for x in near.chain(far) {
+            let mut f = good();
+            f.velocity_measured = 0b1111;
+            f.angle = [x; JOINTS];
+            f.velocity = [x; JOINTS];
+            f.interaction_torque = [x; JOINTS];
+            f.frf_heel = [x; 2];
+            f.frf_toe = [x; 2];
+            assert_eq!(
+                validate_with::<false>(&f, &l),
+                validate_with::<true>(&f, &l),
+                "{x}"
+            );
+        }
     }
 
     #[test]
