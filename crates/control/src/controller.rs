@@ -156,9 +156,9 @@ impl Controller {
     pub fn step(&mut self, sensors: &SensorFrame) -> TorqueFrame {
         self.tick = self.tick.wrapping_add(1);
         let implausible = self.plausibility.check(sensors, &self.config.plausibility);
-        let verdict = self
-            .input
-            .on_frame_judged(sensors, &self.config, implausible);
+        let verdict =
+            self.input
+                .on_frame_judged(sensors, &self.config, &self.derived.sensors, implausible);
         let mut faults = verdict.faults;
         if !implausible.is_empty() {
             faults.set(Fault::Implausible);

@@ -8,7 +8,7 @@
 use crate::compensation::{JointConstants, joint_constants};
 use crate::config::Config;
 use crate::safety::EnvelopeLimits;
-use exo_frames::JOINTS;
+use exo_frames::{JOINTS, PreparedLimits};
 
 /// Everything derived from a [`Config`] for the tick.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -18,6 +18,9 @@ pub struct Derived {
     /// The compensation's per-joint constants: eq (10)'s coefficients (Lee & Sankai 2005),
     /// which stages read the Kalman observer.
     pub compensation: [JointConstants; JOINTS],
+    /// The input checks' sensor limits, prepared so the range comparisons alone also reject
+    /// non-finite readings.
+    pub sensors: PreparedLimits,
 }
 
 impl Derived {
@@ -26,6 +29,7 @@ impl Derived {
         Self {
             envelope: EnvelopeLimits::new(&config.safety),
             compensation: joint_constants(&config.compensation),
+            sensors: PreparedLimits::new(&config.sensors),
         }
     }
 }

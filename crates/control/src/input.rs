@@ -21,7 +21,8 @@
 use crate::config::Config;
 use crate::phase::SensorView;
 use exo_frames::{
-    Fault, FaultFlags, FieldId, InvalidFields, JOINTS, Joint, LEGS, Leg, SensorFrame, validate,
+    Fault, FaultFlags, FieldId, InvalidFields, JOINTS, Joint, LEGS, Leg, PreparedLimits,
+    SensorFrame, validate_prepared,
 };
 
 /// The [`InvalidFields`] bits of every reading of a joint (angle, velocity, torque).
@@ -159,15 +160,19 @@ impl InputMonitor {
 
     /// A new frame.
     pub fn on_frame(&mut self, frame: &SensorFrame, config: &Config) -> Verdict {
-        self.on_frame_judged(frame, config, InvalidFields::default())
+        let limits = PreparedLimits::new(&config.sensors);
+        self.on_frame_judged(frame, config, &limits, InvalidFields::default())
     }
 
     /// A new frame, with the fields the plausibility checks ([`crate::plausibility`]) judged
-    /// implausible: they are treated as invalid.
+    /// implausible: they are treated as invalid. `limits` are `config.sensors` prepared
+    /// ([`PreparedLimits::new`], once per configuration in the controller's
+    /// [`crate::derived::Derived`]).
     pub fn on_frame_judged(
         &mut self,
         frame: &SensorFrame,
         config: &Config,
+        limits: &PreparedLimits,
         implausible: InvalidFields,
     ) -> Verdict {
         self.stale_ticks = 0;
@@ -203,7 +208,7 @@ impl InputMonitor {
         let invalid = if repeat {
             InvalidFields::default()
         } else {
-            InvalidFields(validate(frame, &config.sensors).0 | implausible.0)
+            InvalidFields(validate_prepared(frame, limits).0 | implausible.0)
         };
         v.invalid = invalid;
         v.task_ok = !invalid.contains(FieldId::Task);

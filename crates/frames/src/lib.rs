@@ -30,7 +30,9 @@ pub use param::ParamValue;
 pub use sensor::SensorFrame;
 pub use torque::TorqueFrame;
 pub use truth::TruthFrame;
-pub use validate::{FieldId, InvalidFields, SensorLimits, validate};
+pub use validate::{
+    FieldId, InvalidFields, PreparedLimits, SensorLimits, validate, validate_prepared,
+};
 
 /// Re-exported so users can view frames as bytes without naming zerocopy themselves.
 pub use zerocopy::{FromBytes, IntoBytes};

@@ -36,18 +36,6 @@ impl SensorLimits {
         frf_min: -5.0,
         frf_max: 2000.0,
     };
-
-    /// True if every limit is finite, which the controller's configuration checks
-    /// (`Config::validate`). A finite sum means every term is finite (an infinite or NaN term
-    /// makes it infinite or NaN), so one sum and one comparison decide it; a non-finite sum,
-    /// which an overflow of finite limits could also give, only costs the slower check below.
-    fn are_finite(&self) -> bool {
-        let mut sum = self.velocity_max + self.interaction_torque_max + self.frf_min + self.frf_max;
-        for j in 0..JOINTS {
-            sum += self.angle_min[j] + self.angle_max[j];
-        }
-        sum.is_finite()
-    }
 }
 
 impl Default for SensorLimits {
@@ -179,58 +167,78 @@ impl InvalidFields {
     }
 }
 
-/// `lo ≤ x ≤ hi` for a finite `x` only. With finite limits the two comparisons decide it
-/// alone (NaN fails both, ±∞ one); an infinite limit also needs `x`'s own finiteness
-/// (`CHECK_FINITE`).
+/// [`SensorLimits`] made ready for [`validate_prepared`]: every infinite bound replaced by the
+/// largest finite `f32` of its sign. Then `lo ≤ x ≤ hi` alone rejects a NaN reading (it fails
+/// both comparisons) and an infinite one (it fails one), so the tick needs no finiteness test
+/// per reading; a NaN bound stays NaN and rejects every reading, as it does in the comparisons
+/// of the original bound. The controller prepares its limits once per configuration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PreparedLimits(SensorLimits);
+
+impl PreparedLimits {
+    /// `limits` with each infinite bound made the largest finite one of its sign.
+    pub fn new(limits: &SensorLimits) -> Self {
+        // NaN fails both comparisons, so it is kept.
+        let lower = |x: f32| if x < -f32::MAX { -f32::MAX } else { x };
+        let upper = |x: f32| if x > f32::MAX { f32::MAX } else { x };
+        Self(SensorLimits {
+            angle_min: limits.angle_min.map(lower),
+            angle_max: limits.angle_max.map(upper),
+            velocity_max: upper(limits.velocity_max),
+            interaction_torque_max: upper(limits.interaction_torque_max),
+            frf_min: lower(limits.frf_min),
+            frf_max: upper(limits.frf_max),
+        })
+    }
+}
+
+impl Default for PreparedLimits {
+    fn default() -> Self {
+        Self(SensorLimits::DEFAULT)
+    }
+}
+
+/// `lo ≤ x ≤ hi`, which with finite or NaN bounds ([`PreparedLimits`]) also means `x` is
+/// finite.
 #[inline(always)]
-fn within<const CHECK_FINITE: bool>(x: f32, lo: f32, hi: f32) -> bool {
-    x >= lo && x <= hi && (!CHECK_FINITE || x.is_finite())
+fn within(x: f32, lo: f32, hi: f32) -> bool {
+    x >= lo && x <= hi
 }
 
 /// Lists every non-finite or out-of-range field of `frame` under `limits`.
 pub fn validate(frame: &SensorFrame, limits: &SensorLimits) -> InvalidFields {
-    if limits.are_finite() {
-        validate_with::<false>(frame, limits)
-    } else {
-        validate_with::<true>(frame, limits)
-    }
+    validate_prepared(frame, &PreparedLimits::new(limits))
 }
 
-/// [`validate`]'s one body; `CHECK_FINITE` as in [`within`].
-#[inline(always)]
-fn validate_with<const CHECK_FINITE: bool>(
-    frame: &SensorFrame,
-    limits: &SensorLimits,
-) -> InvalidFields {
+/// [`validate`] under limits prepared beforehand.
+pub fn validate_prepared(frame: &SensorFrame, limits: &PreparedLimits) -> InvalidFields {
+    let limits = &limits.0;
     let mut bad = InvalidFields::default();
     for j in Joint::ALL {
         let i = j as usize;
         bad.mark(
             FieldId::Angle(j),
-            within::<CHECK_FINITE>(frame.angle[i], limits.angle_min[i], limits.angle_max[i]),
+            within(frame.angle[i], limits.angle_min[i], limits.angle_max[i]),
         );
         if frame.velocity_is_measured(i) {
             let v = limits.velocity_max;
-            bad.mark(
-                FieldId::Velocity(j),
-                within::<CHECK_FINITE>(frame.velocity[i], -v, v),
-            );
+            bad.mark(FieldId::Velocity(j), within(frame.velocity[i], -v, v));
         }
         let t = limits.interaction_torque_max;
         bad.mark(
             FieldId::InteractionTorque(j),
-            within::<CHECK_FINITE>(frame.interaction_torque[i], -t, t),
+            within(frame.interaction_torque[i], -t, t),
         );
     }
     for l in Leg::ALL {
         let i = l as usize;
         bad.mark(
             FieldId::FrfHeel(l),
-            within::<CHECK_FINITE>(frame.frf_heel[i], limits.frf_min, limits.frf_max),
+            within(frame.frf_heel[i], limits.frf_min, limits.frf_max),
         );
         bad.mark(
             FieldId::FrfToe(l),
-            within::<CHECK_FINITE>(frame.frf_toe[i], limits.frf_min, limits.frf_max),
+            within(frame.frf_toe[i], limits.frf_min, limits.frf_max),
         );
     }
     bad.mark(FieldId::Task, Task::from_code(frame.task).is_some());
@@ -243,6 +251,8 @@ fn validate_with<const CHECK_FINITE: bool>(
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
+
     use super::*;
 
     fn good() -> SensorFrame {
@@ -296,73 +306,75 @@ mod tests {
         assert!(validate(&f, &SensorLimits::DEFAULT).contains(FieldId::VelocityMask));
     }
 
-    #[test]
-    fn infinite_limits_still_reject_infinite_readings() {
-        let open = SensorLimits {
-            angle_min: [f32::NEG_INFINITY; JOINTS],
-            angle_max: [f32::INFINITY; JOINTS],
-            velocity_max: f32::INFINITY,
-            interaction_torque_max: f32::INFINITY,
-            frf_min: f32::NEG_INFINITY,
-            frf_max: f32::INFINITY,
-        };
-        assert!(!open.are_finite() && SensorLimits::DEFAULT.are_finite());
-        let mut f = good();
-        f.velocity_measured = 0b1111;
-        assert!(validate(&f, &open).is_empty());
-        for x in [f32::INFINITY, f32::NEG_INFINITY, f32::NAN] {
-            let mut g = f;
-            g.angle[0] = x;
-            g.velocity[1] = x;
-            g.interaction_torque[2] = x;
-            g.frf_heel[0] = x;
-            g.frf_toe[1] = x;
-            let expected = FieldId::Angle(Joint::LeftHip).bit()
-                | FieldId::Velocity(Joint::LeftKnee).bit()
-                | FieldId::InteractionTorque(Joint::RightHip).bit()
-                | FieldId::FrfHeel(Leg::Left).bit()
-                | FieldId::FrfToe(Leg::Right).bit();
-            assert_eq!(validate(&g, &open).0, expected, "{x}");
-            assert_eq!(validate(&g, &SensorLimits::DEFAULT).0, expected, "{x}");
-        }
+    /// The plain definition: finite and within the bounds.
+    fn within_by_definition(x: f32, lo: f32, hi: f32) -> bool {
+        x.is_finite() && x >= lo && x <= hi
     }
 
     #[test]
-    fn the_fast_path_agrees_with_the_full_check() {
-        // Readings at, just inside and just outside every finite limit, and non-finite ones.
-        let l = SensorLimits::DEFAULT;
-        let limits = [
-            l.angle_min[0],
-            l.angle_max[1],
-            l.velocity_max,
-            -l.velocity_max,
-            l.interaction_torque_max,
-            -l.interaction_torque_max,
-            l.frf_min,
-            l.frf_max,
+    fn prepared_limits_decide_as_the_definition_does() {
+        // Bounds finite, infinite and NaN; readings at, just inside and just outside each
+        // finite bound, and the non-finite and extreme ones.
+        let bounds = [
+            -0.6,
+            2.4,
+            25.0,
+            -25.0,
+            2000.0,
+            -5.0,
             0.0,
+            f32::MAX,
+            -f32::MAX,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
         ];
-        let near = limits.iter().flat_map(|&v| [v, v.next_up(), v.next_down()]);
+        let near = bounds
+            .iter()
+            .filter(|b| b.is_finite())
+            .flat_map(|&v| [v, v.next_up(), v.next_down()]);
         let far = [
             f32::INFINITY,
             f32::NEG_INFINITY,
             f32::NAN,
-            f32::MAX,
-            f32::MIN,
+            f32::MIN_POSITIVE,
+            -0.0,
         ];
-        for x in near.chain(far) {
-            let mut f = good();
-            f.velocity_measured = 0b1111;
-            f.angle = [x; JOINTS];
-            f.velocity = [x; JOINTS];
-            f.interaction_torque = [x; JOINTS];
-            f.frf_heel = [x; 2];
-            f.frf_toe = [x; 2];
-            assert_eq!(
-                validate_with::<false>(&f, &l),
-                validate_with::<true>(&f, &l),
-                "{x}"
-            );
+        let readings: std::vec::Vec<f32> = near.chain(far).collect();
+        for &lo in &bounds {
+            for &hi in &bounds {
+                let limits = SensorLimits {
+                    angle_min: [lo; JOINTS],
+                    angle_max: [hi; JOINTS],
+                    frf_min: lo,
+                    frf_max: hi,
+                    velocity_max: hi,
+                    interaction_torque_max: hi,
+                };
+                for &x in &readings {
+                    let mut f = good();
+                    f.velocity_measured = 0b1111;
+                    f.angle = [x; JOINTS];
+                    f.velocity = [x; JOINTS];
+                    f.interaction_torque = [x; JOINTS];
+                    f.frf_heel = [x; 2];
+                    f.frf_toe = [x; 2];
+                    let bad = validate(&f, &limits);
+                    let fields = [
+                        (FieldId::Angle(Joint::LeftKnee), lo, hi),
+                        (FieldId::FrfToe(Leg::Right), lo, hi),
+                        (FieldId::Velocity(Joint::RightHip), -hi, hi),
+                        (FieldId::InteractionTorque(Joint::LeftHip), -hi, hi),
+                    ];
+                    for (field, l, h) in fields {
+                        assert_eq!(
+                            bad.contains(field),
+                            !within_by_definition(x, l, h),
+                            "{field:?}: {x} in [{l}, {h}]"
+                        );
+                    }
+                }
+            }
         }
     }
 
