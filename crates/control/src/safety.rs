@@ -198,81 +198,99 @@ impl Envelope {
         safe: &[bool; JOINTS],
     ) -> EnvelopeOutput {
         let mut out = EnvelopeOutput::default();
-        for j in 0..JOINTS {
-            let mut bits = 0;
-            let mut t = if safe[j] || !requested[j].is_finite() {
-                0.0
-            } else {
-                requested[j]
-            };
-            if !safe[j] {
-                let f = fade(
-                    t,
-                    angle[j],
-                    config.angle_min[j],
-                    config.angle_max[j],
-                    config.fade_band,
-                );
-                if f < 1.0 {
-                    t *= f;
-                    bits |= safety_bits::ANGLE_FADE;
+        // Joint by joint with the index a constant, so each joint's configuration, constants
+        // and state are at fixed offsets (looped over `j`, each needs its address computed).
+        const { assert!(JOINTS == 4, "one apply_joint per joint") };
+        let c = (config, limits);
+        self.apply_joint::<0>(c, requested[0], angle[0], safe[0], &mut out);
+        self.apply_joint::<1>(c, requested[1], angle[1], safe[1], &mut out);
+        self.apply_joint::<2>(c, requested[2], angle[2], safe[2], &mut out);
+        self.apply_joint::<3>(c, requested[3], angle[3], safe[3], &mut out);
+        out
+    }
+
+    /// [`Self::apply_with`] for joint `J`: its request, angle and safe flag.
+    #[inline(always)]
+    fn apply_joint<const J: usize>(
+        &mut self,
+        (config, limits): (&SafetyConfig, &EnvelopeLimits),
+        requested: f32,
+        angle: f32,
+        safe: bool,
+        out: &mut EnvelopeOutput,
+    ) {
+        let j = J;
+        let mut bits = 0;
+        let mut t = if safe || !requested.is_finite() {
+            0.0
+        } else {
+            requested
+        };
+        if !safe {
+            let f = fade(
+                t,
+                angle,
+                config.angle_min[j],
+                config.angle_max[j],
+                config.fade_band,
+            );
+            if f < 1.0 {
+                t *= f;
+                bits |= safety_bits::ANGLE_FADE;
+                out.faults.set(Fault::AngleLimit);
+            }
+        }
+        let limit = config.torque_limit[j];
+        // The extension cap at this angle, where the joint is inside its band.
+        let mut cap = None;
+        // Beyond the band's edge (`angle − cap_from ≥ cap_half` with a positive half band)
+        // the fraction below is at least 1 and there is no cap: the usual case, decided
+        // by one subtraction and compare instead of a division and its clamp. Every angle
+        // it does not decide (inside the band, NaN, a zero band) takes the full
+        // computation, so the cap is the same bit for bit.
+        let beyond = limits.cap_half[j] > 0.0 && angle - limits.cap_from[j] >= limits.cap_half[j];
+        if !safe && !beyond {
+            let hold = limits.hold[j];
+            // The cap is the holding limit over the first half of the band, then rises
+            // to the torque limit at the band's edge.
+            let f = extension_fraction(-1.0, angle, limits.cap_from[j], limits.cap_half[j]);
+            if f < 1.0 {
+                let c = hold + (limit - hold) * f;
+                cap = Some(c);
+                if t < -c {
+                    t = -c;
+                    bits |= safety_bits::EXTENSION_CAP;
                     out.faults.set(Fault::AngleLimit);
                 }
             }
-            let limit = config.torque_limit[j];
-            // The extension cap at this angle, where the joint is inside its band.
-            let mut cap = None;
-            // Beyond the band's edge (`angle − cap_from ≥ cap_half` with a positive half band)
-            // the fraction below is at least 1 and there is no cap: the usual case, decided
-            // by one subtraction and compare instead of a division and its clamp. Every angle
-            // it does not decide (inside the band, NaN, a zero band) takes the full
-            // computation, so the cap is the same bit for bit.
-            let beyond =
-                limits.cap_half[j] > 0.0 && angle[j] - limits.cap_from[j] >= limits.cap_half[j];
-            if !safe[j] && !beyond {
-                let hold = limits.hold[j];
-                // The cap is the holding limit over the first half of the band, then rises
-                // to the torque limit at the band's edge.
-                let f = extension_fraction(-1.0, angle[j], limits.cap_from[j], limits.cap_half[j]);
-                if f < 1.0 {
-                    let c = hold + (limit - hold) * f;
-                    cap = Some(c);
-                    if t < -c {
-                        t = -c;
-                        bits |= safety_bits::EXTENSION_CAP;
-                        out.faults.set(Fault::AngleLimit);
-                    }
-                }
-            }
-            let limited = clamp_or(t, -limit, limit, 0.0);
-            if limited != t {
-                bits |= safety_bits::TORQUE_LIMITED;
-                out.faults.set(Fault::TorqueLimited);
-            }
-            let step = limits.rate_step[j];
-            let last = self.last[j];
-            let mut rated = clamp_or(limited, last - step, last + step, last);
-            if rated != limited {
-                bits |= safety_bits::RATE_LIMITED;
-                out.faults.set(Fault::RateLimited);
-            }
-            // H-EXT-1: the rate limit never holds an extension torque beyond the cap. A joint
-            // straightening fast (a knee at 3.8 rad/s crosses the cap's rising half in 20 ms,
-            // where the cap falls by 1.8 N m a tick against a rate step of 1) would otherwise
-            // reach full extension still pushed by the torque of a tick before; dropping that
-            // torque to the cap at once only lowers an extension torque (monitor M2).
-            if let Some(c) = cap
-                && rated < -c
-            {
-                rated = -c;
-                bits |= safety_bits::EXTENSION_CAP;
-                out.faults.set(Fault::AngleLimit);
-            }
-            self.last[j] = rated;
-            out.torque[j] = rated;
-            out.bits[j] = bits;
         }
-        out
+        let limited = clamp_or(t, -limit, limit, 0.0);
+        if limited != t {
+            bits |= safety_bits::TORQUE_LIMITED;
+            out.faults.set(Fault::TorqueLimited);
+        }
+        let step = limits.rate_step[j];
+        let last = self.last[j];
+        let mut rated = clamp_or(limited, last - step, last + step, last);
+        if rated != limited {
+            bits |= safety_bits::RATE_LIMITED;
+            out.faults.set(Fault::RateLimited);
+        }
+        // H-EXT-1: the rate limit never holds an extension torque beyond the cap. A joint
+        // straightening fast (a knee at 3.8 rad/s crosses the cap's rising half in 20 ms,
+        // where the cap falls by 1.8 N m a tick against a rate step of 1) would otherwise
+        // reach full extension still pushed by the torque of a tick before; dropping that
+        // torque to the cap at once only lowers an extension torque (monitor M2).
+        if let Some(c) = cap
+            && rated < -c
+        {
+            rated = -c;
+            bits |= safety_bits::EXTENSION_CAP;
+            out.faults.set(Fault::AngleLimit);
+        }
+        self.last[j] = rated;
+        out.torque[j] = rated;
+        out.bits[j] = bits;
     }
 }
 
