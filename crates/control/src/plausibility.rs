@@ -109,7 +109,31 @@ impl Plausibility {
         } else if moving.iter().any(|m| *m) {
             bump(&mut self.stream_same);
         }
-        self.verdict(c)
+        // With every count at zero (the usual tick: each reading changed) only a threshold of
+        // zero, which `Config::validate` rejects, could judge a reading: then `verdict` says
+        // so, as it would for any count.
+        let zero_threshold = c
+            .frf_stuck_frames
+            .min(c.encoder_frozen_frames)
+            .min(c.stream_frozen_frames)
+            == 0;
+        if self.counting() || zero_threshold {
+            self.verdict(c)
+        } else {
+            InvalidFields::default()
+        }
+    }
+
+    /// True if some count is above zero: the usual tick, every reading changing, has none.
+    fn counting(&self) -> bool {
+        let mut any = self.stream_same;
+        for n in self.angle_same {
+            any |= n;
+        }
+        for [heel, toe] in self.frf_same {
+            any |= heel | toe;
+        }
+        any != 0
     }
 
     /// Stores reading `i` of the frame; returns its bits XOR the last ones (0: unchanged).
@@ -161,5 +185,55 @@ impl Plausibility {
             }
         }
         InvalidFields(bad)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(seq: u64) -> SensorFrame {
+        let x = seq as f32 * 1e-3;
+        SensorFrame {
+            seq,
+            angle: [0.1 + x, 0.2 + x, 0.3 + x, 0.4 + x],
+            velocity: [1.0; JOINTS],
+            velocity_measured: 0x0f,
+            frf_heel: [300.0 + x, 310.0 + x],
+            frf_toe: [200.0 + x, 210.0 + x],
+            ..SensorFrame::default()
+        }
+    }
+
+    /// The shortcut for a tick with no count running must give `verdict`'s answer: nothing
+    /// under thresholds of one or more, and under a threshold of zero (which the configuration
+    /// rejects) the readings that threshold judges at a count of zero.
+    #[test]
+    fn a_tick_without_counts_judges_as_the_thresholds_say() {
+        let usual = PlausibilityConfig::default();
+        let zero_encoder = PlausibilityConfig {
+            encoder_frozen_frames: 0,
+            ..usual
+        };
+        let zero_frf = PlausibilityConfig {
+            frf_stuck_frames: 0,
+            ..usual
+        };
+        let angles = Joint::ALL
+            .iter()
+            .fold(0, |b, j| b | FieldId::Angle(*j).bit());
+        let frfs = Leg::ALL.iter().fold(0, |b, l| {
+            b | FieldId::FrfHeel(*l).bit() | FieldId::FrfToe(*l).bit()
+        });
+        for (config, expected) in [(usual, 0), (zero_encoder, angles), (zero_frf, frfs)] {
+            let mut p = Plausibility::new();
+            p.check(&frame(0), &config);
+            for seq in 1..5 {
+                let judged = p.check(&frame(seq), &config);
+                assert!(!p.counting());
+                assert_eq!(judged.0, expected, "{config:?}");
+                assert_eq!(judged, p.verdict(&config));
+            }
+        }
     }
 }
