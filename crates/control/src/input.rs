@@ -55,8 +55,10 @@ pub struct InputMonitor {
     stale_ticks: u32,
     seq_gaps: u32,
     stream_ok: bool,
+    /// In-order frames since the stream's last fault, counted while it recovers.
     stream_run: u32,
     joint_ok: [bool; JOINTS],
+    /// Valid frames since the joint's last invalid one, counted while it recovers.
     joint_run: [u32; JOINTS],
     view: SensorView,
 }
@@ -195,9 +197,11 @@ impl InputMonitor {
         self.last_seq = Some(frame.seq);
         let recovery = config.safety.recovery_frames;
         if in_order {
-            self.stream_run = self.stream_run.saturating_add(1);
-            if !self.stream_ok && self.stream_run >= recovery {
-                self.stream_ok = true;
+            // The runs count only while recovering: a fault restarts them from zero, so
+            // what they counted while the stream (or the joint) was good is never read.
+            if !self.stream_ok {
+                self.stream_run = self.stream_run.saturating_add(1);
+                self.stream_ok = self.stream_run >= recovery;
             }
         } else {
             self.stream_fault();
@@ -223,9 +227,9 @@ impl InputMonitor {
             let valid = !repeat && !corrupt && invalid.0 & mask == 0;
             v.joint_valid[j] = valid;
             if valid {
-                self.joint_run[j] = self.joint_run[j].saturating_add(1);
-                if !self.joint_ok[j] && self.joint_run[j] >= recovery {
-                    self.joint_ok[j] = true;
+                if !self.joint_ok[j] {
+                    self.joint_run[j] = self.joint_run[j].saturating_add(1);
+                    self.joint_ok[j] = self.joint_run[j] >= recovery;
                 }
             } else if !repeat {
                 self.joint_ok[j] = false;
