@@ -205,6 +205,13 @@ fn within(x: f32, lo: f32, hi: f32) -> bool {
     x >= lo && x <= hi
 }
 
+/// `within(x, −max, max)` by one comparison: `|x| ≤ max` holds exactly when both bounds do
+/// (NaN fails either way, a negative or NaN `max` admits nothing, `max = −0` only ±0 in both).
+#[inline(always)]
+fn within_magnitude(x: f32, max: f32) -> bool {
+    x.abs() <= max
+}
+
 /// Lists every non-finite or out-of-range field of `frame` under `limits`.
 pub fn validate(frame: &SensorFrame, limits: &SensorLimits) -> InvalidFields {
     validate_prepared(frame, &PreparedLimits::new(limits))
@@ -222,12 +229,12 @@ pub fn validate_prepared(frame: &SensorFrame, limits: &PreparedLimits) -> Invali
         );
         if frame.velocity_is_measured(i) {
             let v = limits.velocity_max;
-            bad.mark(FieldId::Velocity(j), within(frame.velocity[i], -v, v));
+            bad.mark(FieldId::Velocity(j), within_magnitude(frame.velocity[i], v));
         }
         let t = limits.interaction_torque_max;
         bad.mark(
             FieldId::InteractionTorque(j),
-            within(frame.interaction_torque[i], -t, t),
+            within_magnitude(frame.interaction_torque[i], t),
         );
     }
     for l in Leg::ALL {
