@@ -320,7 +320,7 @@ mod tests {
 
     #[test]
     fn prepared_limits_decide_as_the_definition_does() {
-        // Bounds finite, infinite and NaN; readings at, just inside and just outside each
+        // Bounds finite (±0 too), infinite and NaN; readings at, just inside and just outside each
         // finite bound, and the non-finite and extreme ones.
         let bounds = [
             -0.6,
@@ -330,6 +330,7 @@ mod tests {
             2000.0,
             -5.0,
             0.0,
+            -0.0,
             f32::MAX,
             -f32::MAX,
             f32::INFINITY,
