@@ -32,7 +32,16 @@ use exo_frames::{Fault, FaultFlags, JOINTS, safety_bits};
 pub fn clamp_or(x: f32, lo: f32, hi: f32, fallback: f32) -> f32 {
     if x.is_nan() {
         fallback
-    } else if x < lo {
+    } else {
+        clamp(x, lo, hi)
+    }
+}
+
+/// `x` clamped into `[lo, hi]`, a NaN `x` returned as it is: for a value that cannot be NaN,
+/// or whose fallback would be NaN itself. A NaN bound clamps nothing on its side. Never
+/// panics, whatever the bounds (unlike `f32::clamp`).
+pub fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
+    if x < lo {
         lo
     } else if x > hi {
         hi
@@ -264,14 +273,18 @@ impl Envelope {
                 }
             }
         }
-        let limited = clamp_or(t, -limit, limit, 0.0);
+        // `t` is never NaN here: a non-finite request was replaced by 0, the fade is a
+        // fraction in [0, 1] and the cap is applied only where `t < −c` holds (so not to a NaN
+        // cap); nor is `limited` below, whose bounds clamp nothing when NaN. So neither clamp
+        // needs a NaN case (test `the_envelope_never_commands_nan`).
+        let limited = clamp(t, -limit, limit);
         if limited != t {
             bits |= safety_bits::TORQUE_LIMITED;
             out.faults.set(Fault::TorqueLimited);
         }
         let step = limits.rate_step[j];
         let last = self.last[j];
-        let mut rated = clamp_or(limited, last - step, last + step, last);
+        let mut rated = clamp(limited, last - step, last + step);
         if rated != limited {
             bits |= safety_bits::RATE_LIMITED;
             out.faults.set(Fault::RateLimited);
@@ -519,10 +532,57 @@ mod tests {
         assert_eq!(motion_gate(&c, -24.0, f32::NAN), 0.0);
     }
 
+    /// Requests, angles and the last torque NaN, infinite and extreme, with every joint safe
+    /// or not, also under a configuration with non-finite limits (not a valid one): no NaN
+    /// ever leaves the envelope, nor enters its state.
+    #[test]
+    fn the_envelope_never_commands_nan() {
+        let hostile = [
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MAX,
+            -f32::MAX,
+            0.0,
+            -0.0,
+            0.3,
+            -2.0,
+            100.0,
+        ];
+        let mut odd = SafetyConfig::default();
+        odd.torque_limit[1] = f32::NAN;
+        odd.rate_limit[2] = f32::NAN;
+        odd.holding_limit[3] = f32::NAN;
+        odd.angle_max[0] = f32::NAN;
+        for config in [SafetyConfig::default(), odd] {
+            let limits = EnvelopeLimits::new(&config);
+            let mut e = Envelope::default();
+            for (i, &r) in hostile.iter().enumerate() {
+                for (k, &a) in hostile.iter().enumerate() {
+                    let requested = [r, -r, r, hostile[(i + k) % hostile.len()]];
+                    let angle = [a, hostile[(k + 3) % hostile.len()], -a, 0.1];
+                    let safe = [k % 3 == 0, false, i % 2 == 0, false];
+                    let out = e.apply_with(&config, &limits, &requested, &angle, &safe);
+                    assert!(
+                        out.torque
+                            .iter()
+                            .chain(e.last().iter())
+                            .all(|t| !t.is_nan()),
+                        "{requested:?} at {angle:?}: {:?}",
+                        out.torque
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn clamp_never_panics_and_maps_nan() {
         assert_eq!(clamp_or(f32::NAN, -1.0, 1.0, 0.5), 0.5);
         assert_eq!(clamp_or(3.0, f32::NAN, f32::NAN, 0.0), 3.0);
         assert_eq!(clamp_or(3.0, 2.0, 1.0, 0.0), 1.0);
+        assert!(clamp(f32::NAN, -1.0, 1.0).is_nan());
+        assert_eq!(clamp(3.0, f32::NAN, f32::NAN), 3.0);
+        assert_eq!((clamp(-3.0, -1.0, 1.0), clamp(3.0, 2.0, 1.0)), (-1.0, 1.0));
     }
 }

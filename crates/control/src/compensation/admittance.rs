@@ -23,7 +23,7 @@
 
 use super::config::AdmittanceConfig;
 use crate::DT;
-use crate::safety::clamp_or;
+use crate::safety::{clamp, clamp_or};
 
 /// The admittance model and tracker state of one joint.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -66,7 +66,7 @@ impl AdmittanceTracker {
             // panic where it would (bounds that are NaN, from a non-finite estimate, which the
             // compensation's reset guard then clears; the firmware's no-panic proof,
             // firmware/no-panic, found this one). A NaN `n0` stays NaN, as before.
-            let clamped = clamp_or(n0, x[0] - lim, x[0] + lim, n0);
+            let clamped = clamp(n0, x[0] - lim, x[0] + lim);
             // A slipping model moves with the joint, so its velocity cannot run away either.
             self.reference = if clamped == n0 {
                 [n0, n1]
@@ -74,7 +74,7 @@ impl AdmittanceTracker {
                 [clamped, x[1]]
             };
             let z = self.integral + DT * x[0] - dxi_ref;
-            self.integral = clamp_or(z, -c.integral_limit, c.integral_limit, z);
+            self.integral = clamp(z, -c.integral_limit, c.integral_limit);
         }
         let k = &c.lq_gain;
         let e0 = x[0] - self.reference[0];
