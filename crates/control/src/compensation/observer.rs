@@ -19,7 +19,6 @@ use super::config::ObserverConfig;
 pub struct KalmanObserver {
     x: [f32; 2],
     primed: bool,
-    last_velocity: f32,
     acceleration: f32,
 }
 
@@ -37,7 +36,6 @@ impl KalmanObserver {
         if !self.primed {
             self.x = [angle, velocity.unwrap_or(seed_velocity)];
             self.primed = true;
-            self.last_velocity = self.x[1];
             self.acceleration = 0.0;
             return self.x;
         }
@@ -56,8 +54,8 @@ impl KalmanObserver {
             }
             None => [p0 + c.gain_angle[0] * e0, p1 + c.gain_angle[1] * e0],
         };
-        self.acceleration = (self.x[1] - self.last_velocity) / crate::DT;
-        self.last_velocity = self.x[1];
+        // The backward difference from the last estimate, `x1`.
+        self.acceleration = (self.x[1] - x1) / crate::DT;
         self.x
     }
 
@@ -80,15 +78,13 @@ impl KalmanObserver {
 
     /// True if every state is finite.
     pub fn is_finite(&self) -> bool {
-        self.x.iter().all(|v| v.is_finite())
-            && self.last_velocity.is_finite()
-            && self.acceleration.is_finite()
+        self.x.iter().all(|v| v.is_finite()) && self.acceleration.is_finite()
     }
 
     /// The sum of every state [`Self::is_finite`] checks: finite only if each of them is (an
     /// infinite or NaN term makes the sum infinite or NaN), so one comparison clears the
     /// common case; a non-finite sum may still be an overflow of finite states.
     pub fn state_sum(&self) -> f32 {
-        self.x[0] + self.x[1] + self.last_velocity + self.acceleration
+        self.x[0] + self.x[1] + self.acceleration
     }
 }
