@@ -12,8 +12,11 @@ use crate::DT;
 /// The smoothed-difference estimator of one joint.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DifferenceEstimator {
+    /// The last tick's angle, while the differences run (not after a gap or at the start).
     last_angle: Option<f32>,
-    last_velocity: Option<f32>,
+    /// Whether `velocity` is the last tick's estimate, from which the acceleration differences
+    /// (not after a gap or at the start).
+    velocity_fresh: bool,
     velocity_lp: Biquad,
     acceleration_lp: Biquad,
     velocity: f32,
@@ -36,14 +39,13 @@ impl DifferenceEstimator {
             // First sample: no difference yet; hold the last estimate.
             (None, None) => self.velocity,
         };
-        if let Some(last_v) = self.last_velocity {
+        if self.velocity_fresh {
             self.acceleration = self
                 .acceleration_lp
-                .step(acceleration_sos, (velocity - last_v) / DT);
+                .step(acceleration_sos, (velocity - self.velocity) / DT);
         }
-        let have_velocity = measured_velocity.is_some() || self.last_angle.is_some();
+        self.velocity_fresh = measured_velocity.is_some() || self.last_angle.is_some();
         self.last_angle = Some(angle);
-        self.last_velocity = have_velocity.then_some(velocity);
         self.velocity = velocity;
         (self.velocity, self.acceleration)
     }
@@ -51,7 +53,7 @@ impl DifferenceEstimator {
     /// The input was invalid this tick: keep the filters and estimates, restart the differences.
     pub fn skip(&mut self) {
         self.last_angle = None;
-        self.last_velocity = None;
+        self.velocity_fresh = false;
     }
 
     /// Last velocity estimate, rad/s.
