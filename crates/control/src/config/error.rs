@@ -378,6 +378,7 @@ impl fmt::Display for ConfigError {
 impl core::error::Error for ConfigError {}
 
 /// Checks `value` against `[min, max]`; the error names `field`.
+#[cfg_attr(feature = "checks-out-of-line", inline(never))]
 pub(crate) fn check_range(
     kind: ConfigErrorKind,
     field: Field,
@@ -399,6 +400,7 @@ pub(crate) fn check_range(
 }
 
 /// Checks every element of an array field against `[min, max]`.
+#[cfg_attr(feature = "checks-out-of-line", inline(never))]
 pub(crate) fn check_each(
     kind: ConfigErrorKind,
     path: &'static str,
@@ -414,6 +416,7 @@ pub(crate) fn check_each(
 }
 
 /// Checks that a scalar field is finite.
+#[cfg_attr(feature = "checks-out-of-line", inline(never))]
 pub(crate) fn check_finite(path: &'static str, value: f32) -> Result<(), ConfigError> {
     if value.is_finite() {
         Ok(())
@@ -428,6 +431,7 @@ pub(crate) fn check_finite(path: &'static str, value: f32) -> Result<(), ConfigE
 }
 
 /// Checks that every element of an array field is finite (a matrix is flattened row by row).
+#[cfg_attr(feature = "checks-out-of-line", inline(never))]
 pub(crate) fn check_finite_each(path: &'static str, values: &[f32]) -> Result<(), ConfigError> {
     for (i, v) in values.iter().enumerate() {
         if !v.is_finite() {
@@ -443,6 +447,7 @@ pub(crate) fn check_finite_each(path: &'static str, values: &[f32]) -> Result<()
 }
 
 /// An error about a condition no interval states (a matrix, a filter, a design).
+#[cfg_attr(feature = "checks-out-of-line", inline(never))]
 pub(crate) fn check_condition(
     ok: bool,
     kind: ConfigErrorKind,
