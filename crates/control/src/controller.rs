@@ -19,7 +19,7 @@
 //!    broken, the task's safe state (through the envelope again) is `commanded`, the torque
 //!    frame, until the task is switched to standby.
 
-use crate::compensation::{Compensation, CompensationInput, CompensationSink, JointOutput};
+use crate::compensation::{Compensation, CompensationInput, CompensationSink, Value};
 use crate::config::{Config, ConfigError};
 use crate::derived::Derived;
 use crate::input::{InputMonitor, Verdict};
@@ -437,18 +437,21 @@ struct DiagnosticsSink<'a> {
 
 impl CompensationSink for DiagnosticsSink<'_> {
     #[inline(always)]
-    fn set(&mut self, j: usize, o: &JointOutput) {
+    fn put(&mut self, j: usize, value: Value, v: f32) {
         let d = &mut *self.d;
-        d.velocity[j] = o.velocity;
-        d.acceleration[j] = o.acceleration;
-        d.acceleration_filtered[j] = o.acceleration_filtered;
-        d.impedance[j] = o.impedance;
-        d.admittance[j] = o.admittance;
-        d.inertia[j] = o.inertia;
-        d.observer_angle[j] = o.observer_angle;
-        d.observer_velocity[j] = o.observer_velocity;
-        d.lq_integral[j] = o.lq_integral;
-        self.reference.0[j] = o.reference_angle;
-        self.reference.1[j] = o.reference_velocity;
+        let field = match value {
+            Value::Velocity => &mut d.velocity,
+            Value::Acceleration => &mut d.acceleration,
+            Value::AccelerationFiltered => &mut d.acceleration_filtered,
+            Value::Impedance => &mut d.impedance,
+            Value::Admittance => &mut d.admittance,
+            Value::Inertia => &mut d.inertia,
+            Value::ObserverAngle => &mut d.observer_angle,
+            Value::ObserverVelocity => &mut d.observer_velocity,
+            Value::LqIntegral => &mut d.lq_integral,
+            Value::ReferenceAngle => &mut self.reference.0,
+            Value::ReferenceVelocity => &mut self.reference.1,
+        };
+        field[j] = v;
     }
 }

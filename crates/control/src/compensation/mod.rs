@@ -186,7 +186,7 @@ impl Compensation {
                 Joint::RightHip => config.right_hip.parts(),
                 Joint::RightKnee => config.right_knee.parts(),
             };
-            let mut o = step_joint(
+            step_joint(
                 &config.estimator,
                 &c,
                 &constants[j],
@@ -194,13 +194,13 @@ impl Compensation {
                 input,
                 j,
                 hip_angle,
+                out,
             );
             if !state.is_finite() {
                 // Unreachable with finite inputs of sane size; never let it spread.
                 *state = JointState::default();
-                o = JointOutput::default();
+                out.set(j, &JointOutput::default());
             }
-            out.set(j, &o);
         }
     }
 }
@@ -289,23 +289,68 @@ pub struct JointOutput {
 /// read, instead of being copied there every tick.
 pub trait CompensationSink {
     /// Stores joint `j`'s values of this tick.
-    fn set(&mut self, j: usize, o: &JointOutput);
+    fn set(&mut self, j: usize, o: &JointOutput) {
+        self.put(j, Value::Velocity, o.velocity);
+        self.put(j, Value::Acceleration, o.acceleration);
+        self.put(j, Value::AccelerationFiltered, o.acceleration_filtered);
+        self.put(j, Value::Impedance, o.impedance);
+        self.put(j, Value::Admittance, o.admittance);
+        self.put(j, Value::Inertia, o.inertia);
+        self.put(j, Value::ObserverAngle, o.observer_angle);
+        self.put(j, Value::ObserverVelocity, o.observer_velocity);
+        self.put(j, Value::ReferenceAngle, o.reference_angle);
+        self.put(j, Value::ReferenceVelocity, o.reference_velocity);
+        self.put(j, Value::LqIntegral, o.lq_integral);
+    }
+
+    /// Stores one of joint `j`'s values of this tick.
+    fn put(&mut self, j: usize, value: Value, v: f32);
+}
+
+/// One of a joint's values of a tick, as [`JointOutput`] names them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Value {
+    /// [`JointOutput::velocity`].
+    Velocity,
+    /// [`JointOutput::acceleration`].
+    Acceleration,
+    /// [`JointOutput::acceleration_filtered`].
+    AccelerationFiltered,
+    /// [`JointOutput::impedance`].
+    Impedance,
+    /// [`JointOutput::admittance`].
+    Admittance,
+    /// [`JointOutput::inertia`].
+    Inertia,
+    /// [`JointOutput::observer_angle`].
+    ObserverAngle,
+    /// [`JointOutput::observer_velocity`].
+    ObserverVelocity,
+    /// [`JointOutput::reference_angle`].
+    ReferenceAngle,
+    /// [`JointOutput::reference_velocity`].
+    ReferenceVelocity,
+    /// [`JointOutput::lq_integral`].
+    LqIntegral,
 }
 
 impl CompensationSink for CompensationOutput {
     #[inline(always)]
-    fn set(&mut self, j: usize, o: &JointOutput) {
-        self.velocity[j] = o.velocity;
-        self.acceleration[j] = o.acceleration;
-        self.acceleration_filtered[j] = o.acceleration_filtered;
-        self.impedance[j] = o.impedance;
-        self.admittance[j] = o.admittance;
-        self.inertia[j] = o.inertia;
-        self.observer_angle[j] = o.observer_angle;
-        self.observer_velocity[j] = o.observer_velocity;
-        self.reference_angle[j] = o.reference_angle;
-        self.reference_velocity[j] = o.reference_velocity;
-        self.lq_integral[j] = o.lq_integral;
+    fn put(&mut self, j: usize, value: Value, v: f32) {
+        let field = match value {
+            Value::Velocity => &mut self.velocity,
+            Value::Acceleration => &mut self.acceleration,
+            Value::AccelerationFiltered => &mut self.acceleration_filtered,
+            Value::Impedance => &mut self.impedance,
+            Value::Admittance => &mut self.admittance,
+            Value::Inertia => &mut self.inertia,
+            Value::ObserverAngle => &mut self.observer_angle,
+            Value::ObserverVelocity => &mut self.observer_velocity,
+            Value::ReferenceAngle => &mut self.reference_angle,
+            Value::ReferenceVelocity => &mut self.reference_velocity,
+            Value::LqIntegral => &mut self.lq_integral,
+        };
+        field[j] = v;
     }
 }
 
@@ -326,7 +371,8 @@ fn step_joint(
     input: &CompensationInput,
     j: usize,
     hip_angle: Option<f32>,
-) -> JointOutput {
+    out: &mut impl CompensationSink,
+) {
     let angle = input.angle[j];
     let measured = input.velocity_measured & (1 << j) != 0;
     let measured_velocity = measured.then_some(input.velocity[j]);
@@ -342,19 +388,23 @@ fn step_joint(
         s.tracker.release(s.observer.state());
         s.last_torque = 0.0;
         let x = s.observer.state();
-        return JointOutput {
-            velocity: s.difference.velocity(),
-            acceleration: s.difference.acceleration(),
-            acceleration_filtered: s.inertia.filtered(),
-            observer_angle: x[0],
-            observer_velocity: x[1],
-            reference_angle: x[0],
-            reference_velocity: x[1],
-            impedance: 0.0,
-            admittance: 0.0,
-            inertia: 0.0,
-            lq_integral: 0.0,
-        };
+        out.set(
+            j,
+            &JointOutput {
+                velocity: s.difference.velocity(),
+                acceleration: s.difference.acceleration(),
+                acceleration_filtered: s.inertia.filtered(),
+                observer_angle: x[0],
+                observer_velocity: x[1],
+                reference_angle: x[0],
+                reference_velocity: x[1],
+                impedance: 0.0,
+                admittance: 0.0,
+                inertia: 0.0,
+                lq_integral: 0.0,
+            },
+        );
+        return;
     }
 
     // 1. smoothed differences (Lee & Sankai 2005 §2.2)
@@ -384,13 +434,11 @@ fn step_joint(
         ([angle, velocity], acceleration)
     };
 
-    let mut out = JointOutput {
-        velocity,
-        acceleration,
-        observer_angle: x[0],
-        observer_velocity: x[1],
-        ..JointOutput::default()
-    };
+    // Each value goes to the sink as soon as it is known: fewer values held across the stages.
+    out.put(j, Value::Velocity, velocity);
+    out.put(j, Value::Acceleration, acceleration);
+    out.put(j, Value::ObserverAngle, x[0]);
+    out.put(j, Value::ObserverVelocity, x[1]);
 
     let enabled = input.enabled[j];
     // 3. inertia compensator (Aguirre-Ollinger et al. 2010 eq (11)). While it is on in the
@@ -407,11 +455,11 @@ fn step_joint(
             observer_acceleration,
         );
         let (filtered, tau_ic) = s.inertia.step(c.inertia, a_ic);
-        out.acceleration_filtered = filtered;
+        out.put(j, Value::AccelerationFiltered, filtered);
         tau_ic
     } else {
         s.inertia.reset();
-        out.acceleration_filtered = 0.0;
+        out.put(j, Value::AccelerationFiltered, 0.0);
         0.0
     };
 
@@ -439,24 +487,23 @@ fn step_joint(
     // 5. admittance + LQ tracker (Aguirre-Ollinger et al. 2010 eq (15)–(17), Fig. 10)
     let (admittance, inertia) = if c.admittance.enabled && enabled {
         let t = s.tracker.step(c.admittance, x, torque_in + tau_ic);
-        out.reference_angle = t.reference_angle;
-        out.reference_velocity = t.reference_velocity;
-        out.lq_integral = t.integral;
+        out.put(j, Value::ReferenceAngle, t.reference_angle);
+        out.put(j, Value::ReferenceVelocity, t.reference_velocity);
+        out.put(j, Value::LqIntegral, t.integral);
         (finite_or_zero(t.torque), 0.0)
     } else {
         s.tracker.release(x);
-        out.reference_angle = x[0];
-        out.reference_velocity = x[1];
-        out.lq_integral = 0.0;
+        out.put(j, Value::ReferenceAngle, x[0]);
+        out.put(j, Value::ReferenceVelocity, x[1]);
+        out.put(j, Value::LqIntegral, 0.0);
         let direct = if enabled { finite_or_zero(tau_ic) } else { 0.0 };
         (0.0, direct)
     };
 
-    out.impedance = impedance;
-    out.admittance = admittance;
-    out.inertia = inertia;
+    out.put(j, Value::Impedance, impedance);
+    out.put(j, Value::Admittance, admittance);
+    out.put(j, Value::Inertia, inertia);
     s.last_torque = impedance + admittance + inertia;
-    out
 }
 
 /// `(velocity, acceleration)` from the selected estimate.
