@@ -175,11 +175,7 @@ impl Compensation {
     ) {
         for joint in Joint::ALL {
             let j = joint as usize;
-            let hip = joint.leg().hip() as usize;
-            let hip_angle = input.angle[hip];
-            let hip_ok = input.valid[hip] && hip_angle.is_finite();
             let state = &mut self.joints[j];
-            let hip_angle = hip_ok.then_some(hip_angle);
             let c = match joint {
                 Joint::LeftHip => config.left_hip.parts(),
                 Joint::LeftKnee => config.left_knee.parts(),
@@ -192,8 +188,7 @@ impl Compensation {
                 &constants[j],
                 state,
                 input,
-                j,
-                hip_angle,
+                joint,
                 out,
             );
             if !state.is_finite() {
@@ -358,10 +353,9 @@ fn finite_or_zero(v: f32) -> f32 {
     if v.is_finite() { v } else { 0.0 }
 }
 
-// The joint's configuration, its constants, its state and the input; returns the joint's
-// values. One body for every joint, inlined into its one caller's loop: no call and no
+// The joint's configuration, its constants, its state and the input; puts the joint's values
+// into `out`. One body for every joint, inlined into its one caller's loop: no call and no
 // argument passing per joint.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn step_joint(
     e: &EstimatorConfig,
@@ -369,10 +363,10 @@ fn step_joint(
     constants: &JointConstants,
     s: &mut JointState,
     input: &CompensationInput,
-    j: usize,
-    hip_angle: Option<f32>,
+    joint: Joint,
     out: &mut impl CompensationSink,
 ) {
+    let j = joint as usize;
     let angle = input.angle[j];
     let measured = input.velocity_measured & (1 << j) != 0;
     let measured_velocity = measured.then_some(input.velocity[j]);
@@ -468,7 +462,9 @@ fn step_joint(
     let hip = if k.gravity_hip_coupling == 0.0 {
         Some(0.0)
     } else {
-        hip_angle
+        let h = joint.leg().hip() as usize;
+        let angle = input.angle[h];
+        (input.valid[h] && angle.is_finite()).then_some(angle)
     };
     let impedance = match (k.enabled, hip) {
         (true, Some(hip)) if enabled => {
