@@ -215,6 +215,20 @@ impl InputMonitor {
             InvalidFields(validate_prepared(frame, limits).0 | implausible.0)
         };
         v.invalid = invalid;
+        if !repeat && invalid.is_empty() && self.joint_ok == [true; JOINTS] {
+            // The usual tick: a new frame, every reading valid, every joint trusted already.
+            // What the checks below would conclude, without going through them: nothing to
+            // count (the runs count only while recovering) and the whole frame into the view.
+            v.task_ok = true;
+            v.frf_ok = true;
+            v.joint_valid = [true; JOINTS];
+            self.view = SensorView {
+                frf_heel: frame.frf_heel,
+                frf_toe: frame.frf_toe,
+                angle: frame.angle,
+            };
+            return v;
+        }
         v.task_ok = !invalid.contains(FieldId::Task);
         if !v.task_ok {
             v.faults.set(Fault::InvalidTask);
