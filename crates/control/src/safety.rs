@@ -41,12 +41,19 @@ pub fn clamp_or(x: f32, lo: f32, hi: f32, fallback: f32) -> f32 {
 /// or whose fallback would be NaN itself. A NaN bound clamps nothing on its side. Never
 /// panics, whatever the bounds (unlike `f32::clamp`).
 pub fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
+    clamp_flagged(x, lo, hi).0
+}
+
+/// [`clamp`] and whether it clipped, from the same comparisons: for a non-NaN `x` the flag is
+/// exactly `clamp(x, lo, hi) != x`.
+#[inline(always)]
+fn clamp_flagged(x: f32, lo: f32, hi: f32) -> (f32, bool) {
     if x < lo {
-        lo
+        (lo, true)
     } else if x > hi {
-        hi
+        (hi, true)
     } else {
-        x
+        (x, false)
     }
 }
 
@@ -277,15 +284,15 @@ impl Envelope {
         // fraction in [0, 1] and the cap is applied only where `t < −c` holds (so not to a NaN
         // cap); nor is `limited` below, whose bounds clamp nothing when NaN. So neither clamp
         // needs a NaN case (test `the_envelope_never_commands_nan`).
-        let limited = clamp(t, -limit, limit);
-        if limited != t {
+        let (limited, torque_limited) = clamp_flagged(t, -limit, limit);
+        if torque_limited {
             bits |= safety_bits::TORQUE_LIMITED;
             out.faults.set(Fault::TorqueLimited);
         }
         let step = limits.rate_step[j];
         let last = self.last[j];
-        let mut rated = clamp(limited, last - step, last + step);
-        if rated != limited {
+        let (mut rated, rate_limited) = clamp_flagged(limited, last - step, last + step);
+        if rate_limited {
             bits |= safety_bits::RATE_LIMITED;
             out.faults.set(Fault::RateLimited);
         }
@@ -584,5 +591,35 @@ mod tests {
         assert!(clamp(f32::NAN, -1.0, 1.0).is_nan());
         assert_eq!(clamp(3.0, f32::NAN, f32::NAN), 3.0);
         assert_eq!((clamp(-3.0, -1.0, 1.0), clamp(3.0, 2.0, 1.0)), (-1.0, 1.0));
+        // The flag is `clamp(x) != x` for every non-NaN x, bounds NaN, inverted or ±0 too.
+        let values = [
+            -2.0,
+            -1.0,
+            -0.0,
+            0.0,
+            0.5,
+            1.0,
+            2.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        let bounds = [
+            -1.0,
+            -0.0,
+            0.0,
+            1.0,
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        for x in values {
+            for lo in bounds {
+                for hi in bounds {
+                    let (c, clipped) = clamp_flagged(x, lo, hi);
+                    assert_eq!(c.to_bits(), clamp(x, lo, hi).to_bits());
+                    assert_eq!(clipped, c != x, "{x} in [{lo}, {hi}]");
+                }
+            }
+        }
     }
 }
