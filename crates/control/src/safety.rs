@@ -105,21 +105,29 @@ pub struct Envelope {
     last: [f32; JOINTS],
 }
 
-/// The fade factor of a torque `torque` at `angle` between `min` and `max`.
-fn fade(torque: f32, angle: f32, min: f32, max: f32, band: f32) -> f32 {
+/// The fade factor of a torque `torque` at `angle` between `min` and `max`, if it is below 1
+/// (`None`: no fade). Where the factor is 1 by the usual case's compare, no second compare
+/// with 1 follows.
+fn fade(torque: f32, angle: f32, min: f32, max: f32, band: f32) -> Option<f32> {
     let room = if torque > 0.0 {
         max - angle
     } else if torque < 0.0 {
         angle - min
     } else {
-        return 1.0;
+        return None;
     };
     if band > 0.0 {
-        at_most_one(room, band)
+        if room >= band {
+            // `at_most_one`'s usual case: the factor is 1.
+            None
+        } else {
+            let f = at_most_one(room, band);
+            (f < 1.0).then_some(f)
+        }
     } else if room > 0.0 {
-        1.0
+        None
     } else {
-        0.0
+        Some(0.0)
     }
 }
 
@@ -242,19 +250,18 @@ impl Envelope {
         } else {
             requested
         };
-        if !safe {
-            let f = fade(
+        if !safe
+            && let Some(f) = fade(
                 t,
                 angle,
                 config.angle_min[j],
                 config.angle_max[j],
                 config.fade_band,
-            );
-            if f < 1.0 {
-                t *= f;
-                bits |= safety_bits::ANGLE_FADE;
-                out.faults.set(Fault::AngleLimit);
-            }
+            )
+        {
+            t *= f;
+            bits |= safety_bits::ANGLE_FADE;
+            out.faults.set(Fault::AngleLimit);
         }
         let limit = config.torque_limit[j];
         // The extension cap at this angle, where the joint is inside its band.
