@@ -178,8 +178,11 @@ pub fn extension_fade(config: &SafetyConfig, joint: usize, assist: f32, angle: f
 /// assist thus never keeps pushing against what the wearer is doing (an aborted step, a sit-back
 /// before the sequence sees it), whatever its phase logic.
 pub fn motion_gate(config: &SafetyConfig, assist: f32, velocity: f32) -> f32 {
-    if assist == 0.0 || !velocity.is_finite() {
-        return if velocity.is_finite() { assist } else { 0.0 };
+    if !velocity.is_finite() {
+        return 0.0;
+    }
+    if assist == 0.0 {
+        return assist;
     }
     let against = if assist > 0.0 { -velocity } else { velocity };
     let span = config.opposing_fade_end - config.opposing_fade_start;
