@@ -198,13 +198,15 @@ impl Monitor {
                 && v.abs() > m.opposing_velocity
                 && tau[j].abs() > m.opposing_torque
                 && tau[j] * v < 0.0;
-            self.opposing_ticks[j] = if opposing {
-                self.opposing_ticks[j].saturating_add(1)
+            // A count of zero never exceeds the (unsigned) limit, so only a running count is
+            // compared.
+            if opposing {
+                self.opposing_ticks[j] = self.opposing_ticks[j].saturating_add(1);
+                if self.opposing_ticks[j] > m.opposing_ticks {
+                    code = first(code, MonitorCode::OpposingMotion);
+                }
             } else {
-                0
-            };
-            if self.opposing_ticks[j] > m.opposing_ticks {
-                code = first(code, MonitorCode::OpposingMotion);
+                self.opposing_ticks[j] = 0;
             }
         }
 
@@ -216,14 +218,14 @@ impl Monitor {
                 .iter()
                 .any(|j| input.mode[*j as usize] == JointMode::Active && tau[*j as usize] != 0.0);
             let same = self.last_phase[l] == Some(input.phase[l]);
-            self.phase_ticks[l] = if assisting && same {
-                self.phase_ticks[l].saturating_add(1)
-            } else {
-                0
-            };
             self.last_phase[l] = Some(input.phase[l]);
-            if self.phase_ticks[l] > m.max_phase_ticks {
-                code = first(code, MonitorCode::AssistTooLong);
+            if assisting && same {
+                self.phase_ticks[l] = self.phase_ticks[l].saturating_add(1);
+                if self.phase_ticks[l] > m.max_phase_ticks {
+                    code = first(code, MonitorCode::AssistTooLong);
+                }
+            } else {
+                self.phase_ticks[l] = 0;
             }
         }
         code
