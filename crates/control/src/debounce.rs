@@ -109,12 +109,15 @@ impl Trigger {
         if condition.released {
             self.armed = true;
         }
-        self.count = if condition.active {
-            self.count.saturating_add(1)
+        // An inactive condition resets the count, and a count of zero never fires (the
+        // threshold is at least 1): only an active one is compared.
+        if condition.active {
+            self.count = self.count.saturating_add(1);
+            self.armed && self.count >= ticks.max(1)
         } else {
-            0
-        };
-        self.armed && self.count >= ticks.max(1)
+            self.count = 0;
+            false
+        }
     }
 }
 
