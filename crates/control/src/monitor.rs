@@ -163,13 +163,14 @@ impl Monitor {
         let on_both_feet = Leg::ALL.iter().all(|l| {
             s.foot_load(*l) > m.standing_load && s.angle[l.knee() as usize] < m.standing_knee
         });
-        let still = self.velocity.iter().all(|v| v.abs() < m.still_velocity);
-        self.still_ticks = if on_both_feet && still {
-            self.still_ticks.saturating_add(1)
+        // Stillness is looked at only on both feet, and a count of zero is never standing.
+        let standing = if on_both_feet && self.velocity.iter().all(|v| v.abs() < m.still_velocity) {
+            self.still_ticks = self.still_ticks.saturating_add(1);
+            self.still_ticks > m.still_ticks
         } else {
-            0
+            self.still_ticks = 0;
+            false
         };
-        let standing = self.still_ticks > m.still_ticks;
         let mut code = MonitorCode::None;
         for hip in [Joint::LeftHip, Joint::RightHip] {
             let j = hip as usize;
