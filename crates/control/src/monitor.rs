@@ -133,7 +133,8 @@ impl Monitor {
             return;
         }
         let angle = input.view.angle;
-        for j in 0..JOINTS {
+        let mut next = [0.0; JOINTS];
+        for (j, next) in next.iter_mut().enumerate() {
             let raw = if input.velocity_measured[j] {
                 input.velocity[j]
             } else if let Some(last) = self.last_angle {
@@ -141,8 +142,14 @@ impl Monitor {
             } else {
                 0.0
             };
-            let v = self.velocity[j] + VELOCITY_ALPHA * (raw - self.velocity[j]);
-            self.velocity[j] = if v.is_finite() { v } else { 0.0 };
+            *next = self.velocity[j] + VELOCITY_ALPHA * (raw - self.velocity[j]);
+        }
+        // A non-finite estimate is 0. One sum clears the usual case (finite only if every
+        // estimate is; an overflow of finite ones takes the joint-by-joint check).
+        if next.iter().sum::<f32>().is_finite() {
+            self.velocity = next;
+        } else {
+            self.velocity = next.map(|v| if v.is_finite() { v } else { 0.0 });
         }
         self.last_angle = Some(angle);
     }
