@@ -26,13 +26,13 @@ use exo_frames::{Task, TorqueFrame};
 /// stairs, so stairs and walking support run their full tick, not the cheaper safe state),
 /// 3,520 after the third round (an `f32` tanh, the envelope's fractions decided by one compare,
 /// the Kalman observer only where read, walking support's PD and intention per leg: the mean
-/// over the proof fell from 3,759 to 3,544, the median by three counts), 3,200 after the fourth
+/// over the proof fell from 3,759 to 3,544, the median by three counts), 3,080 after the fourth
 /// round (sensor limits prepared once, the envelope joint by joint with constant indices, the
-/// plausibility verdict and the input checks' bookkeeping only when something is pending, clamps
-/// without a NaN case where none can reach, the compensation's values put as soon as known; mean
-/// 3,544 -> 3,221), kept as a ratchet so no change makes it worse unnoticed: raise it only for a
-/// stated reason.
-pub const MEDIAN_BUDGET: u64 = 3_240;
+/// plausibility verdict, the input checks' and the monitor's bookkeeping only when something is
+/// pending, a clamp's clip flagged by its own comparisons, the compensation's values put as soon
+/// as known), kept as a ratchet so no change makes it worse unnoticed: raise it only for a stated
+/// reason.
+pub const MEDIAN_BUDGET: u64 = 3_120;
 /// Budget of the most expensive controller call of the proof, instructions (issue 12's target:
 /// 3,500; 6,320 before this budget existed, 6,120 after the copy routines, 6,400 with the
 /// plausibility checks, 5,840 with the diagnostics written in place, 5,760 without the disabled
@@ -43,9 +43,9 @@ pub const MEDIAN_BUDGET: u64 = 3_240;
 /// after the extension cap's shortcut past the band's edge: 16 instructions a tick by an exact
 /// count, the rest the SysTick count's phase; 3,920 after the third round, with a task switch
 /// that builds only the entered sequence, walking support from a constant: the maximum is now
-/// walking support's own ticks, its entry costs 3,880; 3,600 after the fourth round, the max
-/// walking support's swing ticks).
-pub const MAX_BUDGET: u64 = 3_640;
+/// walking support's own ticks, its entry costs 3,880; 3,480 after the fourth round, walking
+/// support's swing ticks: the budget is now the target itself).
+pub const MAX_BUDGET: u64 = 3_500;
 
 /// Instructions in the longer calibration loop minus the shorter one.
 const CALIBRATION_INSTRUCTIONS: u32 = 20_000;
