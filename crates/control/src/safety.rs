@@ -121,7 +121,8 @@ fn fade(torque: f32, angle: f32, min: f32, max: f32, band: f32) -> Option<f32> {
             // `at_most_one`'s usual case: the factor is 1.
             None
         } else {
-            let f = at_most_one(room, band);
+            // and its other case, the full computation.
+            let f = clamp_or(room / band, 0.0, 1.0, 0.0);
             (f < 1.0).then_some(f)
         }
     } else if room > 0.0 {
